@@ -1,0 +1,41 @@
+// adhesion: a constant attractive force along the centre line while touching.
+//
+//   F_adh = -F_0 n   for d > 0                                 seed, Eq. (3)
+//
+// It stands for the liquid bridges of the wet feed by a single number (seed,
+// section 2.1). A resting free pair settles at d = F_0/K_n; an external pull
+// larger than F_0 separates it. Parameters: force F_0 (N). History: none.
+#include "contact/effect.hpp"
+#include "contact/registry.hpp"
+
+namespace sinterdem {
+namespace {
+
+class Adhesion : public Effect {
+public:
+    explicit Adhesion(const ParamValues& p) : f0_(p.number("force")) {}
+
+    void apply(ContactBatch& batch, const EffectContext&) const override {
+        for (int k = 0; k < batch.size; ++k) {
+            Contact& c = batch.contact[static_cast<std::size_t>(k)];
+            c.fn_adhesion += f0_;
+            c.force -= f0_ * c.normal;
+        }
+    }
+
+private:
+    double f0_;
+};
+
+}  // namespace
+
+EffectInfo adhesion_info() {
+    return {"adhesion",
+            EffectStage::adhesion,
+            "F = -F_0 n while d > 0",
+            "seed paper Eq. (3) and section 2.1",
+            {ParamSpec::number("force", dim::force, 0.0, "adhesion force F_0").at_least(0)},
+            [](const ParamValues& p) { return std::make_unique<Adhesion>(p); }};
+}
+
+}  // namespace sinterdem

@@ -1,0 +1,43 @@
+#include "contact/contact_law.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+
+namespace sinterdem {
+
+ContactLaw::ContactLaw(const std::vector<EffectConfig>& effects, LimitForce limit_force)
+    : limit_force_(limit_force) {
+    for (const auto& cfg : effects) {
+        const EffectInfo& info = find_effect(cfg.name);
+        for (const auto& e : effects_)
+            require(e.name != cfg.name, "contact effect " + cfg.name + " is given twice");
+        ParamValues values(info.params, cfg.params, "effect " + cfg.name);
+        effects_.push_back({info.stage, info.name, info.make(values), 0});
+    }
+    std::stable_sort(effects_.begin(), effects_.end(),
+                     [](const Entry& a, const Entry& b) { return a.stage < b.stage; });
+    const auto normals = std::count_if(effects_.begin(), effects_.end(),
+                                       [](const Entry& e) { return e.stage == EffectStage::normal; });
+    require(normals == 1, "a contact law needs exactly one normal effect (e.g. voigt_normal), got " +
+                              std::to_string(normals));
+    for (auto& e : effects_) {
+        e.history_offset = history_size_;
+        history_size_ += e.effect->history_size();
+    }
+}
+
+void ContactLaw::apply(ContactBatch& batch, const StepContext& step) const {
+    for (const auto& e : effects_) e.effect->apply(batch, {step, limit_force_, e.history_offset});
+}
+
+ContactTime ContactLaw::contact_time(double m_eff) const {
+    ContactTime best{std::numeric_limits<double>::infinity(), "no spring"};
+    for (const auto& e : effects_)
+        if (auto t = e.effect->contact_time(m_eff); t && t->seconds < best.seconds) best = *t;
+    return best;
+}
+
+}  // namespace sinterdem

@@ -1,0 +1,56 @@
+#pragma once
+// An effect is one term of the contact law (DESIGN.md section 4). Each lives in
+// its own file that opens with its equation and source, and is listed by one
+// line in registry.cpp. The law runs its effects over a batch in stage order.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "contact/params.hpp"
+#include "core/contact_model.hpp"
+
+namespace sinterdem {
+
+// Which normal force caps the tangential force and scales the rolling torque.
+//  repulsive: the normal effect's spring + dashpot force, max(0, F_n).
+//  net:       that force less the adhesion, max(0, F_n - F_adh).
+// With a constant adhesion a resting contact carries F_n = W + F_adh, so
+// "repulsive" lets adhesion raise the frictional strength (cohesive heaps stand
+// steeper) while "net" leaves friction to the external load alone.
+enum class LimitForce { repulsive, net };
+
+inline double limit_normal_force(const Contact& c, LimitForce which) {
+    const double fn = which == LimitForce::repulsive ? c.fn_repulsive : c.fn_repulsive - c.fn_adhesion;
+    return fn > 0 ? fn : 0.0;
+}
+
+struct EffectContext {
+    StepContext step;
+    LimitForce limit_force;
+    int history_offset;  // this effect's first history entry in Contact::history
+};
+
+// Stage order within the law: an effect of a later stage sees the results of the earlier.
+enum class EffectStage { normal = 0, adhesion = 1, tangential = 2, rolling = 3 };
+
+class Effect {
+public:
+    virtual ~Effect() = default;
+    virtual int history_size() const { return 0; }
+    virtual void apply(ContactBatch& batch, const EffectContext& ctx) const = 0;
+    // The contact duration this effect's spring imposes, if it has one.
+    virtual std::optional<ContactTime> contact_time(double /*m_eff*/) const { return {}; }
+};
+
+struct EffectInfo {
+    std::string name;      // = file name = case keyword
+    EffectStage stage;
+    std::string equation;  // one line
+    std::string source;    // where the equation comes from
+    std::vector<ParamSpec> params;
+    std::function<std::unique_ptr<Effect>(const ParamValues&)> make;
+};
+
+}  // namespace sinterdem

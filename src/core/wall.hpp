@@ -1,0 +1,42 @@
+#pragma once
+// A wall is anything a sphere can touch that is not a particle: the analytic
+// plane here, triangle meshes in mesh/. The world asks a wall for candidate
+// features at neighbour rebuilds, and for the contacts with those candidates
+// every step; a wall that merges features (coplanar triangles, shared edges)
+// reports one contact per merged feature.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace sinterdem {
+
+struct WallTouch {
+    std::uint32_t feature;  // stable id of the touched feature: contact history is kept per feature
+    Vec3 normal;            // unit, from the wall to the sphere centre
+    double overlap;         // m, > 0
+    Vec3 point;             // contact point on the wall
+};
+
+class Wall {
+public:
+    virtual ~Wall() = default;
+    virtual const std::string& name() const = 0;
+    // Appends the features within `range` of point x.
+    virtual void candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const = 0;
+    // Appends the contacts of a sphere (centre x, radius r) with the given candidates.
+    virtual void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
+                         std::vector<WallTouch>& out) const = 0;
+    // Velocity of the wall's surface at a point on it.
+    virtual Vec3 velocity_at(const Vec3& /*point*/) const { return Vec3::Zero(); }
+    // Advances the wall's motion to time t (after a step of dt).
+    virtual void advance(double /*t*/, double /*dt*/) {}
+    // The largest distance any point of the wall moved since the last call of
+    // mark_rebuilt(); the neighbour lists are rebuilt when it exceeds half the skin.
+    virtual double moved_since_rebuild() const { return 0.0; }
+    virtual void mark_rebuilt() {}
+};
+
+}  // namespace sinterdem

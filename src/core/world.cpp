@@ -1,0 +1,509 @@
+#include "core/world.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+
+namespace sinterdem {
+namespace {
+
+constexpr std::uint64_t empty_key = std::numeric_limits<std::uint64_t>::max();
+
+// Copies the strided per-particle blocks of `a` into the new particle order.
+template <class T>
+void permute_blocks(std::vector<T>& a, std::size_t stride, const std::vector<std::uint32_t>& order) {
+    if (stride == 0) return;
+    std::vector<T> out(a.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        std::copy_n(a.begin() + static_cast<std::ptrdiff_t>(order[k] * stride), stride,
+                    out.begin() + static_cast<std::ptrdiff_t>(k * stride));
+    a.swap(out);
+}
+
+template <class T>
+void remove_blocks(std::vector<T>& a, std::size_t stride, const std::vector<char>& flag) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < flag.size(); ++i) {
+        if (flag[i]) continue;
+        if (n != i)
+            std::copy_n(a.begin() + static_cast<std::ptrdiff_t>(i * stride), stride,
+                        a.begin() + static_cast<std::ptrdiff_t>(n * stride));
+        ++n;
+    }
+    a.resize(n * stride);
+}
+
+// Runs fn on every thread's range; an exception on any thread is rethrown after
+// the team has finished (an exception may not leave an OpenMP region).
+template <class Fn>
+void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(threads, 1)));
+    for_each_range(n, threads, [&](Range r, int t) {
+        try {
+            fn(r, t);
+        } catch (...) {
+            errors[static_cast<std::size_t>(t)] = std::current_exception();
+        }
+    });
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
+const char* stage_name(Stage s) {
+    static const char* names[] = {"insert_delete", "move_walls", "kick_drift", "neighbours",
+                                  "contacts",      "kick",       "observe"};
+    return names[static_cast<int>(s)];
+}
+
+void World::set_particle_model(std::shared_ptr<const ContactModel> model) {
+    require(model != nullptr, "the particles need a contact law");
+    if (models_.empty())
+        models_.push_back(std::move(model));
+    else
+        models_[0] = std::move(model);
+    for (auto& w : walls_)
+        if (w.model_index == 0) w.model = models_[0];
+    forces_valid_ = false;
+}
+
+int World::add_wall(std::unique_ptr<Wall> wall, std::shared_ptr<const ContactModel> model) {
+    require(wall != nullptr, "add_wall: no wall");
+    require(!models_.empty(), "set the particles' contact law before adding walls");
+    int index = 0;
+    if (model) {
+        auto it = std::find(models_.begin(), models_.end(), model);
+        index = static_cast<int>(it - models_.begin());
+        if (it == models_.end()) models_.push_back(model);
+    }
+    walls_.push_back({std::move(wall), models_[static_cast<std::size_t>(index)], index});
+    forces_valid_ = false;
+    return static_cast<int>(walls_.size()) - 1;
+}
+
+ContactTime World::contact_time(double min_mass) const {
+    require(!models_.empty(), "no contact law");
+    ContactTime best = models_[0]->contact_time(0.5 * min_mass);  // two equal particles
+    for (const auto& w : walls_) {
+        ContactTime t = w.model->contact_time(min_mass);  // a wall is infinitely heavy
+        if (t.seconds < best.seconds) best = t;
+    }
+    return best;
+}
+
+void World::check_time_step(double min_mass) const {
+    require(std::isfinite(dt) && dt > 0, "run.dt must be positive, got " + std::to_string(dt));
+    const ContactTime t = contact_time(min_mass);
+    if (dt * min_steps_per_contact > t.seconds) {
+        std::ostringstream msg;
+        msg << "run.dt = " << dt << " s is too large: the shortest contact lasts " << t.seconds
+            << " s (set by " << t.cause << "); use run.dt <= " << t.seconds / min_steps_per_contact
+            << " s, or run.dt = \"auto\" (" << t.seconds / auto_steps_per_contact << " s)";
+        throw InputError(msg.str());
+    }
+}
+
+int World::history_stride() const {
+    int h = 0;
+    for (const auto& w : walls_) h = std::max(h, w.model->history_size());
+    return h;
+}
+
+void World::resize_per_particle() {
+    const std::size_t n = particles.size();
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    wall_key_.resize(n * wall_slots, empty_key);
+    wall_history_.resize(n * wall_slots * hw, 0.0);
+    wall_force_.resize(n, Vec3::Zero());
+    wall_torque_.resize(n, Vec3::Zero());
+}
+
+void World::timed(Stage s, void (World::*stage)()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    (this->*stage)();
+    stage_seconds_[static_cast<int>(s)] +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void World::step() {
+    require(!models_.empty(), "no contact law: call set_particle_model first");
+    const std::size_t before = particles.size();
+    timed(Stage::insert_delete, &World::insert_delete);
+    if (!forces_valid_ || particles.size() != before) {
+        // New particles need the forces at the current positions before the first kick.
+        resize_per_particle();
+        timed(Stage::neighbours, &World::neighbours);
+        timed(Stage::contacts, &World::contacts);
+    }
+    timed(Stage::move_walls, &World::move_walls);
+    timed(Stage::kick_drift, &World::kick_drift);
+    timed(Stage::neighbours, &World::neighbours);
+    timed(Stage::contacts, &World::contacts);
+    timed(Stage::kick, &World::kick);
+    time += dt;
+    ++steps;
+    timed(Stage::observe, &World::observe);
+}
+
+void World::insert_delete() {
+    for (auto& hook : insert_delete_stage) hook(*this);
+}
+
+void World::move_walls() {
+    for (auto& w : walls_) w.wall->advance(time + dt, dt);
+}
+
+void World::observe() {
+    for (auto& hook : observe_stage) hook(*this);
+}
+
+void World::kick_drift() {
+    auto& p = particles;
+    const double h = 0.5 * dt;
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        p.v[i] += h * p.inv_mass[i] * p.force[i];
+        p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
+        p.x[i] += dt * p.v[i];
+    }
+}
+
+void World::kick() {
+    auto& p = particles;
+    const double h = 0.5 * dt;
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        p.v[i] += h * p.inv_mass[i] * p.force[i];
+        p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
+    }
+}
+
+double World::max_displacement() const {
+    const auto& p = particles;
+    double worst = 0;
+#pragma omp parallel for num_threads(threads) reduction(max : worst) schedule(static)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
+        worst = std::max(worst, std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity());
+    }
+    if (std::isinf(worst)) {
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (!p.x[i].allFinite() || !p.v[i].allFinite()) {
+                std::ostringstream msg;
+                msg << "step " << steps << ", t = " << time << " s: particle id " << p.cold.id[i]
+                    << " has a position or velocity that is not a finite number (the run blew "
+                       "up; try a smaller run.dt)";
+                throw SimulationError(msg.str());
+            }
+    }
+    return std::sqrt(worst);
+}
+
+void World::neighbours() {
+    const std::size_t n = particles.size();
+    bool need = !forces_valid_ || n != n_at_rebuild_;
+    if (!need) {
+        double wall_moved = 0;
+        for (const auto& w : walls_) wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
+        need = max_displacement() + wall_moved > 0.5 * skin;
+    }
+    if (need) rebuild();
+}
+
+void World::save_pair_history() {
+    if (history_saved_) return;
+    saved_.clear();
+    saved_values_.clear();
+    const std::size_t h = models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    const auto& id = particles.cold.id;
+    for (std::size_t q = 0; q < nbr_.pairs() && h > 0; ++q) {
+        const double* v = &pair_history_[q * h];
+        if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
+        const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+        const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+        saved_.push_back({key, a < b, static_cast<std::uint32_t>(saved_values_.size())});
+        saved_values_.insert(saved_values_.end(), v, v + h);
+    }
+    std::sort(saved_.begin(), saved_.end(),
+              [](const SavedHistory& l, const SavedHistory& r) { return l.key < r.key; });
+    history_saved_ = true;
+}
+
+void World::restore_pair_history() {
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    pair_history_.assign(nbr_.pairs() * h, 0.0);
+    pair_result_.resize(nbr_.pairs());
+    const auto& id = particles.cold.id;
+    if (h > 0 && !saved_.empty()) {
+        for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
+            const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+            const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+            auto it = std::lower_bound(
+                saved_.begin(), saved_.end(), key,
+                [](const SavedHistory& s, std::uint64_t k) { return s.key < k; });
+            if (it == saved_.end() || it->key != key) continue;
+            const double sign = (it->low_is_i == (a < b)) ? 1.0 : -1.0;
+            for (std::size_t e = 0; e < h; ++e)
+                pair_history_[q * h + e] = sign * saved_values_[it->offset + e];
+        }
+    }
+    saved_.clear();
+    saved_values_.clear();
+    history_saved_ = false;
+}
+
+void World::remove_particles(const std::vector<char>& flag) {
+    require(flag.size() == particles.size(), "remove_particles: one flag per particle");
+    save_pair_history();
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    resize_per_particle();
+    particles.remove(flag);
+    remove_blocks(wall_key_, wall_slots, flag);
+    remove_blocks(wall_history_, wall_slots * hw, flag);
+    remove_blocks(wall_force_, 1, flag);
+    remove_blocks(wall_torque_, 1, flag);
+    forces_valid_ = false;
+}
+
+void World::rebuild() {
+    save_pair_history();
+    resize_per_particle();
+    auto& p = particles;
+    double r_max = 0;
+    for (double r : p.radius) r_max = std::max(r_max, r);
+    const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
+    const auto order = morton_order(p.x, grid);
+    p.permute(order);
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    permute_blocks(wall_key_, wall_slots, order);
+    permute_blocks(wall_history_, wall_slots * hw, order);
+    nbr_.build(p, grid, skin, threads);
+    restore_pair_history();
+    build_wall_candidates();
+    x_at_rebuild_ = p.x;
+    n_at_rebuild_ = p.size();
+    for (auto& w : walls_) w.wall->mark_rebuilt();
+    ++rebuilds_;
+}
+
+void World::build_wall_candidates() {
+    const std::size_t n = particles.size();
+    const int nt = std::max(threads, 1);
+    std::vector<std::vector<std::uint32_t>> part_wall(static_cast<std::size_t>(nt)),
+        part_feature(static_cast<std::size_t>(nt));
+    std::vector<std::uint32_t> count(n, 0);
+    guarded_ranges(n, nt, [&](Range r, int t) {
+        auto& ow = part_wall[static_cast<std::size_t>(t)];
+        auto& of = part_feature[static_cast<std::size_t>(t)];
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            const std::size_t before = of.size();
+            for (std::size_t w = 0; w < walls_.size(); ++w) {
+                walls_[w].wall->candidates(particles.x[a], particles.radius[a] + skin, of);
+                ow.resize(of.size(), static_cast<std::uint32_t>(w));
+            }
+            count[a] = static_cast<std::uint32_t>(of.size() - before);
+        }
+    });
+    wall_row_.assign(n + 1, 0);
+    for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
+    wall_cand_wall_.clear();
+    wall_cand_feature_.clear();
+    for (int t = 0; t < nt; ++t) {
+        const auto& ow = part_wall[static_cast<std::size_t>(t)];
+        const auto& of = part_feature[static_cast<std::size_t>(t)];
+        wall_cand_wall_.insert(wall_cand_wall_.end(), ow.begin(), ow.end());
+        wall_cand_feature_.insert(wall_cand_feature_.end(), of.begin(), of.end());
+    }
+}
+
+void World::contacts() {
+    auto& p = particles;
+    const std::size_t n = p.size();
+    const int nt = std::max(threads, 1);
+    const StepContext ctx{dt};
+    const std::size_t hp = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    std::vector<std::size_t> pp_count(static_cast<std::size_t>(nt), 0),
+        wall_count(static_cast<std::size_t>(nt), 0);
+
+    guarded_ranges(n, nt, [&](Range r, int t) {
+        // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
+        std::vector<ContactBatch> batches(1 + models_.size());
+        std::vector<WallTouch> touches;
+        std::vector<int> touch_wall;
+        std::vector<PairResult> wall_results;  // one per wall contact, in order of detection
+        std::vector<std::uint32_t> wall_first(r.end - r.begin + 1, 0);
+
+        auto flush = [&](std::size_t k) {
+            ContactBatch& b = batches[k];
+            if (b.size == 0) return;
+            models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
+            for (int c = 0; c < b.size; ++c) {
+                const Contact& ct = b.contact[static_cast<std::size_t>(c)];
+                PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
+                                         : wall_results[b.slot[static_cast<std::size_t>(c)]];
+                out = {ct.force, ct.torque_i, ct.torque_j};
+            }
+            (k == 0 ? pp_count : wall_count)[static_cast<std::size_t>(t)] +=
+                static_cast<std::size_t>(b.size);
+            b.size = 0;
+        };
+
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            const Vec3 xa = p.x[a], va = p.v[a], wa = p.omega[a];
+            const double ra = p.radius[a];
+            for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
+                const std::uint32_t b = nbr_.j[q];
+                const Vec3 dx = xa - p.x[b];
+                const double reach = ra + p.radius[b];
+                const double d2 = dx.squaredNorm();
+                double* h = pair_history_.data() + q * hp;
+                if (d2 >= reach * reach) {
+                    std::fill(h, h + hp, 0.0);
+                    pair_result_[q] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+                    continue;
+                }
+                const double dist = std::sqrt(d2);
+                Contact& c = batches[0].add(q);
+                c.normal = dx / dist;
+                c.overlap = reach - dist;
+                c.arm_i = ra - 0.5 * c.overlap;
+                c.arm_j = p.radius[b] - 0.5 * c.overlap;
+                const Vec3 v_rel = (va - c.arm_i * wa.cross(c.normal)) -
+                                   (p.v[b] + c.arm_j * p.omega[b].cross(c.normal));
+                const double vn = v_rel.dot(c.normal);
+                c.overlap_rate = -vn;
+                c.v_tangential = v_rel - vn * c.normal;
+                c.omega_relative = wa - p.omega[b];
+                c.r_eff = ra * p.radius[b] / reach;
+                c.m_eff = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
+                c.inv_inertia_sum = p.inv_inertia[a] + p.inv_inertia[b];
+                c.history = h;
+                if (batches[0].full()) flush(0);
+            }
+
+            // Wall contacts: candidates are grouped by wall.
+            touches.clear();
+            touch_wall.clear();
+            for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
+                const std::uint32_t w = wall_cand_wall_[k];
+                std::uint32_t e = k;
+                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
+                walls_[w].wall->touches(xa, ra,
+                                        std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
+                                        touches);
+                touch_wall.resize(touches.size(), static_cast<int>(w));
+                k = e;
+            }
+            // Match touches with the particle's wall history slots.
+            std::uint64_t* keys = &wall_key_[a * wall_slots];
+            double* hist = wall_history_.data() + a * wall_slots * hw;
+            std::array<int, 64> slot_of{};
+            std::array<bool, wall_slots> used{};
+            const std::size_t nt_touch = std::min<std::size_t>(touches.size(), slot_of.size());
+            for (std::size_t k = 0; k < nt_touch; ++k) {
+                const std::uint64_t key = std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+                slot_of[k] = -1;
+                for (int s = 0; s < wall_slots; ++s)
+                    if (keys[s] == key && !used[static_cast<std::size_t>(s)]) {
+                        slot_of[k] = s;
+                        used[static_cast<std::size_t>(s)] = true;
+                        break;
+                    }
+            }
+            for (int s = 0; s < wall_slots; ++s)
+                if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key) {
+                    keys[s] = empty_key;
+                    std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+                }
+            wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+            for (std::size_t k = 0; k < touches.size(); ++k) {
+                if (k >= nt_touch || slot_of[k] < 0) {
+                    int s = 0;
+                    while (s < wall_slots && keys[s] != empty_key) ++s;
+                    if (k >= nt_touch || s == wall_slots) {
+                        std::ostringstream msg;
+                        msg << "step " << steps << ": particle id " << p.cold.id[a] << " touches "
+                            << touches.size() << " wall features at once (at most " << wall_slots
+                            << "); is a mesh folded onto itself near " << xa.transpose() << "?";
+                        throw SimulationError(msg.str());
+                    }
+                    keys[s] = std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+                    slot_of[k] = s;
+                }
+                const WallTouch& tw = touches[k];
+                const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
+                const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
+                Contact& c = batches[bi].add(static_cast<std::uint32_t>(wall_results.size()));
+                wall_results.emplace_back();
+                c.normal = tw.normal;
+                c.overlap = tw.overlap;
+                c.arm_i = ra - tw.overlap;
+                c.arm_j = 0;
+                const Vec3 v_rel = va - c.arm_i * wa.cross(c.normal) - we.wall->velocity_at(tw.point);
+                const double vn = v_rel.dot(c.normal);
+                c.overlap_rate = -vn;
+                c.v_tangential = v_rel - vn * c.normal;
+                c.omega_relative = wa;
+                c.r_eff = ra;
+                c.m_eff = 1.0 / p.inv_mass[a];
+                c.inv_inertia_sum = p.inv_inertia[a];
+                c.history = hist + static_cast<std::size_t>(slot_of[k]) * hw;
+                if (batches[bi].full()) flush(bi);
+            }
+        }
+        for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+        wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+            for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1]; ++k) {
+                f += wall_results[k].force;
+                tq += wall_results[k].torque_i;
+            }
+            wall_force_[a] = f;
+            wall_torque_[a] = tq;
+        }
+    });
+
+    // Sum per particle in a fixed order: gravity, walls, pairs as i, pairs as j.
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+        Vec3 f = gravity / p.inv_mass[a] + wall_force_[a];
+        Vec3 tq = wall_torque_[a];
+        for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
+            f += pair_result_[q].force;
+            tq += pair_result_[q].torque_i;
+        }
+        for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
+            const std::uint32_t q = nbr_.pair_by_j[s];
+            f -= pair_result_[q].force;
+            tq += pair_result_[q].torque_j;
+        }
+        p.force[a] = f;
+        p.torque[a] = tq;
+    }
+    pp_contacts_ = 0;
+    wall_touches_ = 0;
+    for (int t = 0; t < nt; ++t) {
+        pp_contacts_ += pp_count[static_cast<std::size_t>(t)];
+        wall_touches_ += wall_count[static_cast<std::size_t>(t)];
+    }
+    forces_valid_ = true;
+}
+
+double World::kinetic_energy() const {
+    const auto& p = particles;
+    double e = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        e += 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] + p.omega[i].squaredNorm() / p.inv_inertia[i]);
+    return e;
+}
+
+}  // namespace sinterdem

@@ -1,0 +1,148 @@
+#pragma once
+// The world: particles, walls, contact laws, and the named stages of one time step.
+//
+// One step, in this order (each stage is timed):
+//   1. insert_delete  user stages that add or remove particles (insertion, sinks)
+//   2. move_walls     advance each wall's rigid motion
+//   3. kick_drift     first half of velocity Verlet: v += dt/2 F/m, w += dt/2 T/I, x += dt v
+//   4. neighbours     rebuild cell grid, pair list and wall candidates only when some
+//                     particle (or wall) moved more than half the skin; particles are
+//                     re-sorted along a Morton curve at each rebuild
+//   5. contacts       fill contact batches from pairs and wall candidates, run the
+//                     laws' effects over them, and sum forces per particle in a fixed
+//                     order (bitwise identical for any thread count)
+//   6. kick           second half of velocity Verlet with the new forces
+//   7. observe        user stages that read the state (probes, writers)
+// DESIGN.md names a single Integrate stage after Contacts; velocity Verlet needs its
+// first half before the forces are evaluated at the new positions, hence 3 and 6.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/contact_model.hpp"
+#include "core/neighbour_list.hpp"
+#include "core/particles.hpp"
+#include "core/wall.hpp"
+
+namespace sinterdem {
+
+// A run that cannot go on (NaN, runaway particle): names the step and the particle.
+class SimulationError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+enum class Stage { insert_delete, move_walls, kick_drift, neighbours, contacts, kick, observe };
+inline constexpr int stage_count = 7;
+const char* stage_name(Stage s);
+
+class World {
+public:
+    using Hook = std::function<void(World&)>;
+
+    Particles particles;
+    Vec3 gravity = Vec3(0, 0, -9.81);  // m/s^2
+    double dt = 1e-5;                  // s
+    double time = 0;                   // s
+    std::uint64_t steps = 0;
+    double skin = 1e-3;  // m, Verlet skin of pair lists and wall candidates
+    int threads = 1;
+    std::vector<Hook> insert_delete_stage;
+    std::vector<Hook> observe_stage;
+
+    void set_particle_model(std::shared_ptr<const ContactModel> model);
+    // Adds a wall with its own contact law (nullptr: the particles' law). Returns its index.
+    int add_wall(std::unique_ptr<Wall> wall, std::shared_ptr<const ContactModel> model = nullptr);
+    const Wall& wall(int k) const { return *walls_[static_cast<std::size_t>(k)].wall; }
+    Wall& wall(int k) { return *walls_[static_cast<std::size_t>(k)].wall; }
+    int wall_count() const { return static_cast<int>(walls_.size()); }
+
+    // The shortest contact duration for particles down to min_mass, over all laws.
+    ContactTime contact_time(double min_mass) const;
+    // Throws InputError if dt exceeds contact_time / min_steps_per_contact.
+    void check_time_step(double min_mass) const;
+    static constexpr double min_steps_per_contact = 10;   // dt <= t_c / 10 is accepted
+    static constexpr double auto_steps_per_contact = 50;  // dt = "auto" is t_c / 50
+
+    void step();
+    void run(std::uint64_t n) {
+        for (std::uint64_t k = 0; k < n; ++k) step();
+    }
+
+    // Removes the flagged particles, keeping the contact history of the others.
+    void remove_particles(const std::vector<char>& flag);
+
+    // Diagnostics.
+    std::uint64_t rebuilds() const { return rebuilds_; }
+    std::size_t particle_contacts() const { return pp_contacts_; }  // touching pairs, last step
+    std::size_t wall_contacts() const { return wall_touches_; }
+    const NeighbourList& neighbours() const { return nbr_; }
+    const std::array<double, stage_count>& stage_seconds() const { return stage_seconds_; }
+    // Force the walls exert on particle i in the last step.
+    const Vec3& wall_force(std::size_t i) const { return wall_force_[i]; }
+    double kinetic_energy() const;  // translational + rotational, J
+
+    // Wall contact slots kept per particle (history of touched wall features).
+    static constexpr int wall_slots = 8;
+
+private:
+    struct WallEntry {
+        std::unique_ptr<Wall> wall;
+        std::shared_ptr<const ContactModel> model;
+        int model_index;
+    };
+    struct SavedHistory {
+        std::uint64_t key;  // low id << 32 | high id
+        bool low_is_i;
+        std::uint32_t offset;
+    };
+
+    void timed(Stage s, void (World::*stage)());
+    void insert_delete();
+    void move_walls();
+    void kick_drift();
+    void neighbours();
+    void contacts();
+    void kick();
+    void observe();
+
+    void resize_per_particle();
+    void rebuild();
+    void save_pair_history();
+    void restore_pair_history();
+    void build_wall_candidates();
+    double max_displacement() const;
+    int history_stride() const;
+
+    std::vector<WallEntry> walls_;
+    std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law
+    NeighbourList nbr_;
+    std::vector<double> pair_history_;
+    struct PairResult {
+        Vec3 force, torque_i, torque_j;
+    };
+    std::vector<PairResult> pair_result_;
+    std::vector<SavedHistory> saved_;
+    std::vector<double> saved_values_;
+    bool history_saved_ = false;
+
+    // Wall candidates per particle, compressed rows: (wall index, feature).
+    std::vector<std::uint32_t> wall_row_;
+    std::vector<std::uint32_t> wall_cand_wall_, wall_cand_feature_;
+    // Wall contact history per particle: wall_slots keys and histories each.
+    std::vector<std::uint64_t> wall_key_;
+    std::vector<double> wall_history_;
+    std::vector<Vec3> wall_force_, wall_torque_;
+
+    std::vector<Vec3> x_at_rebuild_;
+    std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
+    bool forces_valid_ = false;
+    std::uint64_t rebuilds_ = 0;
+    std::size_t pp_contacts_ = 0, wall_touches_ = 0;
+    std::array<double, stage_count> stage_seconds_{};
+};
+
+}  // namespace sinterdem
