@@ -35,8 +35,11 @@ void ContactLaw::apply(ContactBatch& batch, const StepContext& step) const {
 
 ContactTime ContactLaw::contact_time(double m_eff) const {
     ContactTime best{std::numeric_limits<double>::infinity(), "no spring"};
+    double kn = 0;
     for (const auto& e : effects_)
-        if (auto t = e.effect->contact_time(m_eff); t && t->seconds < best.seconds) best = *t;
+        if (auto k = e.effect->normal_stiffness()) kn = *k;
+    for (const auto& e : effects_)
+        if (auto t = e.effect->contact_time(m_eff, kn); t && t->seconds < best.seconds) best = *t;
     return best;
 }
 

@@ -40,8 +40,13 @@ public:
     virtual ~Effect() = default;
     virtual int history_size() const { return 0; }
     virtual void apply(ContactBatch& batch, const EffectContext& ctx) const = 0;
-    // The contact duration this effect's spring imposes, if it has one.
-    virtual std::optional<ContactTime> contact_time(double /*m_eff*/) const { return {}; }
+    // The normal stiffness, for the normal effect (other effects may scale with it).
+    virtual std::optional<double> normal_stiffness() const { return {}; }
+    // The period this effect's spring imposes on a contact of effective mass
+    // m_eff and normal stiffness kn, if it has a spring.
+    virtual std::optional<ContactTime> contact_time(double /*m_eff*/, double /*kn*/) const {
+        return {};
+    }
 };
 
 struct EffectInfo {

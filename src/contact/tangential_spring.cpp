@@ -55,7 +55,7 @@ public:
         }
     }
 
-    std::optional<ContactTime> contact_time(double m_eff) const override {
+    std::optional<ContactTime> contact_time(double m_eff, double) const override {
         // A sphere's tangential oscillation at the contact point has effective mass 2/7 m*.
         std::ostringstream cause;
         cause << "tangential_spring.stiffness = " << k_ << " N/m";

@@ -39,11 +39,14 @@ public:
             const double eta = eta_ + eta_per_sqrt_mk_ * std::sqrt(c.m_eff * k_);
             const double fn = k_ * c.overlap + eta * c.overlap_rate;
             c.fn_repulsive = fn;
+            c.kn = k_;
             c.force += fn * c.normal;
         }
     }
 
-    std::optional<ContactTime> contact_time(double m_eff) const override {
+    std::optional<double> normal_stiffness() const override { return k_; }
+
+    std::optional<ContactTime> contact_time(double m_eff, double) const override {
         std::ostringstream cause;
         cause << "voigt_normal.stiffness = " << k_ << " N/m";
         return ContactTime{std::numbers::pi * std::sqrt(m_eff / k_), cause.str()};

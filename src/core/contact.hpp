@@ -29,6 +29,7 @@ struct Contact {
     // Results, accumulated by the effects in stage order.
     double fn_repulsive = 0;  // normal force of the normal effect (spring + dashpot), N
     double fn_adhesion = 0;   // magnitude of the attractive normal force, N
+    double kn = 0;            // normal stiffness of this contact (set by the normal effect), N/m
     Vec3 force = Vec3::Zero();     // on i; the force on j is -force
     Vec3 torque_i = Vec3::Zero();  // on i, about its centre
     Vec3 torque_j = Vec3::Zero();  // on j, about its centre
@@ -48,6 +49,7 @@ struct ContactBatch {
         Contact& c = contact[size++];  // the detector fills the inputs; clear the results
         c.fn_repulsive = 0;
         c.fn_adhesion = 0;
+        c.kn = 0;
         c.force.setZero();
         c.torque_i.setZero();
         c.torque_j.setZero();

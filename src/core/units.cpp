@@ -116,6 +116,7 @@ Quantity parse_quantity(std::string_view text) {
         auto factor = rest.substr(0, end);
         rest = end == std::string_view::npos ? std::string_view{} : rest.substr(end);
         UnitDef u = parse_factor(factor, text);
+        q.has_unit = true;
         if (divide) {
             q.value /= u.factor;
             q.dimension = q.dimension / u.dim;
@@ -136,7 +137,7 @@ double parse_quantity(std::string_view text, const Dimension& expected, std::str
     } catch (const InputError& e) {
         throw InputError(std::string(what) + ": " + e.what());
     }
-    if (!(q.dimension == expected))
+    if (q.has_unit && !(q.dimension == expected))
         throw InputError(std::string(what) + ": \"" + std::string(text) + "\" is " +
                          to_string(q.dimension) + ", expected " + to_string(expected));
     return q.value;

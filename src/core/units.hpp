@@ -36,6 +36,7 @@ std::string to_string(const Dimension& d);
 struct Quantity {
     double value = 0;  // SI
     Dimension dimension;
+    bool has_unit = false;  // false: a bare number, SI in whatever dimension is expected
 };
 
 // Parses "<number> [unit expression]". Throws InputError naming the text on failure.

@@ -1,0 +1,83 @@
+// Constant adhesion, seed Eq. (3): equilibrium overlap K_n d = W + F_0 on a
+// plane, pull-off when the pull exceeds F_0, and the choice of normal force that
+// caps friction (LimitForce). Equilibria are reached with damping; the
+// tolerance 0.1% is far above the residual oscillation after 20 damping times.
+#include <gtest/gtest.h>
+
+#include "test_world.hpp"
+
+using namespace sinterdem;
+using namespace sinterdem::testing;
+
+namespace {
+
+constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81;
+
+// The sphere starts at rest with the spring balancing the adhesion alone (d = F_0/K_n).
+World adhesive(double f0, const Vec3& gravity, LimitForce limit = LimitForce::repulsive,
+               double mu = 0.3) {
+    World w = floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+                               {"adhesion", {{"force", num(f0)}}},
+                               {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
+                               {"rolling_friction", {{"coefficient", "4"}, {"lever", "particle_radius"}}}},
+                              limit),
+                          2e-5);
+    w.gravity = gravity;
+    w.particles.add(Vec3(0, 0, r - f0 / kn), Vec3::Zero(), r, rho, 0);
+    return w;
+}
+
+}  // namespace
+
+TEST(adhesion, equilibrium_overlap_on_a_plane) {
+    const double m = sphere_mass(r, rho), f0 = 2 * m * g;
+    World w = adhesive(f0, Vec3(0, 0, -g));
+    w.run(20000);
+    const double d = r - w.particles.x[0].z();
+    EXPECT_NEAR(d, (m * g + f0) / kn, 1e-3 * (m * g + f0) / kn);
+}
+
+TEST(adhesion, holds_against_a_pull_below_the_force_and_lets_go_above) {
+    const double m = sphere_mass(r, rho);
+    // Gravity pointing away from the floor pulls with m g.
+    World hold = adhesive(2 * m * g, Vec3(0, 0, g));
+    hold.run(20000);
+    EXPECT_NEAR(r - hold.particles.x[0].z(), m * g / kn, 1e-3 * m * g / kn);
+    EXPECT_EQ(hold.wall_contacts(), 1u);
+
+    World release = adhesive(0.5 * m * g, Vec3(0, 0, g));
+    release.run(20000);
+    EXPECT_EQ(release.wall_contacts(), 0u);
+    EXPECT_GT(release.particles.x[0].z(), r + 0.01);
+}
+
+TEST(adhesion, two_free_spheres_settle_at_force_over_stiffness) {
+    World w;
+    w.gravity = Vec3::Zero();
+    w.dt = 2e-5;
+    const double f0 = 0.01;
+    w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+                              {"adhesion", {{"force", num(f0)}}}}));
+    // Released from rest at twice the equilibrium overlap: the damped spring
+    // swings to no less than d = 0 and settles in between.
+    w.particles.add(Vec3(-r + f0 / kn, 0, 0), Vec3::Zero(), r, rho, 0);
+    w.particles.add(Vec3(r - f0 / kn, 0, 0), Vec3::Zero(), r, rho, 0);
+    w.run(30000);
+    const double d = 2 * r - (w.particles.x[1] - w.particles.x[0]).norm();
+    EXPECT_NEAR(d, f0 / kn, 1e-3 * f0 / kn);
+}
+
+TEST(adhesion, limit_force_choice_decides_whether_an_adhesive_block_sticks) {
+    // On an incline with tan(theta) = 0.45 > mu = 0.3 and F_0 = m g:
+    // repulsive: cap mu (m g cos + F_0) = 0.57 m g > m g sin = 0.41 m g: sticks;
+    // net:       cap mu m g cos = 0.27 m g < 0.41 m g: slides.
+    const double m = sphere_mass(r, rho), theta = std::atan(0.45);
+    const Vec3 gravity = g * Vec3(std::sin(theta), 0, -std::cos(theta));
+    World stick = adhesive(m * g, gravity, LimitForce::repulsive);
+    World slide = adhesive(m * g, gravity, LimitForce::net);
+    stick.run(25000);
+    slide.run(25000);
+    EXPECT_LT(std::abs(stick.particles.v[0].x()), 1e-4);
+    const double a = g * (std::sin(theta) - 0.3 * std::cos(theta));
+    EXPECT_NEAR(slide.particles.v[0].x(), a * slide.time, 0.02 * a * slide.time);
+}

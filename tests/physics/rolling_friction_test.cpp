@@ -1,0 +1,92 @@
+// Rolling friction, seed Eq. (5): a sphere rolling without slip on a plane under
+// a constant torque M decelerates at a = 5 M / (7 m R) and stops after
+// s = 7 m R v0^2 / (10 M). With lever R*: M = mu_r R m g, s = 7 v0^2/(10 mu_r g);
+// with the contact radius b = sqrt(R d), d = m g / K_n. Tolerance 1%: the
+// tangential spring's oscillation and the last step of the limiter shift the
+// stopping point by microns on a path of centimetres.
+#include <gtest/gtest.h>
+
+#include "test_world.hpp"
+
+using namespace sinterdem;
+using namespace sinterdem::testing;
+
+namespace {
+
+constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81, mu = 0.5;
+
+World rolling_sphere(double mu_r, const char* lever, double v0) {
+    World w = floor_world(
+        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
+             {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}}),
+        2e-5);
+    const double m = sphere_mass(r, rho);
+    w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3(v0, 0, 0), r, rho, 0);
+    w.particles.omega[0] = Vec3(0, v0 / r, 0);
+    return w;
+}
+
+double run_until_stopped(World& w) {
+    for (int s = 0; s < 2000000 && w.particles.v[0].x() > 0; ++s) w.step();
+    return w.particles.x[0].x();
+}
+
+}  // namespace
+
+TEST(rolling_on_plane, stops_at_the_distance_of_a_constant_torque_particle_radius) {
+    const double mu_r = 0.1, v0 = 0.3;
+    World w = rolling_sphere(mu_r, "particle_radius", v0);
+    const double s = 7 * v0 * v0 / (10 * mu_r * g);
+    EXPECT_NEAR(run_until_stopped(w), s, 0.01 * s);
+}
+
+TEST(rolling_on_plane, stops_at_the_distance_of_a_constant_torque_contact_radius) {
+    const double mu_r = 4.0, v0 = 0.3;  // the seed's coefficient
+    World w = rolling_sphere(mu_r, "contact_radius", v0);
+    const double m = sphere_mass(r, rho), b = std::sqrt(r * m * g / kn);
+    const double s = 7 * m * r * v0 * v0 / (10 * mu_r * b * m * g);
+    EXPECT_NEAR(run_until_stopped(w), s, 0.01 * s);
+}
+
+TEST(rolling_on_plane, sphere_at_rest_neither_creeps_nor_oscillates) {
+    World w = rolling_sphere(4.0, "contact_radius", 0.05);
+    run_until_stopped(w);
+    w.run(1000);  // let the last step of the limiter settle
+    const Vec3 x0 = w.particles.x[0];
+    double v_max = 0, w_max = 0;
+    for (int s = 0; s < 50000; ++s) {  // one second
+        w.step();
+        v_max = std::max(v_max, w.particles.v[0].norm());
+        w_max = std::max(w_max, w.particles.omega[0].norm());
+    }
+    // Creep bound: well under a micron per second, against 0.05 m/s of the roll.
+    EXPECT_LT((w.particles.x[0] - x0).norm(), 1e-7);
+    EXPECT_LT(v_max, 1e-5);
+    EXPECT_LT(w_max * r, 1e-5);
+}
+
+TEST(spinning_on_plane, constant_torque_never_reverses_the_rolling_velocity) {
+    // A sphere spinning in place on a frictionless plane feels the rolling torque
+    // alone: w falls linearly, M = mu_r R m g, and stops at t = w0 I / M. Each step
+    // removes dw = M dt / I; without the limiter the last step would overshoot by
+    // up to dw, so w must never go below zero (to round-off) and must stop within
+    // one step of the analytic time.
+    const double mu_r = 0.5, w0 = 20.0, m = sphere_mass(r, rho), inertia = 0.4 * m * r * r;
+    World w = floor_world(
+        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0"}}},
+             {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", "particle_radius"}}}}),
+        2e-5);
+    w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3::Zero(), r, rho, 0);
+    w.particles.omega[0] = Vec3(0, w0, 0);
+    const double t_stop = w0 * inertia / (mu_r * r * m * g);
+    double w_min = 1e9, t_zero = -1;
+    for (int s = 0; s < 40000; ++s) {
+        w.step();
+        w_min = std::min(w_min, w.particles.omega[0].y());
+        if (t_zero < 0 && w.particles.omega[0].y() <= 0) t_zero = w.time;
+    }
+    EXPECT_GT(w_min, -1e-12);
+    EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
+}

@@ -1,0 +1,49 @@
+#pragma once
+// Helpers for the verification tests: a world with a given law, one sphere or two.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <memory>
+#include <numbers>
+
+#include "contact/contact_law.hpp"
+#include "core/plane_wall.hpp"
+#include "core/world.hpp"
+
+namespace sinterdem::testing {
+
+inline constexpr double pi = std::numbers::pi;
+
+inline std::shared_ptr<const ContactLaw> law(const std::vector<EffectConfig>& effects,
+                                             LimitForce limit = LimitForce::repulsive) {
+    return std::make_shared<const ContactLaw>(effects, limit);
+}
+
+// A number as a parameter string, to full precision.
+inline std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+inline double sphere_mass(double r, double density) {
+    return density * 4.0 / 3.0 * pi * r * r * r;
+}
+
+// A world with one floor plane z = 0 (normal +z) and the given law, no particles yet.
+inline World floor_world(std::shared_ptr<const ContactLaw> l, double dt) {
+    World w;
+    w.dt = dt;
+    w.set_particle_model(std::move(l));
+    w.add_wall(std::make_unique<PlaneWall>("floor", Vec3::Zero(), Vec3::UnitZ()));
+    return w;
+}
+
+// Index of the particle with the given id (particles are re-sorted at rebuilds).
+inline std::size_t index_of(const World& w, std::uint32_t id) {
+    for (std::size_t i = 0; i < w.particles.size(); ++i)
+        if (w.particles.cold.id[i] == id) return i;
+    return static_cast<std::size_t>(-1);
+}
+
+}  // namespace sinterdem::testing
