@@ -1,6 +1,10 @@
 # One test binary; the tests sit in folders that mirror src/ plus physics/.
 add_executable(sinterdem_tests
   core/units_test.cpp
+  core/neighbour_list_test.cpp
+  core/determinism_test.cpp
+  contact/bad_input_test.cpp
+  physics/energy_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp

@@ -79,7 +79,7 @@ public:
     std::uint64_t rebuilds() const { return rebuilds_; }
     std::size_t particle_contacts() const { return pp_contacts_; }  // touching pairs, last step
     std::size_t wall_contacts() const { return wall_touches_; }
-    const NeighbourList& neighbours() const { return nbr_; }
+    const NeighbourList& neighbour_list() const { return nbr_; }
     const std::array<double, stage_count>& stage_seconds() const { return stage_seconds_; }
     // Force the walls exert on particle i in the last step.
     const Vec3& wall_force(std::size_t i) const { return wall_force_[i]; }

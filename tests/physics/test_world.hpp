@@ -39,6 +39,24 @@ inline World floor_world(std::shared_ptr<const ContactLaw> l, double dt) {
     return w;
 }
 
+// Adds the planes of the box [lo, hi], normals inward; `lid` adds the top face.
+inline void add_box(World& w, const Vec3& lo, const Vec3& hi, bool lid) {
+    for (int a = 0; a < 3; ++a) {
+        Vec3 n = Vec3::Zero();
+        n[a] = 1;
+        w.add_wall(std::make_unique<PlaneWall>("low" + std::to_string(a), lo, n));
+        if (a < 2 || lid) w.add_wall(std::make_unique<PlaneWall>("high" + std::to_string(a), hi, -n));
+    }
+}
+
+// The full law of the seed with the settled-bed benchmark's stiffness.
+inline std::shared_ptr<const ContactLaw> seed_law(double adhesion = 0) {
+    return law({{"voigt_normal", {{"stiffness", "2000"}, {"restitution", "0.5"}}},
+                {"adhesion", {{"force", num(adhesion)}}},
+                {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
+                {"rolling_friction", {{"coefficient", "4.0"}}}});
+}
+
 // Index of the particle with the given id (particles are re-sorted at rebuilds).
 inline std::size_t index_of(const World& w, std::uint32_t id) {
     for (std::size_t i = 0; i < w.particles.size(); ++i)

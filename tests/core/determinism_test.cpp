@@ -1,0 +1,55 @@
+// Determinism: the force sum runs in a fixed order per particle (gravity, walls,
+// pairs as i, pairs as j), independent of how the particles are split among
+// threads, so the same case gives bitwise-identical states for the same thread
+// count, and also across 1 and 2 threads (the stated tolerance is zero).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "core/insertion.hpp"
+#include "../physics/test_world.hpp"
+
+using namespace sinterdem;
+using namespace sinterdem::testing;
+
+namespace {
+
+World pour(int threads, int steps) {
+    World w;
+    w.threads = threads;
+    w.dt = 2e-5;
+    w.skin = 0.002;
+    w.set_particle_model(seed_law(0.002));
+    add_box(w, Vec3::Zero(), Vec3(0.1, 0.1, 0.3), false);
+    BoxInsertionSpec spec;
+    spec.lo = Vec3(0, 0, 0);
+    spec.hi = Vec3(0.1, 0.1, 0.2);
+    spec.sizes = {{0.004, 0.7}, {0.003, 0.3}};
+    spec.count = 1500;
+    spec.velocity = Vec3(0, 0, -0.5);
+    w.insert_delete_stage.push_back(BoxInsertion(spec));
+    w.run(static_cast<std::uint64_t>(steps));
+    return w;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+}  // namespace
+
+TEST(determinism, same_case_twice_is_bitwise_identical) {
+    World a = pour(2, 5000), b = pour(2, 5000);
+    ASSERT_EQ(a.particles.size(), 1500u);
+    EXPECT_GT(a.particle_contacts(), 300u);  // the spheres are colliding: many contacts
+    EXPECT_GT(a.wall_contacts(), 50u);
+    EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
+    EXPECT_TRUE(same_bits(a.particles.v, b.particles.v));
+    EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
+}
+
+TEST(determinism, one_and_two_threads_agree_bitwise) {
+    World a = pour(1, 5000), b = pour(2, 5000);
+    EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
+    EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
+}
