@@ -9,3 +9,17 @@ add_library(sinterdem_contact
   contact/voigt_normal.cpp contact/adhesion.cpp contact/tangential_spring.cpp
   contact/rolling_friction.cpp)
 target_link_libraries(sinterdem_contact PUBLIC sinterdem_core)
+
+# case/ reads TOML; the mesh floor (assimp, Embree, CGAL) will join it.
+add_library(sinterdem_case case/table_reader.cpp case/case.cpp)
+target_link_libraries(sinterdem_case PUBLIC sinterdem_contact PRIVATE tomlplusplus::tomlplusplus)
+
+add_library(sinterdem_analysis analysis/bed_statistics.cpp)
+target_link_libraries(sinterdem_analysis PUBLIC sinterdem_core)
+
+add_library(sinterdem_io io/atomic_file.cpp io/vtk_writer.cpp)
+target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
+
+add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp)
+target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_io CLI11::CLI11)
+set_target_properties(sinterdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

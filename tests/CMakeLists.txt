@@ -4,11 +4,19 @@ add_executable(sinterdem_tests
   core/neighbour_list_test.cpp
   core/determinism_test.cpp
   contact/bad_input_test.cpp
-  physics/energy_test.cpp
+  case/case_test.cpp
+  io/vtk_test.cpp
+  app/run_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
-  physics/adhesion_test.cpp)
-target_link_libraries(sinterdem_tests PRIVATE sinterdem_contact GTest::gtest_main)
+  physics/adhesion_test.cpp
+  physics/energy_test.cpp)
+target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_io sinterdem_analysis
+                      GTest::gtest_main)
+target_compile_definitions(sinterdem_tests PRIVATE
+  SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SINTERDEM_BINARY="$<TARGET_FILE:sinterdem>")
+add_dependencies(sinterdem_tests sinterdem)
 include(GoogleTest)
 gtest_discover_tests(sinterdem_tests DISCOVERY_TIMEOUT 60)

@@ -12,7 +12,7 @@ namespace sinterdem {
 namespace {
 
 class Adhesion : public Effect {
-public:
+  public:
     explicit Adhesion(const ParamValues& p) : f0_(p.number("force")) {}
 
     void apply(ContactBatch& batch, const EffectContext&) const override {
@@ -23,7 +23,7 @@ public:
         }
     }
 
-private:
+  private:
     double f0_;
 };
 

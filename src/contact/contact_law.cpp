@@ -19,10 +19,12 @@ ContactLaw::ContactLaw(const std::vector<EffectConfig>& effects, LimitForce limi
     }
     std::stable_sort(effects_.begin(), effects_.end(),
                      [](const Entry& a, const Entry& b) { return a.stage < b.stage; });
-    const auto normals = std::count_if(effects_.begin(), effects_.end(),
-                                       [](const Entry& e) { return e.stage == EffectStage::normal; });
-    require(normals == 1, "a contact law needs exactly one normal effect (e.g. voigt_normal), got " +
-                              std::to_string(normals));
+    const auto normals = std::count_if(effects_.begin(), effects_.end(), [](const Entry& e) {
+        return e.stage == EffectStage::normal;
+    });
+    require(normals == 1,
+            "a contact law needs exactly one normal effect (e.g. voigt_normal), got " +
+                std::to_string(normals));
     for (auto& e : effects_) {
         e.history_offset = history_size_;
         history_size_ += e.effect->history_size();

@@ -9,21 +9,22 @@
 namespace sinterdem {
 
 struct EffectConfig {
-    std::string name;    // registry name
-    ParamInput params;   // as written by the user
+    std::string name;   // registry name
+    ParamInput params;  // as written by the user
 };
 
 class ContactLaw : public ContactModel {
-public:
+  public:
     // Throws InputError: unknown effect, bad parameter, no normal effect, an effect twice.
-    ContactLaw(const std::vector<EffectConfig>& effects, LimitForce limit_force = LimitForce::repulsive);
+    ContactLaw(const std::vector<EffectConfig>& effects,
+               LimitForce limit_force = LimitForce::repulsive);
 
     int history_size() const override { return history_size_; }
     void apply(ContactBatch& batch, const StepContext& step) const override;
     ContactTime contact_time(double m_eff) const override;
     LimitForce limit_force() const { return limit_force_; }
 
-private:
+  private:
     struct Entry {
         EffectStage stage;
         std::string name;

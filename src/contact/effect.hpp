@@ -22,7 +22,8 @@ namespace sinterdem {
 enum class LimitForce { repulsive, net };
 
 inline double limit_normal_force(const Contact& c, LimitForce which) {
-    const double fn = which == LimitForce::repulsive ? c.fn_repulsive : c.fn_repulsive - c.fn_adhesion;
+    const double fn =
+        which == LimitForce::repulsive ? c.fn_repulsive : c.fn_repulsive - c.fn_adhesion;
     return fn > 0 ? fn : 0.0;
 }
 
@@ -36,7 +37,7 @@ struct EffectContext {
 enum class EffectStage { normal = 0, adhesion = 1, tangential = 2, rolling = 3 };
 
 class Effect {
-public:
+  public:
     virtual ~Effect() = default;
     virtual int history_size() const { return 0; }
     virtual void apply(ContactBatch& batch, const EffectContext& ctx) const = 0;
@@ -50,7 +51,7 @@ public:
 };
 
 struct EffectInfo {
-    std::string name;      // = file name = case keyword
+    std::string name;  // = file name = case keyword
     EffectStage stage;
     std::string equation;  // one line
     std::string source;    // where the equation comes from

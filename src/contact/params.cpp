@@ -36,7 +36,7 @@ std::string ParamSpec::describe() const {
         out << ", default " << choices[0];
         return out.str();
     }
-    out << to_string(dimension);
+    out << (dimension == dim::none ? "-" : to_string(dimension));
     if (std::isfinite(min)) out << ", " << (min_open ? "> " : ">= ") << min;
     if (std::isfinite(max)) out << ", <= " << max;
     if (default_value)

@@ -62,7 +62,7 @@ struct ParamSpec {
 using ParamInput = std::map<std::string, std::string>;
 
 class ParamValues {
-public:
+  public:
     // Checks `input` against `specs`; `owner` names the effect in errors
     // ("effect tangential_spring"). Throws InputError.
     ParamValues(const std::vector<ParamSpec>& specs, const ParamInput& input,
@@ -71,7 +71,7 @@ public:
     double number(const std::string& name) const;
     const std::string& word(const std::string& name) const;
 
-private:
+  private:
     std::map<std::string, double> numbers_;
     std::map<std::string, std::string> words_;
 };

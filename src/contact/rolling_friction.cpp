@@ -32,7 +32,7 @@ namespace sinterdem {
 namespace {
 
 class RollingFriction : public Effect {
-public:
+  public:
     explicit RollingFriction(const ParamValues& p)
         : mu_r_(p.number("coefficient")),
           contact_lever_(p.word("lever") == "contact_radius"),
@@ -91,7 +91,7 @@ public:
                            cause.str()};
     }
 
-private:
+  private:
     double mu_r_;
     bool contact_lever_;
     double stiffness_ratio_, damping_ratio_;

@@ -19,7 +19,7 @@ namespace sinterdem {
 namespace {
 
 class TangentialSpring : public Effect {
-public:
+  public:
     explicit TangentialSpring(const ParamValues& p)
         : k_(p.number("stiffness")), eta_(p.number("damping")), mu_(p.number("friction")) {}
 
@@ -62,7 +62,7 @@ public:
         return ContactTime{3.141592653589793 * std::sqrt(2.0 / 7.0 * m_eff / k_), cause.str()};
     }
 
-private:
+  private:
     double k_, eta_, mu_;
 };
 
@@ -74,9 +74,11 @@ EffectInfo tangential_spring_info() {
         EffectStage::tangential,
         "F_t = -K_t xi - eta_t v_t, |F_t| <= mu N, xi incremental and rotated",
         "seed paper Eq. (2)",
-        {ParamSpec::number("stiffness", dim::stiffness, {}, "tangential spring K_t").at_least(0, true),
+        {ParamSpec::number("stiffness", dim::stiffness, {}, "tangential spring K_t")
+             .at_least(0, true),
          ParamSpec::number("damping", dim::damping, 0.0, "tangential dashpot eta_t").at_least(0),
-         ParamSpec::number("friction", dim::none, {}, "Coulomb friction coefficient mu").at_least(0)},
+         ParamSpec::number("friction", dim::none, {}, "Coulomb friction coefficient mu")
+             .at_least(0)},
         [](const ParamValues& p) { return std::make_unique<TangentialSpring>(p); }};
 }
 

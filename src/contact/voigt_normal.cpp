@@ -20,16 +20,18 @@ namespace sinterdem {
 namespace {
 
 class VoigtNormal : public Effect {
-public:
+  public:
     explicit VoigtNormal(const ParamValues& p) : k_(p.number("stiffness")) {
         const bool has_damping = p.has("damping"), has_e = p.has("restitution");
-        require(has_damping != has_e,
-                "effect voigt_normal: give exactly one of damping (N s/m) or restitution (0 < e <= 1)");
+        require(
+            has_damping != has_e,
+            "effect voigt_normal: give exactly one of damping (N s/m) or restitution (0 < e <= 1)");
         if (has_damping) {
             eta_ = p.number("damping");
         } else {
             const double l = std::log(p.number("restitution"));
-            eta_per_sqrt_mk_ = 2 * std::abs(l) / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+            eta_per_sqrt_mk_ =
+                2 * std::abs(l) / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
         }
     }
 
@@ -52,7 +54,7 @@ public:
         return ContactTime{std::numbers::pi * std::sqrt(m_eff / k_), cause.str()};
     }
 
-private:
+  private:
     double k_;
     double eta_ = 0;              // given damping
     double eta_per_sqrt_mk_ = 0;  // from restitution
@@ -61,19 +63,20 @@ private:
 }  // namespace
 
 EffectInfo voigt_normal_info() {
-    return {"voigt_normal",
-            EffectStage::normal,
-            "F_n = K_n d + eta_n dd/dt, eta_n given or 2 sqrt(m* K_n)|ln e|/sqrt(pi^2+ln^2 e)",
-            "seed paper Eq. (1)",
-            {ParamSpec::number("stiffness", dim::stiffness, {}, "normal spring K_n").at_least(0, true),
-             ParamSpec::number("damping", dim::damping, {}, "normal dashpot eta_n")
-                 .at_least(0)
-                 .may_be_absent(),
-             ParamSpec::number("restitution", dim::none, {}, "restitution coefficient e")
-                 .at_least(0, true)
-                 .at_most(1)
-                 .may_be_absent()},
-            [](const ParamValues& p) { return std::make_unique<VoigtNormal>(p); }};
+    return {
+        "voigt_normal",
+        EffectStage::normal,
+        "F_n = K_n d + eta_n dd/dt, eta_n given or 2 sqrt(m* K_n)|ln e|/sqrt(pi^2+ln^2 e)",
+        "seed paper Eq. (1)",
+        {ParamSpec::number("stiffness", dim::stiffness, {}, "normal spring K_n").at_least(0, true),
+         ParamSpec::number("damping", dim::damping, {}, "normal dashpot eta_n")
+             .at_least(0)
+             .may_be_absent(),
+         ParamSpec::number("restitution", dim::none, {}, "restitution coefficient e")
+             .at_least(0, true)
+             .at_most(1)
+             .may_be_absent()},
+        [](const ParamValues& p) { return std::make_unique<VoigtNormal>(p); }};
 }
 
 }  // namespace sinterdem

@@ -15,22 +15,22 @@ namespace sinterdem {
 
 struct Contact {
     // Filled by the detector.
-    Vec3 normal;            // unit, from j to i
-    double overlap;         // d, m
-    double overlap_rate;    // dd/dt, m/s (> 0 while approaching)
-    Vec3 v_tangential;      // velocity of i relative to j at the contact point, tangential part
-    Vec3 omega_relative;    // omega_i - omega_j
-    double r_eff;           // R* = Ri Rj/(Ri+Rj); Ri for a wall
-    double m_eff;           // m* = mi mj/(mi+mj); mi for a wall
-    double arm_i, arm_j;    // lever arms from the centres to the contact point, m
-    double inv_inertia_sum; // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)
-    double* history;        // the law's history for this contact (zero at first touch)
+    Vec3 normal;             // unit, from j to i
+    double overlap;          // d, m
+    double overlap_rate;     // dd/dt, m/s (> 0 while approaching)
+    Vec3 v_tangential;       // velocity of i relative to j at the contact point, tangential part
+    Vec3 omega_relative;     // omega_i - omega_j
+    double r_eff;            // R* = Ri Rj/(Ri+Rj); Ri for a wall
+    double m_eff;            // m* = mi mj/(mi+mj); mi for a wall
+    double arm_i, arm_j;     // lever arms from the centres to the contact point, m
+    double inv_inertia_sum;  // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)
+    double* history;         // the law's history for this contact (zero at first touch)
 
     // Results, accumulated by the effects in stage order.
-    double fn_repulsive = 0;  // normal force of the normal effect (spring + dashpot), N
-    double fn_adhesion = 0;   // magnitude of the attractive normal force, N
-    double kn = 0;            // normal stiffness of this contact (set by the normal effect), N/m
-    Vec3 force = Vec3::Zero();     // on i; the force on j is -force
+    double fn_repulsive = 0;    // normal force of the normal effect (spring + dashpot), N
+    double fn_adhesion = 0;     // magnitude of the attractive normal force, N
+    double kn = 0;              // normal stiffness of this contact (set by the normal effect), N/m
+    Vec3 force = Vec3::Zero();  // on i; the force on j is -force
     Vec3 torque_i = Vec3::Zero();  // on i, about its centre
     Vec3 torque_j = Vec3::Zero();  // on j, about its centre
 };

@@ -13,7 +13,7 @@ struct ContactTime {
 };
 
 class ContactModel {
-public:
+  public:
     virtual ~ContactModel() = default;
     // Doubles of history kept per contact. History is zero at first touch and is
     // antisymmetric: when i and j swap roles, every entry changes sign.

@@ -6,7 +6,7 @@
 namespace sinterdem {
 
 class InputError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

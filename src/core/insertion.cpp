@@ -15,6 +15,8 @@ BoxInsertion::BoxInsertion(BoxInsertionSpec spec) : spec_(std::move(spec)), rand
     require(!spec_.sizes.empty(), "insertion " + n + ": no sizes given");
     require(spec_.density > 0 && std::isfinite(spec_.density),
             "insertion " + n + ": density must be positive, got " + std::to_string(spec_.density));
+    require(spec_.every >= 0 && std::isfinite(spec_.every),
+            "insertion " + n + ": every must be >= 0, got " + std::to_string(spec_.every));
     require(spec_.rate >= 0 && std::isfinite(spec_.rate),
             "insertion " + n + ": rate must be >= 0, got " + std::to_string(spec_.rate));
     require(spec_.lo.allFinite() && spec_.hi.allFinite() && spec_.velocity.allFinite(),
@@ -24,8 +26,9 @@ BoxInsertion::BoxInsertion(BoxInsertionSpec spec) : spec_(std::move(spec)), rand
         require(s.radius > 0 && std::isfinite(s.radius),
                 "insertion " + n + ": particle radius must be positive, got " +
                     std::to_string(s.radius));
-        require(s.fraction >= 0 && std::isfinite(s.fraction),
-                "insertion " + n + ": size fraction must be >= 0, got " + std::to_string(s.fraction));
+        require(
+            s.fraction >= 0 && std::isfinite(s.fraction),
+            "insertion " + n + ": size fraction must be >= 0, got " + std::to_string(s.fraction));
         const double diameter = 2 * s.radius;
         require(((spec_.hi - spec_.lo).array() > diameter).all(),
                 "insertion " + n + ": the region is smaller than a particle of diameter " +
@@ -53,6 +56,8 @@ double BoxInsertion::smallest_mass() const {
 
 void BoxInsertion::operator()(World& world) {
     if (world.time < spec_.start || inserted_ >= spec_.count) return;
+    if (next_event_ >= 0 && world.time < next_event_) return;
+    next_event_ = std::max(world.time, spec_.start) + spec_.every;
     std::uint64_t target = spec_.count;
     if (spec_.rate > 0)
         target = std::min<std::uint64_t>(
@@ -80,7 +85,8 @@ void BoxInsertion::operator()(World& world) {
         for (std::int64_t dz = -1; dz <= 1; ++dz)
             for (std::int64_t dy = -1; dy <= 1; ++dy)
                 for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                    const std::int64_t k = ((c[0] + dx) & 0x1fffff) | ((c[1] + dy) & 0x1fffff) << 21 |
+                    const std::int64_t k = ((c[0] + dx) & 0x1fffff) |
+                                           ((c[1] + dy) & 0x1fffff) << 21 |
                                            ((c[2] + dz) & 0x1fffff) << 42;
                     auto it = grid.find(k);
                     if (it == grid.end()) continue;

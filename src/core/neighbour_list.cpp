@@ -79,7 +79,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
     {
         std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-        for (std::size_t k = 0; k < n; ++k) in_cell[fill[cell_index[k]]++] = static_cast<std::uint32_t>(k);
+        for (std::size_t k = 0; k < n; ++k)
+            in_cell[fill[cell_index[k]]++] = static_cast<std::uint32_t>(k);
     }
 
     // Each thread lists the pairs of its own range of i, in index order.

@@ -32,7 +32,8 @@ struct NeighbourList {
     std::vector<std::uint32_t> row;  // pairs of particle i are [row[i], row[i+1])
     std::vector<std::uint32_t> j;    // partner of each pair
     std::vector<std::uint32_t> i;    // owner of each pair
-    std::vector<std::uint32_t> trow;  // pairs where particle k is j: pair_by_j[trow[k] .. trow[k+1])
+    std::vector<std::uint32_t>
+        trow;  // pairs where particle k is j: pair_by_j[trow[k] .. trow[k+1])
     std::vector<std::uint32_t> pair_by_j;
 
     std::size_t pairs() const { return j.size(); }

@@ -10,7 +10,8 @@ namespace sinterdem {
 
 std::uint32_t Particles::add(const Vec3& position, const Vec3& velocity, double r, double density,
                              double time, std::uint16_t material) {
-    require(std::isfinite(r) && r > 0, "particle radius must be positive, got " + std::to_string(r));
+    require(std::isfinite(r) && r > 0,
+            "particle radius must be positive, got " + std::to_string(r));
     require(std::isfinite(density) && density > 0,
             "particle density must be positive, got " + std::to_string(density));
     require(position.allFinite() && velocity.allFinite(),

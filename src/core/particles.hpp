@@ -17,14 +17,14 @@ struct ParticleCold {
 };
 
 class Particles {
-public:
+  public:
     // Hot data, index i is one particle.
-    std::vector<Vec3> x;         // position, m
-    std::vector<Vec3> v;         // velocity, m/s
-    std::vector<Vec3> omega;     // angular velocity, rad/s
-    std::vector<Vec3> force;     // total force of the current step, N
-    std::vector<Vec3> torque;    // total torque about the centre, N m
-    std::vector<double> radius;  // m
+    std::vector<Vec3> x;              // position, m
+    std::vector<Vec3> v;              // velocity, m/s
+    std::vector<Vec3> omega;          // angular velocity, rad/s
+    std::vector<Vec3> force;          // total force of the current step, N
+    std::vector<Vec3> torque;         // total torque about the centre, N m
+    std::vector<double> radius;       // m
     std::vector<double> inv_mass;     // 1/kg
     std::vector<double> inv_inertia;  // 1/(kg m^2), solid sphere I = 2/5 m r^2
 
@@ -47,7 +47,7 @@ public:
     std::uint32_t next_id() const { return next_id_; }
     void set_next_id(std::uint32_t id) { next_id_ = id; }
 
-private:
+  private:
     std::uint32_t next_id_ = 0;
 };
 

@@ -6,7 +6,7 @@
 namespace sinterdem {
 
 class PlaneWall : public Wall {
-public:
+  public:
     // Throws InputError if the normal is zero or not finite.
     PlaneWall(std::string name, const Vec3& point, const Vec3& normal,
               const Vec3& surface_velocity = Vec3::Zero());
@@ -17,7 +17,7 @@ public:
     Vec3 velocity_at(const Vec3&) const override { return surface_velocity_; }
     double distance(const Vec3& x) const { return (x - point_).dot(normal_); }
 
-private:
+  private:
     std::string name_;
     Vec3 point_, normal_, surface_velocity_;
 };

@@ -6,7 +6,7 @@
 namespace sinterdem {
 
 class Random {
-public:
+  public:
     explicit Random(std::uint64_t seed) : state_(seed) {}
     std::uint64_t next() {
         std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
@@ -20,7 +20,7 @@ public:
     std::uint64_t state() const { return state_; }
     void set_state(std::uint64_t s) { state_ = s; }
 
-private:
+  private:
     std::uint64_t state_;
 };
 

@@ -17,20 +17,34 @@ struct UnitDef {
 
 const std::map<std::string, UnitDef, std::less<>>& unit_table() {
     static const std::map<std::string, UnitDef, std::less<>> table = {
-        {"m", {1.0, dim::length}},        {"mm", {1e-3, dim::length}},
-        {"cm", {1e-2, dim::length}},      {"um", {1e-6, dim::length}},
-        {"km", {1e3, dim::length}},       {"kg", {1.0, dim::mass}},
-        {"g", {1e-3, dim::mass}},         {"t", {1e3, dim::mass}},
-        {"s", {1.0, dim::time}},          {"ms", {1e-3, dim::time}},
-        {"us", {1e-6, dim::time}},        {"min", {60.0, dim::time}},
-        {"h", {3600.0, dim::time}},       {"Hz", {1.0, dim::rate}},
-        {"N", {1.0, dim::force}},         {"mN", {1e-3, dim::force}},
-        {"uN", {1e-6, dim::force}},       {"kN", {1e3, dim::force}},
-        {"Pa", {1.0, {1, -1, -2}}},       {"kPa", {1e3, {1, -1, -2}}},
-        {"MPa", {1e6, {1, -1, -2}}},      {"GPa", {1e9, {1, -1, -2}}},
-        {"J", {1.0, {1, 2, -2}}},         {"mJ", {1e-3, {1, 2, -2}}},
-        {"rad", {1.0, dim::none}},        {"deg", {std::numbers::pi / 180.0, dim::none}},
-        {"rpm", {2.0 * std::numbers::pi / 60.0, dim::rate}}, {"1", {1.0, dim::none}},
+        {"m", {1.0, dim::length}},
+        {"mm", {1e-3, dim::length}},
+        {"cm", {1e-2, dim::length}},
+        {"um", {1e-6, dim::length}},
+        {"km", {1e3, dim::length}},
+        {"kg", {1.0, dim::mass}},
+        {"g", {1e-3, dim::mass}},
+        {"t", {1e3, dim::mass}},
+        {"s", {1.0, dim::time}},
+        {"ms", {1e-3, dim::time}},
+        {"us", {1e-6, dim::time}},
+        {"min", {60.0, dim::time}},
+        {"h", {3600.0, dim::time}},
+        {"Hz", {1.0, dim::rate}},
+        {"N", {1.0, dim::force}},
+        {"mN", {1e-3, dim::force}},
+        {"uN", {1e-6, dim::force}},
+        {"kN", {1e3, dim::force}},
+        {"Pa", {1.0, {1, -1, -2}}},
+        {"kPa", {1e3, {1, -1, -2}}},
+        {"MPa", {1e6, {1, -1, -2}}},
+        {"GPa", {1e9, {1, -1, -2}}},
+        {"J", {1.0, {1, 2, -2}}},
+        {"mJ", {1e-3, {1, 2, -2}}},
+        {"rad", {1.0, dim::none}},
+        {"deg", {std::numbers::pi / 180.0, dim::none}},
+        {"rpm", {2.0 * std::numbers::pi / 60.0, dim::rate}},
+        {"1", {1.0, dim::none}},
     };
     return table;
 }
@@ -69,10 +83,17 @@ std::string to_string(const Dimension& d) {
         const char* name;
     };
     static const Named named[] = {
-        {dim::length, "m"},         {dim::mass, "kg"},       {dim::time, "s"},
-        {dim::velocity, "m/s"},     {dim::acceleration, "m/s^2"}, {dim::force, "N"},
-        {dim::stiffness, "N/m"},    {dim::damping, "N s/m"}, {dim::density, "kg/m^3"},
-        {dim::mass_rate, "kg/s"},   {dim::rate, "1/s"},
+        {dim::length, "m"},
+        {dim::mass, "kg"},
+        {dim::time, "s"},
+        {dim::velocity, "m/s"},
+        {dim::acceleration, "m/s^2"},
+        {dim::force, "N"},
+        {dim::stiffness, "N/m"},
+        {dim::damping, "N s/m"},
+        {dim::density, "kg/m^3"},
+        {dim::mass_rate, "kg/s"},
+        {dim::rate, "1/s"},
     };
     for (const auto& n : named)
         if (n.d == d) return n.name;

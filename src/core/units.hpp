@@ -23,11 +23,11 @@ inline constexpr Dimension time{0, 0, 1};
 inline constexpr Dimension velocity{0, 1, -1};
 inline constexpr Dimension acceleration{0, 1, -2};
 inline constexpr Dimension force{1, 1, -2};
-inline constexpr Dimension stiffness{1, 0, -2};     // N/m
-inline constexpr Dimension damping{1, 0, -1};       // N s/m
-inline constexpr Dimension density{1, -3, 0};       // kg/m^3
-inline constexpr Dimension mass_rate{1, 0, -1};     // kg/s
-inline constexpr Dimension rate{0, 0, -1};          // 1/s
+inline constexpr Dimension stiffness{1, 0, -2};  // N/m
+inline constexpr Dimension damping{1, 0, -1};    // N s/m
+inline constexpr Dimension density{1, -3, 0};    // kg/m^3
+inline constexpr Dimension mass_rate{1, 0, -1};  // kg/s
+inline constexpr Dimension rate{0, 0, -1};       // 1/s
 }  // namespace dim
 
 // "kg m^-3"-style name of a dimension, e.g. "kg/m^3", "N/m", "m/s".

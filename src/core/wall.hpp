@@ -21,7 +21,7 @@ struct WallTouch {
 };
 
 class Wall {
-public:
+  public:
     virtual ~Wall() = default;
     virtual const std::string& name() const = 0;
     // Appends the features within `range` of point x.

@@ -17,7 +17,8 @@ constexpr std::uint64_t empty_key = std::numeric_limits<std::uint64_t>::max();
 
 // Copies the strided per-particle blocks of `a` into the new particle order.
 template <class T>
-void permute_blocks(std::vector<T>& a, std::size_t stride, const std::vector<std::uint32_t>& order) {
+void permute_blocks(std::vector<T>& a, std::size_t stride,
+                    const std::vector<std::uint32_t>& order) {
     if (stride == 0) return;
     std::vector<T> out(a.size());
     for (std::size_t k = 0; k < order.size(); ++k)
@@ -211,7 +212,8 @@ void World::neighbours() {
     bool need = !forces_valid_ || n != n_at_rebuild_;
     if (!need) {
         double wall_moved = 0;
-        for (const auto& w : walls_) wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
+        for (const auto& w : walls_)
+            wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
         need = max_displacement() + wall_moved > 0.5 * skin;
     }
     if (need) rebuild();
@@ -221,7 +223,8 @@ void World::save_pair_history() {
     if (history_saved_) return;
     saved_.clear();
     saved_values_.clear();
-    const std::size_t h = models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h =
+        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
     const auto& id = particles.cold.id;
     for (std::size_t q = 0; q < nbr_.pairs() && h > 0; ++q) {
         const double* v = &pair_history_[q * h];
@@ -245,9 +248,9 @@ void World::restore_pair_history() {
         for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
             const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
             const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-            auto it = std::lower_bound(
-                saved_.begin(), saved_.end(), key,
-                [](const SavedHistory& s, std::uint64_t k) { return s.key < k; });
+            auto it =
+                std::lower_bound(saved_.begin(), saved_.end(), key,
+                                 [](const SavedHistory& s, std::uint64_t k) { return s.key < k; });
             if (it == saved_.end() || it->key != key) continue;
             const double sign = (it->low_is_i == (a < b)) ? 1.0 : -1.0;
             for (std::size_t e = 0; e < h; ++e)
@@ -396,9 +399,8 @@ void World::contacts() {
                 const std::uint32_t w = wall_cand_wall_[k];
                 std::uint32_t e = k;
                 while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
-                walls_[w].wall->touches(xa, ra,
-                                        std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
-                                        touches);
+                walls_[w].wall->touches(
+                    xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k), touches);
                 touch_wall.resize(touches.size(), static_cast<int>(w));
                 k = e;
             }
@@ -447,7 +449,8 @@ void World::contacts() {
                 c.overlap = tw.overlap;
                 c.arm_i = ra - tw.overlap;
                 c.arm_j = 0;
-                const Vec3 v_rel = va - c.arm_i * wa.cross(c.normal) - we.wall->velocity_at(tw.point);
+                const Vec3 v_rel =
+                    va - c.arm_i * wa.cross(c.normal) - we.wall->velocity_at(tw.point);
                 const double vn = v_rel.dot(c.normal);
                 c.overlap_rate = -vn;
                 c.v_tangential = v_rel - vn * c.normal;
@@ -502,7 +505,8 @@ double World::kinetic_energy() const {
     const auto& p = particles;
     double e = 0;
     for (std::size_t i = 0; i < p.size(); ++i)
-        e += 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] + p.omega[i].squaredNorm() / p.inv_inertia[i]);
+        e += 0.5 *
+             (p.v[i].squaredNorm() / p.inv_mass[i] + p.omega[i].squaredNorm() / p.inv_inertia[i]);
     return e;
 }
 

@@ -31,7 +31,7 @@ namespace sinterdem {
 
 // A run that cannot go on (NaN, runaway particle): names the step and the particle.
 class SimulationError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -40,7 +40,7 @@ inline constexpr int stage_count = 7;
 const char* stage_name(Stage s);
 
 class World {
-public:
+  public:
     using Hook = std::function<void(World&)>;
 
     Particles particles;
@@ -88,7 +88,7 @@ public:
     // Wall contact slots kept per particle (history of touched wall features).
     static constexpr int wall_slots = 8;
 
-private:
+  private:
     struct WallEntry {
         std::unique_ptr<Wall> wall;
         std::shared_ptr<const ContactModel> model;

@@ -1,10 +1,10 @@
 // Invalid physical values give an InputError naming the value; no crash, no NaN.
 #include <gtest/gtest.h>
 
+#include "../physics/test_world.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/insertion.hpp"
-#include "../physics/test_world.hpp"
 
 using namespace sinterdem;
 using namespace sinterdem::testing;
@@ -25,20 +25,28 @@ std::string error_of(Fn&& fn) {
 }  // namespace
 
 TEST(bad_input, negative_friction_names_the_parameter) {
-    auto m = error_of([] { law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", "0.5"}}},
-                                {"tangential_spring", {{"stiffness", "1"}, {"friction", "-0.1"}}}}); });
+    auto m = error_of([] {
+        law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", "0.5"}}},
+             {"tangential_spring", {{"stiffness", "1"}, {"friction", "-0.1"}}}});
+    });
     EXPECT_NE(m.find("tangential_spring.friction"), std::string::npos) << m;
 }
 
 TEST(bad_input, restitution_outside_zero_one) {
     for (const char* e : {"1.5", "0", "-0.2"}) {
-        auto m = error_of([&] { law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", e}}}}); });
+        auto m = error_of([&] {
+            law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", e}}}});
+        });
         EXPECT_NE(m.find("voigt_normal.restitution"), std::string::npos) << m;
     }
 }
 
 TEST(bad_input, damping_and_restitution_together_or_neither) {
-    EXPECT_NE(error_of([] { law({{"voigt_normal", {{"stiffness", "1"}, {"restitution", "0.5"}, {"damping", "1"}}}}); }), "");
+    EXPECT_NE(
+        error_of([] {
+            law({{"voigt_normal", {{"stiffness", "1"}, {"restitution", "0.5"}, {"damping", "1"}}}});
+        }),
+        "");
     EXPECT_NE(error_of([] { law({{"voigt_normal", {{"stiffness", "1"}}}}); }), "");
 }
 
@@ -50,7 +58,9 @@ TEST(bad_input, unknown_effect_and_parameter_suggest_the_nearest) {
 }
 
 TEST(bad_input, wrong_unit_on_a_parameter) {
-    auto m = error_of([] { law({{"voigt_normal", {{"stiffness", "2000 N"}, {"restitution", "0.5"}}}}); });
+    auto m = error_of([] {
+        law({{"voigt_normal", {{"stiffness", "2000 N"}, {"restitution", "0.5"}}}});
+    });
     EXPECT_NE(m.find("expected N/m"), std::string::npos) << m;
 }
 
@@ -84,7 +94,8 @@ TEST(time_step, too_large_names_run_dt_and_the_stiffness) {
 }
 
 TEST(time_step, contact_time_is_the_voigt_period_of_the_lightest_pair) {
-    World w = floor_world(law({{"voigt_normal", {{"stiffness", "2000"}, {"restitution", "1"}}}}), 1e-5);
+    World w =
+        floor_world(law({{"voigt_normal", {{"stiffness", "2000"}, {"restitution", "1"}}}}), 1e-5);
     const double m = sphere_mass(0.004, 2500);
     // Two equal spheres (m* = m/2) have a shorter contact than one on a wall (m* = m).
     EXPECT_NEAR(w.contact_time(m).seconds, pi * std::sqrt(0.5 * m / 2000), 1e-12);

@@ -6,8 +6,8 @@
 
 #include <cstring>
 
-#include "core/insertion.hpp"
 #include "../physics/test_world.hpp"
+#include "core/insertion.hpp"
 
 using namespace sinterdem;
 using namespace sinterdem::testing;

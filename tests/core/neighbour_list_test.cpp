@@ -7,8 +7,8 @@
 
 #include <set>
 
-#include "core/insertion.hpp"
 #include "../physics/test_world.hpp"
+#include "core/insertion.hpp"
 
 using namespace sinterdem;
 using namespace sinterdem::testing;
@@ -31,8 +31,8 @@ TEST(neighbour_list, matches_brute_force_with_skin) {
     for (std::uint32_t a = 0; a < p.size(); ++a)
         for (std::uint32_t b = a + 1; b < p.size(); ++b)
             if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b] + w.skin - 1e-9)
-                expected.insert({std::min(p.cold.id[a], p.cold.id[b]),
-                                 std::max(p.cold.id[a], p.cold.id[b])});
+                expected.insert(
+                    {std::min(p.cold.id[a], p.cold.id[b]), std::max(p.cold.id[a], p.cold.id[b])});
     const auto& nb = w.neighbour_list();
     for (std::size_t q = 0; q < nb.pairs(); ++q) {
         auto a = p.cold.id[nb.i[q]], b = p.cold.id[nb.j[q]];

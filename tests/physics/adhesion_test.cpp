@@ -16,12 +16,13 @@ constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81;
 // The sphere starts at rest with the spring balancing the adhesion alone (d = F_0/K_n).
 World adhesive(double f0, const Vec3& gravity, LimitForce limit = LimitForce::repulsive,
                double mu = 0.3) {
-    World w = floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
-                               {"adhesion", {{"force", num(f0)}}},
-                               {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
-                               {"rolling_friction", {{"coefficient", "4"}, {"lever", "particle_radius"}}}},
-                              limit),
-                          2e-5);
+    World w = floor_world(
+        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+             {"adhesion", {{"force", num(f0)}}},
+             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
+             {"rolling_friction", {{"coefficient", "4"}, {"lever", "particle_radius"}}}},
+            limit),
+        2e-5);
     w.gravity = gravity;
     w.particles.add(Vec3(0, 0, r - f0 / kn), Vec3::Zero(), r, rho, 0);
     return w;

@@ -21,13 +21,15 @@ double elastic_energy(const World& w) {
     double e = 0;
     const auto& nb = w.neighbour_list();
     for (std::size_t q = 0; q < nb.pairs(); ++q) {
-        const double d = p.radius[nb.i[q]] + p.radius[nb.j[q]] - (p.x[nb.i[q]] - p.x[nb.j[q]]).norm();
+        const double d =
+            p.radius[nb.i[q]] + p.radius[nb.j[q]] - (p.x[nb.i[q]] - p.x[nb.j[q]]).norm();
         if (d > 0) e += 0.5 * k * d * d;
     }
     const Vec3 lo(0, 0, 0), hi(0.05, 0.05, 0.05);
     for (std::size_t i = 0; i < p.size(); ++i)
         for (int a = 0; a < 3; ++a) {
-            const double d1 = p.radius[i] - (p.x[i][a] - lo[a]), d2 = p.radius[i] - (hi[a] - p.x[i][a]);
+            const double d1 = p.radius[i] - (p.x[i][a] - lo[a]),
+                         d2 = p.radius[i] - (hi[a] - p.x[i][a]);
             if (d1 > 0) e += 0.5 * k * d1 * d1;
             if (d2 > 0) e += 0.5 * k * d2 * d2;
         }
@@ -50,7 +52,8 @@ TEST(energy_conservation, elastic_gas_in_a_box_does_not_drift) {
     fill(w);
     ASSERT_EQ(w.particles.size(), 300u);
     Random rnd(7);
-    for (auto& v : w.particles.v) v = Vec3(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1));
+    for (auto& v : w.particles.v)
+        v = Vec3(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1));
     const double m_min = sphere_mass(0.002, 2500);
     w.dt = w.contact_time(m_min).seconds / 50;
     w.step();

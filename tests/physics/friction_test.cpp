@@ -15,7 +15,8 @@ namespace {
 
 constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81;
 
-std::vector<EffectConfig> frictional(double mu, double mu_r = 0, const char* lever = "contact_radius") {
+std::vector<EffectConfig> frictional(double mu, double mu_r = 0,
+                                     const char* lever = "contact_radius") {
     std::vector<EffectConfig> e = {
         {"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
         {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}}};
@@ -25,7 +26,8 @@ std::vector<EffectConfig> frictional(double mu, double mu_r = 0, const char* lev
 
 // A sphere resting on the floor at its static overlap, gravity tilted by theta
 // about y (equivalent to an incline of angle theta).
-World on_floor(const std::vector<EffectConfig>& effects, double theta, const Vec3& v0, const Vec3& w0) {
+World on_floor(const std::vector<EffectConfig>& effects, double theta, const Vec3& v0,
+               const Vec3& w0) {
     World w = floor_world(law(effects), 2e-5);
     w.gravity = g * Vec3(std::sin(theta), 0, -std::cos(theta));
     const double m = sphere_mass(r, rho);
@@ -85,8 +87,8 @@ TEST(block_on_incline, sticks_below_the_friction_angle_when_rolling_is_blocked) 
     EXPECT_LT(stick.particles.v[0].norm(), 1e-6);
 
     const double theta = std::atan(1.2 * mu);
-    World slide = on_floor(frictional(mu, 4.0, "particle_radius"), theta, Vec3::Zero(),
-                           Vec3::Zero());
+    World slide =
+        on_floor(frictional(mu, 4.0, "particle_radius"), theta, Vec3::Zero(), Vec3::Zero());
     slide.run(25000);
     const double a = g * (std::sin(theta) - mu * std::cos(theta));
     EXPECT_NEAR(slide.particles.v[0].x(), a * slide.time, 0.01 * a * slide.time);
@@ -99,9 +101,10 @@ TEST(oblique_impact, gross_sliding_rebound_and_spin) {
     // J_t times the lever r - d over I: stiff contacts keep the overlap d below
     // 0.2% of r, which is added to the tolerance on the spin.
     const double mu = 0.1, vn = 1.0, vt = 3.0, e = 1.0, k = 1e7;
-    World w = floor_world(law({{"voigt_normal", {{"stiffness", num(k)}, {"restitution", num(e)}}},
-                               {"tangential_spring", {{"stiffness", num(k / 2)}, {"friction", num(mu)}}}}),
-                          2e-7);
+    World w = floor_world(
+        law({{"voigt_normal", {{"stiffness", num(k)}, {"restitution", num(e)}}},
+             {"tangential_spring", {{"stiffness", num(k / 2)}, {"friction", num(mu)}}}}),
+        2e-7);
     w.gravity = Vec3::Zero();
     w.particles.add(Vec3(0, 0, r + 1e-4), Vec3(vt, 0, -vn), r, rho, 0);
     bool touched = false;

@@ -30,8 +30,7 @@ Impact two_spheres(double e, double k, double r, double v) {
     World w;
     w.gravity = Vec3::Zero();
     w.dt = voigt_duration(k, m_eff, e) / 200;
-    w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(k)},
-                                                {"restitution", num(e)}}}}));
+    w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(k)}, {"restitution", num(e)}}}}));
     w.particles.add(Vec3(-r - 0.0005, 0, 0), Vec3(v, 0, 0), r, 2500, 0);
     w.particles.add(Vec3(r + 0.0005, 0, 0), Vec3(-v, 0, 0), r, 2500, 0);
     int in_contact = 0;
@@ -49,8 +48,7 @@ Impact two_spheres(double e, double k, double r, double v) {
 
 Impact sphere_on_plane(double e, double k, double r, double v) {
     const double m = sphere_mass(r, 2500);
-    World w = floor_world(law({{"voigt_normal", {{"stiffness", num(k)},
-                                                 {"restitution", num(e)}}}}),
+    World w = floor_world(law({{"voigt_normal", {{"stiffness", num(k)}, {"restitution", num(e)}}}}),
                           voigt_duration(k, m, e) / 200);
     w.gravity = Vec3::Zero();
     w.particles.add(Vec3(0, 0, r + 0.0005), Vec3(0, 0, -v), r, 2500, 0);
@@ -58,7 +56,8 @@ Impact sphere_on_plane(double e, double k, double r, double v) {
     for (int s = 0; s < 20000; ++s) {
         w.step();
         in_contact += w.wall_contacts() > 0;
-        if (in_contact && w.wall_contacts() == 0) return {w.particles.v[0].z() / v, in_contact * w.dt};
+        if (in_contact && w.wall_contacts() == 0)
+            return {w.particles.v[0].z() / v, in_contact * w.dt};
     }
     return {-1, -1};
 }
@@ -90,8 +89,7 @@ TEST(sphere_on_plane_restitution, given_damping_equals_restitution_form) {
     const double k = 1e5, r = 0.008, e = 0.5, m = sphere_mass(r, 2500);
     const double l = std::log(e);
     const double eta = 2 * std::sqrt(m * k) * std::abs(l) / std::sqrt(pi * pi + l * l);
-    World w = floor_world(law({{"voigt_normal", {{"stiffness", "1e5"},
-                                                 {"damping", num(eta)}}}}),
+    World w = floor_world(law({{"voigt_normal", {{"stiffness", "1e5"}, {"damping", num(eta)}}}}),
                           voigt_duration(k, m, e) / 200);
     w.gravity = Vec3::Zero();
     w.particles.add(Vec3(0, 0, r + 0.0005), Vec3(0, 0, -1), r, 2500, 0);

@@ -16,11 +16,11 @@ namespace {
 constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81, mu = 0.5;
 
 World rolling_sphere(double mu_r, const char* lever, double v0) {
-    World w = floor_world(
-        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
-             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
-             {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}}),
-        2e-5);
+    World w =
+        floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+                         {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
+                         {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}}),
+                    2e-5);
     const double m = sphere_mass(r, rho);
     w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3(v0, 0, 0), r, rho, 0);
     w.particles.omega[0] = Vec3(0, v0 / r, 0);

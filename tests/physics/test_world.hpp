@@ -2,9 +2,9 @@
 // Helpers for the verification tests: a world with a given law, one sphere or two.
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <memory>
 #include <numbers>
+#include <string>
 
 #include "contact/contact_law.hpp"
 #include "core/plane_wall.hpp"
@@ -45,16 +45,18 @@ inline void add_box(World& w, const Vec3& lo, const Vec3& hi, bool lid) {
         Vec3 n = Vec3::Zero();
         n[a] = 1;
         w.add_wall(std::make_unique<PlaneWall>("low" + std::to_string(a), lo, n));
-        if (a < 2 || lid) w.add_wall(std::make_unique<PlaneWall>("high" + std::to_string(a), hi, -n));
+        if (a < 2 || lid)
+            w.add_wall(std::make_unique<PlaneWall>("high" + std::to_string(a), hi, -n));
     }
 }
 
 // The full law of the seed with the settled-bed benchmark's stiffness.
 inline std::shared_ptr<const ContactLaw> seed_law(double adhesion = 0) {
-    return law({{"voigt_normal", {{"stiffness", "2000"}, {"restitution", "0.5"}}},
-                {"adhesion", {{"force", num(adhesion)}}},
-                {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
-                {"rolling_friction", {{"coefficient", "4.0"}}}});
+    return law(
+        {{"voigt_normal", {{"stiffness", "2000"}, {"restitution", "0.5"}}},
+         {"adhesion", {{"force", num(adhesion)}}},
+         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
+         {"rolling_friction", {{"coefficient", "4.0"}}}});
 }
 
 // Index of the particle with the given id (particles are re-sorted at rebuilds).

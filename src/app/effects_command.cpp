@@ -1,0 +1,23 @@
+// `sinterdem effects`: every contact effect with its parameters, from the registry.
+#include <cstdio>
+
+#include "app/commands.hpp"
+#include "contact/registry.hpp"
+
+namespace sinterdem {
+
+int effects_command() {
+    for (const auto& e : effect_registry()) {
+        std::printf("%s    (%s)\n    %s\n", e.name.c_str(), e.source.c_str(), e.equation.c_str());
+        for (const auto& p : e.params)
+            std::printf("    %-16s %-40s %s\n", p.name.c_str(), p.describe().c_str(),
+                        p.doc.c_str());
+        std::printf("\n");
+    }
+    std::printf(
+        "limit_force      repulsive | net, default repulsive   normal force that caps friction and "
+        "rolling\n");
+    return 0;
+}
+
+}  // namespace sinterdem

@@ -1,0 +1,49 @@
+// sinterdem: one binary, one subcommand per task. Exit 0 when done; otherwise a
+// one-line reason on stderr and a non-zero code (2 bad input, 3 the run failed,
+// 4 an I/O error).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "core/world.hpp"
+
+int main(int argc, char** argv) {
+    using namespace sinterdem;
+    CLI::App app{
+        "sinterdem: DEM of spheres among triangle-mesh equipment, for sinter-bed charging"};
+    app.require_subcommand(1);
+
+    RunOptions run;
+    auto* run_cmd = app.add_subcommand("run", "run a case file");
+    run_cmd->add_option("case", run.case_file, "the case file (TOML)")->required();
+    run_cmd->add_option("--out", run.out, "output folder (default: output.folder of the case)");
+    run_cmd->add_option("--set", run.overrides,
+                        "override a case value: --set run.duration=\"0.2 s\"");
+    run_cmd->add_flag("--force", run.force, "overwrite a non-empty output folder");
+    run_cmd->add_flag("--quiet", run.quiet, "no progress line");
+
+    auto* effects_cmd =
+        app.add_subcommand("effects", "list the contact effects and their parameters");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (*run_cmd) return run_command(run);
+        if (*effects_cmd) return effects_command();
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "sinterdem: %s\n", e.what());
+        return 2;
+    } catch (const SimulationError& e) {
+        std::fprintf(stderr, "sinterdem: %s\n", e.what());
+        return 3;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sinterdem: %s\n", e.what());
+        return 4;
+    }
+    return 0;
+}

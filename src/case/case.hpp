@@ -1,0 +1,73 @@
+#pragma once
+// A case: the TOML file read into checked, typed values (SI), and the world
+// built from it. See README.md, "Case files", for every key.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "contact/contact_law.hpp"
+#include "core/insertion.hpp"
+#include "core/world.hpp"
+
+namespace sinterdem {
+
+struct LawSpec {
+    std::vector<EffectConfig> effects;
+    LimitForce limit_force = LimitForce::repulsive;
+};
+
+struct MaterialSpec {
+    std::string name;
+    double density;  // kg/m^3
+};
+
+struct PlaneSpec {
+    std::string name;
+    Vec3 point, normal, velocity;
+    std::optional<LawSpec> law;  // none: the particles' law
+};
+
+struct RunSpec {
+    double duration = 0;       // s
+    std::optional<double> dt;  // s; none: "auto"
+    std::uint64_t seed = 1;
+    int threads = 1;
+    double skin = 0;  // m; 0: a fifth of the smallest particle radius... set on load
+    Vec3 gravity = Vec3(0, 0, -9.81);
+};
+
+struct OutputSpec {
+    std::string folder = "out";
+    double vtk_every = 0;    // s; 0: only the final state
+    double stats_every = 0;  // s; 0: every 1% of the duration
+};
+
+struct Case {
+    std::string file;
+    RunSpec run;
+    std::vector<MaterialSpec> materials;
+    LawSpec contact;
+    std::vector<PlaneSpec> walls;
+    std::vector<BoxInsertionSpec> insertions;
+    OutputSpec output;
+    std::string resolved;  // the case as TOML after the overrides
+};
+
+// Reads a case file; `overrides` are "key.path=value" (--set). Throws InputError
+// with the file, line and key.
+Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same from TOML text (for tests); `name` stands for the file in messages.
+Case parse_case(const std::string& text, const std::string& name,
+                const std::vector<std::string>& overrides = {});
+
+struct Simulation {
+    World world;
+    std::vector<std::shared_ptr<BoxInsertion>> insertions;
+    double smallest_mass = 0;  // kg, of any particle the case inserts
+};
+
+// Builds the world; resolves dt = "auto" and checks the time step.
+std::unique_ptr<Simulation> build_simulation(const Case& c);
+
+}  // namespace sinterdem

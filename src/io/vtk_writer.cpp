@@ -1,0 +1,124 @@
+#include "io/vtk_writer.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <sstream>
+
+#include "core/particles.hpp"
+#include "io/atomic_file.hpp"
+
+namespace sinterdem {
+
+int generation_colour(double birth_time) {
+    const double k = std::floor(birth_time);
+    return static_cast<int>(std::fmod(k, 3.0) + (k < 0 ? 3 : 0)) % 3;
+}
+
+namespace {
+
+// Collects appended arrays: each is a UInt64 byte count and the raw bytes.
+class Appended {
+  public:
+    template <class T>
+    std::size_t add(const std::vector<T>& values) {
+        const std::size_t offset = bytes_.size();
+        const std::uint64_t n = values.size() * sizeof(T);
+        bytes_.append(reinterpret_cast<const char*>(&n), sizeof n);
+        bytes_.append(reinterpret_cast<const char*>(values.data()), n);
+        return offset;
+    }
+    const std::string& bytes() const { return bytes_; }
+
+  private:
+    std::string bytes_;
+};
+
+struct Array {
+    const char* type;
+    const char* name;
+    int components;
+    std::size_t offset;
+};
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+    std::vector<double> out(3 * v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+        for (int k = 0; k < 3; ++k) out[3 * i + static_cast<std::size_t>(k)] = v[i][k];
+    return out;
+}
+
+void data_array(std::ostringstream& out, const Array& a) {
+    out << "        <DataArray type=\"" << a.type << "\" Name=\"" << a.name
+        << "\" NumberOfComponents=\"" << a.components << "\" format=\"appended\" offset=\""
+        << a.offset << "\"/>\n";
+}
+
+}  // namespace
+
+std::string particles_vtp(const Particles& p) {
+    const std::size_t n = p.size();
+    Appended data;
+    std::vector<Array> point_data;
+    point_data.push_back({"UInt32", "id", 1, data.add(p.cold.id)});
+    point_data.push_back({"Float64", "radius", 1, data.add(p.radius)});
+    point_data.push_back({"Float64", "velocity", 3, data.add(flatten(p.v))});
+    point_data.push_back({"Float64", "angular_velocity", 3, data.add(flatten(p.omega))});
+    point_data.push_back({"Float64", "force", 3, data.add(flatten(p.force))});
+    point_data.push_back({"Float64", "generation_time", 1, data.add(p.cold.birth_time)});
+    std::vector<std::uint8_t> colour(n), rgb(3 * n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        colour[i] = static_cast<std::uint8_t>(generation_colour(p.cold.birth_time[i]));
+        rgb[3 * i + colour[i]] = 255;
+    }
+    point_data.push_back({"UInt8", "colour", 1, data.add(colour)});
+    point_data.push_back({"UInt8", "rgb", 3, data.add(rgb)});
+    const std::size_t points = data.add(flatten(p.x));
+    std::vector<std::int64_t> connectivity(n), offsets(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        connectivity[i] = static_cast<std::int64_t>(i);
+        offsets[i] = static_cast<std::int64_t>(i + 1);
+    }
+    const std::size_t conn = data.add(connectivity), offs = data.add(offsets);
+
+    std::ostringstream out;
+    out << "<?xml version=\"1.0\"?>\n"
+        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+           "header_type=\"UInt64\">\n"
+        << "  <PolyData>\n"
+        << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfVerts=\"" << n
+        << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
+        << "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+    for (const auto& a : point_data) data_array(out, a);
+    out << "      </PointData>\n      <Points>\n";
+    data_array(out, {"Float64", "position", 3, points});
+    out << "      </Points>\n      <Verts>\n";
+    data_array(out, {"Int64", "connectivity", 1, conn});
+    data_array(out, {"Int64", "offsets", 1, offs});
+    out << "      </Verts>\n    </Piece>\n  </PolyData>\n"
+        << "  <AppendedData encoding=\"raw\">\n   _";
+    std::string text = out.str();
+    text += data.bytes();
+    text += "\n  </AppendedData>\n</VTKFile>\n";
+    return text;
+}
+
+VtkSeries::VtkSeries(std::string folder, std::string stem)
+    : folder_(std::move(folder)), stem_(std::move(stem)) {}
+
+void VtkSeries::write(const Particles& p, double time) {
+    std::ostringstream name;
+    name << stem_ << "_" << frames_.size() << ".vtp";
+    write_file_atomically(folder_ + "/" + name.str(), particles_vtp(p));
+    frames_.push_back({time, name.str()});
+    std::ostringstream pvd;
+    pvd.precision(10);
+    pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  "
+           "<Collection>\n";
+    for (const auto& f : frames_)
+        pvd << "    <DataSet timestep=\"" << f.time << "\" file=\"" << f.file << "\"/>\n";
+    pvd << "  </Collection>\n</VTKFile>\n";
+    write_file_atomically(folder_ + "/" + stem_ + ".pvd", pvd.str());
+}
+
+}  // namespace sinterdem

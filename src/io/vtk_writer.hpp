@@ -1,0 +1,35 @@
+#pragma once
+// ParaView output: the particles of each frame as VTK XML PolyData (.vtp, raw
+// appended binary) and a .pvd collection that lists the frames with their times.
+// Fields: id, radius, velocity, angular_velocity, force, generation_time,
+// colour (the seed's red/green/blue cycle of generation time, index 0-2) and rgb.
+#include <string>
+#include <vector>
+
+namespace sinterdem {
+
+class Particles;
+
+// Bytes of one .vtp file for the particles.
+std::string particles_vtp(const Particles& p);
+
+class VtkSeries {
+  public:
+    // Frames go to <folder>/<stem>_<n>.vtp and the collection to <folder>/<stem>.pvd.
+    VtkSeries(std::string folder, std::string stem);
+    void write(const Particles& p, double time);  // throws std::runtime_error on I/O failure
+    std::size_t frames() const { return frames_.size(); }
+
+  private:
+    struct Frame {
+        double time;
+        std::string file;
+    };
+    std::string folder_, stem_;
+    std::vector<Frame> frames_;
+};
+
+// The seed's colouring: red, green, blue for each second of generation time.
+int generation_colour(double birth_time);
+
+}  // namespace sinterdem

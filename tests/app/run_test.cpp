@@ -1,0 +1,71 @@
+// End to end: the sinterdem binary on a scaled-down pour, its exit codes, and
+// that a second run does not overwrite the first without --force.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& args, const fs::path& log) {
+    const std::string cmd =
+        std::string(SINTERDEM_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+const std::string small_pour = "run " + std::string(SINTERDEM_SOURCE_DIR) +
+                               "/cases/pour/pour.toml --quiet --set insertions[0].count=200 "
+                               "--set run.duration=\"0.05 s\" --set output.vtk_every=\"0.025 s\"";
+
+}  // namespace
+
+TEST(sinterdem_run, small_pour_writes_its_outputs) {
+    const fs::path dir = fs::temp_directory_path() / "sinterdem_run_test";
+    fs::remove_all(dir);
+    ASSERT_EQ(run(small_pour + " --out " + (dir / "out").string(), dir.string() + ".log"), 0)
+        << slurp(dir.string() + ".log");
+    for (const char* f :
+         {"case.resolved.toml", "stats.csv", "particles.pvd", "particles_0.vtp", "particles_1.vtp"})
+        EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+    const std::string stats = slurp(dir / "out" / "stats.csv");
+    EXPECT_NE(stats.find(",200,200,"), std::string::npos) << stats;  // all inserted
+
+    // The resolved case, given back, reproduces the run bit for bit.
+    ASSERT_EQ(run("run " + (dir / "out" / "case.resolved.toml").string() + " --quiet --out " +
+                      (dir / "again").string(),
+                  dir.string() + ".log"),
+              0)
+        << slurp(dir.string() + ".log");
+    EXPECT_EQ(slurp(dir / "out" / "particles_1.vtp"), slurp(dir / "again" / "particles_1.vtp"));
+
+    // A second run into the same folder is refused and leaves it intact.
+    const std::string before = slurp(dir / "out" / "stats.csv");
+    EXPECT_EQ(run(small_pour + " --out " + (dir / "out").string(), dir.string() + ".log"), 2);
+    EXPECT_NE(slurp(dir.string() + ".log").find("--force"), std::string::npos);
+    EXPECT_EQ(slurp(dir / "out" / "stats.csv"), before);
+    fs::remove_all(dir);
+}
+
+TEST(sinterdem_run, bad_input_exits_2_with_one_line) {
+    const fs::path log = fs::temp_directory_path() / "sinterdem_bad.log";
+    EXPECT_EQ(run("run /nonexistent/case.toml", log), 2);
+    const std::string m = slurp(log);
+    EXPECT_NE(m.find("/nonexistent/case.toml"), std::string::npos) << m;
+    EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 1) << m;
+    EXPECT_EQ(run(small_pour + " --set run.dt=\"1 s\" --out /tmp/sinterdem_never", log), 2);
+    EXPECT_NE(slurp(log).find("run.dt"), std::string::npos);
+    EXPECT_FALSE(fs::exists("/tmp/sinterdem_never"));
+}

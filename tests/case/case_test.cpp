@@ -1,0 +1,128 @@
+// The case file: typed values with units, errors that name file, line and key,
+// --set overrides, and the resolved case that reproduces the run.
+#include "case/case.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+
+using namespace sinterdem;
+
+namespace {
+
+std::string read_pour() {
+    std::ifstream in(SINTERDEM_SOURCE_DIR "/cases/pour/pour.toml");
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+    try {
+        Case c = parse_case(text, "test.toml", sets);
+        build_simulation(c);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// Replaces the first occurrence of `from` in the pour case.
+std::string pour_with(const std::string& from, const std::string& to) {
+    std::string t = read_pour();
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST(case_file, reads_the_pour_case_in_si) {
+    Case c = parse_case(read_pour(), "pour.toml");
+    EXPECT_DOUBLE_EQ(c.run.duration, 0.8);
+    EXPECT_FALSE(c.run.dt.has_value());
+    EXPECT_EQ(c.walls.size(), 5u);
+    ASSERT_EQ(c.insertions.size(), 1u);
+    EXPECT_DOUBLE_EQ(c.insertions[0].sizes[0].radius, 0.004);
+    EXPECT_DOUBLE_EQ(c.insertions[0].lo.x(), -0.095);
+    EXPECT_DOUBLE_EQ(c.insertions[0].velocity.z(), -0.5);
+    EXPECT_TRUE(c.insertions[0].by_mass);
+    EXPECT_EQ(c.contact.effects.size(), 4u);
+    auto sim = build_simulation(c);
+    EXPECT_GT(sim->world.dt, 0);
+    EXPECT_EQ(sim->world.wall_count(), 5);
+}
+
+TEST(case_file, unknown_key_names_file_line_and_nearest_key) {
+    const std::string m =
+        error_of(pour_with("duration = \"0.8 s\"", "durration = \"0.8 s\"\nduration = 1"));
+    const std::string text = read_pour();
+    const auto line =
+        1 + std::count(text.begin(),
+                       text.begin() + static_cast<std::ptrdiff_t>(text.find("duration =")), '\n');
+    EXPECT_NE(m.find("test.toml:" + std::to_string(line) + ": run.durration"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("run.durration"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean \"duration\""), std::string::npos) << m;
+}
+
+TEST(case_file, unknown_effect_parameter_names_the_effect) {
+    const std::string m = error_of(pour_with("friction = 0.65", "frictoin = 0.65"));
+    EXPECT_NE(m.find("contact.tangential_spring"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"friction\""), std::string::npos) << m;
+}
+
+TEST(case_file, wrong_dimension_is_an_error_with_line) {
+    const std::string text = read_pour();
+    const auto line =
+        1 + std::count(text.begin(),
+                       text.begin() + static_cast<std::ptrdiff_t>(text.find("density =")), '\n');
+    const std::string m =
+        error_of(pour_with("density = \"2500 kg/m^3\"", "density = \"2500 kg/m^2\""));
+    EXPECT_NE(m.find("test.toml:" + std::to_string(line) + ": materials[0].density"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("expected kg/m^3"), std::string::npos) << m;
+}
+
+TEST(case_file, malformed_toml_gives_line_and_column) {
+    const std::string m = error_of(pour_with("[output]", "[output"));
+    EXPECT_NE(m.find("test.toml:"), std::string::npos) << m;
+    EXPECT_EQ(m.find("test.toml:0"), std::string::npos) << m;
+}
+
+TEST(case_file, too_large_dt_names_run_dt) {
+    const std::string m = error_of(read_pour(), {"run.dt=\"1 ms\""});
+    EXPECT_NE(m.find("run.dt"), std::string::npos) << m;
+}
+
+TEST(case_file, out_of_range_and_missing_values) {
+    EXPECT_NE(error_of(read_pour(), {"contact.voigt_normal.restitution=1.5"}).find("restitution"),
+              std::string::npos);
+    EXPECT_NE(error_of(read_pour(), {"insertions[0].count=-3"}).find("insertions[0].count"),
+              std::string::npos);
+    EXPECT_NE(error_of(read_pour(), {"insertions[0].material=\"ore\""}).find("no material named"),
+              std::string::npos);
+    EXPECT_NE(error_of(pour_with("[run]", "[runs]")).find("[run]"), std::string::npos);
+}
+
+TEST(case_file, set_overrides_any_value_and_resolved_case_reproduces_it) {
+    Case c = parse_case(read_pour(), "pour.toml",
+                        {"run.duration=0.25 s", "insertions[0].count=123", "run.dt=1e-5",
+                         "contact.adhesion.force=5 mN"});
+    EXPECT_DOUBLE_EQ(c.run.duration, 0.25);
+    EXPECT_EQ(c.insertions[0].count, 123u);
+    EXPECT_DOUBLE_EQ(*c.run.dt, 1e-5);
+    Case again = parse_case(c.resolved, "case.resolved.toml");
+    EXPECT_DOUBLE_EQ(again.run.duration, 0.25);
+    EXPECT_EQ(again.insertions[0].count, 123u);
+    EXPECT_DOUBLE_EQ(*again.run.dt, 1e-5);
+    EXPECT_EQ(again.contact.effects.size(), c.contact.effects.size());
+    for (std::size_t k = 0; k < c.contact.effects.size(); ++k)
+        EXPECT_EQ(again.contact.effects[k].params, c.contact.effects[k].params);
+    EXPECT_EQ(again.resolved, c.resolved);
+}
