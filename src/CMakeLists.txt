@@ -10,15 +10,24 @@ add_library(sinterdem_contact
   contact/rolling_friction.cpp)
 target_link_libraries(sinterdem_contact PUBLIC sinterdem_core)
 
-# case/ reads TOML; the mesh floor (assimp, Embree, CGAL) will join it.
+add_library(sinterdem_io io/atomic_file.cpp io/vtk_writer.cpp)
+target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
+
+# Meshes: assimp loads, Embree and CGAL search and check; CGAL stays in two .cpp
+# files (its headers are slow to compile).
+add_library(sinterdem_mesh
+  mesh/triangle_mesh.cpp mesh/closest_point.cpp mesh/mesh_loader.cpp mesh/mesh_check.cpp
+  mesh/brute_force_search.cpp mesh/embree_search.cpp mesh/cgal_search.cpp
+  mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/shapes.cpp mesh/mesh_writer.cpp)
+target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE assimp::assimp embree CGAL::CGAL)
+
+# case/ reads TOML into a Case and builds the world from it.
 add_library(sinterdem_case case/table_reader.cpp case/case.cpp)
-target_link_libraries(sinterdem_case PUBLIC sinterdem_contact PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(sinterdem_case PUBLIC sinterdem_contact sinterdem_mesh PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(sinterdem_analysis analysis/bed_statistics.cpp)
 target_link_libraries(sinterdem_analysis PUBLIC sinterdem_core)
 
-add_library(sinterdem_io io/atomic_file.cpp io/vtk_writer.cpp)
-target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
 
 add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp)
 target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_io CLI11::CLI11)

@@ -5,6 +5,8 @@ add_executable(sinterdem_tests
   core/determinism_test.cpp
   contact/bad_input_test.cpp
   case/case_test.cpp
+  mesh/mesh_load_test.cpp
+  mesh/mesh_search_test.cpp
   io/vtk_test.cpp
   app/run_test.cpp
   physics/normal_impact_test.cpp
@@ -12,7 +14,7 @@ add_executable(sinterdem_tests
   physics/rolling_friction_test.cpp
   physics/adhesion_test.cpp
   physics/energy_test.cpp)
-target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_io sinterdem_analysis
+target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sinterdem_io sinterdem_analysis
                       GTest::gtest_main)
 target_compile_definitions(sinterdem_tests PRIVATE
   SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -58,6 +58,14 @@ void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
 
 }  // namespace
 
+void World::too_many_touches(std::size_t a, std::size_t n) const {
+    std::ostringstream msg;
+    msg << "step " << steps << ": particle id " << particles.cold.id[a] << " touches " << n
+        << " wall features at once (at most " << wall_slots << "); is a mesh folded onto itself near "
+        << particles.x[a].transpose() << "?";
+    throw SimulationError(msg.str());
+}
+
 const char* stage_name(Stage s) {
     static const char* names[] = {"insert_delete", "move_walls", "kick_drift", "neighbours",
                                   "contacts",      "kick",       "observe"};
@@ -121,6 +129,7 @@ void World::resize_per_particle() {
     const std::size_t n = particles.size();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     wall_key_.resize(n * wall_slots, empty_key);
+    wall_normal_.resize(n * wall_slots, Vec3::Zero());
     wall_history_.resize(n * wall_slots * hw, 0.0);
     wall_force_.resize(n, Vec3::Zero());
     wall_torque_.resize(n, Vec3::Zero());
@@ -269,6 +278,7 @@ void World::remove_particles(const std::vector<char>& flag) {
     resize_per_particle();
     particles.remove(flag);
     remove_blocks(wall_key_, wall_slots, flag);
+    remove_blocks(wall_normal_, wall_slots, flag);
     remove_blocks(wall_history_, wall_slots * hw, flag);
     remove_blocks(wall_force_, 1, flag);
     remove_blocks(wall_torque_, 1, flag);
@@ -286,6 +296,7 @@ void World::rebuild() {
     p.permute(order);
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     permute_blocks(wall_key_, wall_slots, order);
+    permute_blocks(wall_normal_, wall_slots, order);
     permute_blocks(wall_history_, wall_slots * hw, order);
     nbr_.build(p, grid, skin, threads);
     restore_pair_history();
@@ -404,19 +415,37 @@ void World::contacts() {
                 touch_wall.resize(touches.size(), static_cast<int>(w));
                 k = e;
             }
-            // Match touches with the particle's wall history slots.
+            // Match touches with the particle's wall history slots: the same
+            // feature keeps its slot; a new feature of the same wall whose normal is
+            // close to a lost one takes over its history (a sphere rolling from one
+            // triangle to the next keeps its tangential spring); the rest start at zero.
             std::uint64_t* keys = &wall_key_[a * wall_slots];
+            Vec3* slot_normal = &wall_normal_[a * wall_slots];
             double* hist = wall_history_.data() + a * wall_slots * hw;
             std::array<int, 64> slot_of{};
             std::array<bool, wall_slots> used{};
-            const std::size_t nt_touch = std::min<std::size_t>(touches.size(), slot_of.size());
-            for (std::size_t k = 0; k < nt_touch; ++k) {
-                const std::uint64_t key = std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+            if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
+            auto key_of = [&](std::size_t k) {
+                return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+            };
+            for (std::size_t k = 0; k < touches.size(); ++k) {
                 slot_of[k] = -1;
                 for (int s = 0; s < wall_slots; ++s)
-                    if (keys[s] == key && !used[static_cast<std::size_t>(s)]) {
+                    if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
                         slot_of[k] = s;
                         used[static_cast<std::size_t>(s)] = true;
+                        break;
+                    }
+            }
+            for (std::size_t k = 0; k < touches.size(); ++k) {
+                if (slot_of[k] >= 0) continue;
+                for (int s = 0; s < wall_slots; ++s)
+                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key &&
+                        (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
+                        slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+                        slot_of[k] = s;
+                        used[static_cast<std::size_t>(s)] = true;
+                        keys[s] = key_of(k);
                         break;
                     }
             }
@@ -427,19 +456,14 @@ void World::contacts() {
                 }
             wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
             for (std::size_t k = 0; k < touches.size(); ++k) {
-                if (k >= nt_touch || slot_of[k] < 0) {
+                if (slot_of[k] < 0) {
                     int s = 0;
                     while (s < wall_slots && keys[s] != empty_key) ++s;
-                    if (k >= nt_touch || s == wall_slots) {
-                        std::ostringstream msg;
-                        msg << "step " << steps << ": particle id " << p.cold.id[a] << " touches "
-                            << touches.size() << " wall features at once (at most " << wall_slots
-                            << "); is a mesh folded onto itself near " << xa.transpose() << "?";
-                        throw SimulationError(msg.str());
-                    }
-                    keys[s] = std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+                    if (s == wall_slots) too_many_touches(a, touches.size());
+                    keys[s] = key_of(k);
                     slot_of[k] = s;
                 }
+                slot_normal[slot_of[k]] = touches[k].normal;
                 const WallTouch& tw = touches[k];
                 const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
                 const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);

@@ -87,6 +87,9 @@ class World {
 
     // Wall contact slots kept per particle (history of touched wall features).
     static constexpr int wall_slots = 8;
+    // A new wall feature inherits a lost one's history when their normals are
+    // within 30 degrees (cos 30 = 0.866).
+    static constexpr double history_transfer_cos = 0.866;
 
   private:
     struct WallEntry {
@@ -115,6 +118,7 @@ class World {
     void restore_pair_history();
     void build_wall_candidates();
     double max_displacement() const;
+    [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
     int history_stride() const;
 
     std::vector<WallEntry> walls_;
@@ -134,6 +138,7 @@ class World {
     std::vector<std::uint32_t> wall_cand_wall_, wall_cand_feature_;
     // Wall contact history per particle: wall_slots keys and histories each.
     std::vector<std::uint64_t> wall_key_;
+    std::vector<Vec3> wall_normal_;  // normal of each slot's contact at the last step
     std::vector<double> wall_history_;
     std::vector<Vec3> wall_force_, wall_torque_;
 

@@ -1,0 +1,48 @@
+#include <algorithm>
+
+#include "core/error.hpp"
+#include "mesh/candidate_search.hpp"
+#include "mesh/closest_point.hpp"
+
+namespace sinterdem {
+
+bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range) {
+    const ClosestPoint c = closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+    return (c.point - x).squaredNorm() < range * range;
+}
+
+SearchBackend parse_backend(const std::string& name) {
+    if (name == "embree") return SearchBackend::embree;
+    if (name == "cgal") return SearchBackend::cgal;
+    if (name == "brute_force") return SearchBackend::brute_force;
+    throw InputError("unknown mesh search \"" + name + "\" (embree, cgal, brute_force)");
+}
+
+std::unique_ptr<CandidateSearch> make_search(const TriangleMesh& mesh, SearchBackend backend) {
+    switch (backend) {
+        case SearchBackend::embree: return make_embree_search(mesh);
+        case SearchBackend::cgal: return make_cgal_search(mesh);
+        case SearchBackend::brute_force: return make_brute_force_search(mesh);
+    }
+    return make_brute_force_search(mesh);
+}
+
+namespace {
+class BruteForceSearch : public CandidateSearch {
+public:
+    explicit BruteForceSearch(const TriangleMesh& m) : mesh_(m) {}
+    void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
+        for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t)
+            if (within(mesh_, t, x, range)) out.push_back(t);
+    }
+
+private:
+    const TriangleMesh& mesh_;
+};
+}  // namespace
+
+std::unique_ptr<CandidateSearch> make_brute_force_search(const TriangleMesh& mesh) {
+    return std::make_unique<BruteForceSearch>(mesh);
+}
+
+}  // namespace sinterdem

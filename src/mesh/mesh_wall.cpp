@@ -1,0 +1,94 @@
+#include "mesh/mesh_wall.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "mesh/closest_point.hpp"
+
+namespace sinterdem {
+
+MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend, const RigidMotionSpec& motion,
+                   double merge_angle_deg)
+    : name_(std::move(name)), mesh_(std::move(mesh)), motion_(motion),
+      cos_merge_(std::cos(merge_angle_deg * std::numbers::pi / 180.0)) {
+    require(!mesh_.triangles.empty(), "wall " + name_ + ": the mesh has no triangles");
+    require(merge_angle_deg >= 0 && merge_angle_deg < 90,
+            "wall " + name_ + ": merge_angle must be in [0, 90) degrees, got " + std::to_string(merge_angle_deg));
+    if (mesh_.edges.empty()) mesh_.build_topology();
+    search_ = make_search(mesh_, backend);
+    for (const auto& v : mesh_.vertices) body_radius_ = std::max(body_radius_, v.norm());
+}
+
+void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
+    search_->query(pose_.to_body(x), range, out);
+}
+
+void MeshWall::advance(double t, double dt) {
+    time_ = t;
+    motion_.advance(pose_, t, dt);
+}
+
+double MeshWall::moved_since_rebuild() const {
+    // Bound on any vertex's displacement: translation plus rotation angle times reach.
+    const Eigen::Matrix3d dr = pose_.rotation * pose_at_rebuild_.rotation.transpose();
+    const double angle = Eigen::AngleAxisd(dr).angle();
+    const Vec3 origin_now = pose_.translation, origin_then = pose_at_rebuild_.translation;
+    return (origin_now - origin_then).norm() + angle * body_radius_;
+}
+
+void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
+                       std::vector<WallTouch>& out) const {
+    struct Raw {
+        std::uint32_t feature;
+        Region region;
+        Vec3 point, normal;
+        double overlap;
+    };
+    // Few candidates per sphere: fixed-size storage on the stack, no allocation.
+    constexpr std::size_t max_raw = 64;
+    std::array<Raw, max_raw> raw;
+    std::size_t n = 0;
+    const Vec3 xb = pose_.to_body(x);
+    for (const std::uint32_t t : candidates) {
+        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1), mesh_.corner(t, 2));
+        const Vec3 d = xb - c.point;
+        const double dist = d.norm();
+        if (dist >= r) continue;
+        std::uint32_t feature = mesh_.face_feature(t);
+        if (c.region == Region::edge)
+            feature = mesh_.edge_feature(mesh_.triangle_edges[t][static_cast<std::size_t>(c.index)]);
+        else if (c.region == Region::vertex)
+            feature = mesh_.vertex_feature(mesh_.triangles[t][static_cast<std::size_t>(c.index)]);
+        bool seen = false;
+        for (std::size_t k = 0; k < n && !seen; ++k) seen = raw[k].feature == feature;
+        if (seen || n == max_raw) continue;
+        Vec3 normal = dist > 0 ? Vec3(d / dist) : mesh_.normal(t);
+        raw[n++] = {feature, c.region, c.point, normal, r - dist};
+    }
+    // Deepest first; ties (a sphere over a shared edge) by region then feature id,
+    // so the same feature wins on every step.
+    std::sort(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(n), [](const Raw& a, const Raw& b) {
+        if (a.overlap != b.overlap) return a.overlap > b.overlap;
+        if (a.region != b.region) return a.region < b.region;
+        return a.feature < b.feature;
+    });
+    const double tol = 1e-7 * r;
+    std::array<std::size_t, max_raw> kept;
+    std::size_t nk = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        bool drop = false;
+        for (std::size_t q = 0; q < nk && !drop; ++q) {
+            const Raw& deeper = raw[kept[q]];
+            drop = (raw[k].point - deeper.point).dot(deeper.normal) <= tol || raw[k].normal.dot(deeper.normal) > cos_merge_;
+        }
+        if (!drop) kept[nk++] = k;
+    }
+    for (std::size_t q = 0; q < nk; ++q) {
+        const Raw& c = raw[kept[q]];
+        out.push_back({c.feature, pose_.rotation * c.normal, c.overlap, pose_.to_world(c.point)});
+    }
+}
+
+}  // namespace sinterdem

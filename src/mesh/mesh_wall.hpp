@@ -1,0 +1,56 @@
+#pragma once
+// A triangle-mesh wall: equipment loaded from a file or generated.
+//
+// Contacts are found against the mesh in its own frame (the query point is moved
+// by the inverse pose; the BVH is never rebuilt) and reduced to what a smooth
+// surface would give. For one sphere, the raw contacts (closest point on each
+// touched triangle: face, edge or vertex region) are deduplicated by feature
+// (an edge or vertex shared by several triangles is one feature) and then taken
+// deepest first; a contact is dropped when
+//   - its closest point does not lie in front of the tangent plane of a deeper
+//     kept contact (edges and vertices of a touched face, and the spurious
+//     contacts with further triangles of a flat patch, lie in that plane), or
+//   - its normal is within merge_angle of a kept contact's (near-coplanar facets
+//     of a tessellated curved surface are one surface).
+// A sphere on a flat patch of any number of triangles, or on a shared edge or
+// vertex, thus feels one contact, the same as from the plane, and a sphere in a
+// concave corner feels one per face.
+#include <memory>
+#include <string>
+
+#include "core/wall.hpp"
+#include "mesh/candidate_search.hpp"
+#include "mesh/rigid_motion.hpp"
+#include "mesh/triangle_mesh.hpp"
+
+namespace sinterdem {
+
+class MeshWall : public Wall {
+public:
+    MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend = SearchBackend::embree,
+             const RigidMotionSpec& motion = {}, double merge_angle_deg = 20.0);
+    const std::string& name() const override { return name_; }
+    void candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override;
+    void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
+                 std::vector<WallTouch>& out) const override;
+    Vec3 velocity_at(const Vec3& point) const override { return motion_.velocity_at(point, time_); }
+    void advance(double t, double dt) override;
+    double moved_since_rebuild() const override;
+    void mark_rebuilt() override { pose_at_rebuild_ = pose_; }
+
+    const TriangleMesh& mesh() const { return mesh_; }
+    const Pose& pose() const { return pose_; }
+    RigidMotion& motion() { return motion_; }
+
+private:
+    std::string name_;
+    TriangleMesh mesh_;
+    std::unique_ptr<CandidateSearch> search_;
+    RigidMotion motion_;
+    Pose pose_, pose_at_rebuild_;
+    double time_ = 0;
+    double cos_merge_;
+    double body_radius_ = 0;  // largest distance of a vertex from the body origin
+};
+
+}  // namespace sinterdem
