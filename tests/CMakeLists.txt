@@ -13,7 +13,8 @@ add_executable(sinterdem_tests
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
   physics/adhesion_test.cpp
-  physics/energy_test.cpp)
+  physics/energy_test.cpp
+  physics/mesh_contact_test.cpp)
 target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sinterdem_io sinterdem_analysis
                       GTest::gtest_main)
 target_compile_definitions(sinterdem_tests PRIVATE

@@ -1,0 +1,176 @@
+// Mesh regression tests: a sphere on a plane of many irregular triangles must
+// move exactly as on the analytic plane (compare DEM-Engine issue 73, where a
+// tessellated floor doubled contacts); shared edges and vertices give one
+// contact; convex edges and concave corners give the forces of the true
+// geometry; a tessellated pipe converges to the cylinder; conveyors and moving
+// meshes carry what they touch. The plane and the mesh compute the same point
+// and normal by different arithmetic, so "exactly" is to 1e-9 relative.
+#include <gtest/gtest.h>
+
+#include "mesh/mesh_loader.hpp"
+#include "mesh/mesh_wall.hpp"
+#include "mesh/shapes.hpp"
+#include "test_world.hpp"
+
+using namespace sinterdem;
+using namespace sinterdem::testing;
+
+namespace {
+
+constexpr double r = 0.004, rho = 2500, kn = 2e4, g = 9.81;
+
+std::shared_ptr<const ContactLaw> full_law(double mu_r = 0.1, const char* lever = "particle_radius") {
+    return law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+                {"tangential_spring", {{"stiffness", "1e4"}, {"damping", "0.05"}, {"friction", "0.4"}}},
+                {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}});
+}
+
+// The same world twice: over the analytic plane z = 0, and over an irregular
+// tessellation of it (triangles of about 5 mm, smaller than the sphere).
+std::pair<World, World> plane_and_mesh(std::shared_ptr<const ContactLaw> l) {
+    World plane = floor_world(l, 2e-5);
+    World mesh;
+    mesh.dt = 2e-5;
+    mesh.set_particle_model(l);
+    mesh.add_wall(std::make_unique<MeshWall>("floor", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 80, 40, 0.35, 9)));
+    return {std::move(plane), std::move(mesh)};
+}
+
+void add_sphere(World& w, const Vec3& x, const Vec3& v, const Vec3& omega) {
+    w.particles.add(x, v, r, rho, 0);
+    w.particles.omega.back() = omega;
+}
+
+// Runs both for n steps, checking one wall contact whenever the plane has one.
+void run_both(World& plane, World& mesh, int n) {
+    for (int s = 0; s < n; ++s) {
+        plane.step();
+        mesh.step();
+        ASSERT_EQ(mesh.wall_contacts(), plane.wall_contacts()) << "step " << s;
+    }
+}
+
+double rel(const Vec3& a, const Vec3& b) { return (a - b).norm() / std::max(1e-12, b.norm()); }
+
+}  // namespace
+
+TEST(sphere_on_tessellated_plane, bounces_like_the_analytic_plane) {
+    auto [plane, mesh] = plane_and_mesh(full_law());
+    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(0.013, 0.007, 0.01), Vec3(0.2, 0.1, -1), Vec3::Zero());
+    run_both(plane, mesh, 3000);
+    EXPECT_LT(rel(mesh.particles.v[0], plane.particles.v[0]), 1e-9);
+    EXPECT_LT(rel(mesh.particles.x[0], plane.particles.x[0]), 1e-9);
+}
+
+TEST(sphere_on_tessellated_plane, slides_and_rolls_like_the_analytic_plane) {
+    auto [plane, mesh] = plane_and_mesh(full_law(0.1));
+    const double z0 = r - sphere_mass(r, rho) * g / kn;
+    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(-0.1, 0.003, z0), Vec3(0.5, 0.05, 0), Vec3::Zero());
+    run_both(plane, mesh, 40000);  // slides, rolls, stops after ~0.1 m
+    EXPECT_LT(plane.particles.v[0].norm(), 1e-3);
+    EXPECT_LT(rel(mesh.particles.x[0], plane.particles.x[0]), 1e-9);
+    EXPECT_LT((mesh.particles.omega[0] - plane.particles.omega[0]).norm(), 1e-6);
+}
+
+TEST(sphere_on_tessellated_plane, force_is_continuous_across_edges_and_vertices) {
+    // Rolling freely at 0.3 m/s over 5 mm triangles crosses dozens of edges and
+    // vertices; the wall force must equal the plane's at every step.
+    auto [plane, mesh] = plane_and_mesh(full_law(0.0));
+    const double z0 = r - sphere_mass(r, rho) * g / kn;
+    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(-0.1, 0.01, z0), Vec3(0.3, 0.05, 0), Vec3(-0.05 / r, 0.3 / r, 0));
+    double worst = 0;
+    for (int s = 0; s < 20000; ++s) {
+        plane.step();
+        mesh.step();
+        ASSERT_EQ(mesh.wall_contacts(), 1u) << "step " << s;
+        worst = std::max(worst, (mesh.wall_force(0) - plane.wall_force(0)).norm() / plane.wall_force(0).norm());
+    }
+    EXPECT_GT(mesh.particles.x[0].x(), 0.0);  // it did travel 10 cm
+    EXPECT_LT(worst, 1e-9);
+}
+
+TEST(mesh_edges, convex_edge_and_concave_corner_give_the_true_geometry) {
+    TriangleMesh box = box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 3, true);
+    LoadReport rep;
+    clean_mesh(box, 1e-9, rep);
+    auto l = law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "1"}}}});
+    // Concave corner inside the box: overlaps 1e-4 with the floor and 2e-4 with the x = 0 wall.
+    World corner;
+    corner.gravity = Vec3::Zero();
+    corner.set_particle_model(l);
+    corner.add_wall(std::make_unique<MeshWall>("box", box));
+    // The forces are those at the position after the step (it moved by ~1e-7 m).
+    add_sphere(corner, Vec3(r - 2e-4, 0.05, r - 1e-4), Vec3::Zero(), Vec3::Zero());
+    corner.step();
+    const Vec3 xc = corner.particles.x[0];
+    EXPECT_EQ(corner.wall_contacts(), 2u);
+    EXPECT_LT(rel(corner.wall_force(0), Vec3(kn * (r - xc.x()), 0, kn * (r - xc.z()))), 1e-9);
+
+    // Convex edge: the outside of the x = 0 wall's top edge, approached at 45 degrees.
+    World edge;
+    edge.gravity = Vec3::Zero();
+    edge.set_particle_model(l);
+    edge.add_wall(std::make_unique<MeshWall>("box", box));
+    const double dist = r - 1e-4;
+    const Vec3 dir = Vec3(-1, 0, 1).normalized();
+    add_sphere(edge, Vec3(0, 0.05, 0.1) + dist * dir, Vec3::Zero(), Vec3::Zero());
+    edge.step();
+    const Vec3 off = edge.particles.x[0] - Vec3(0, 0.05, 0.1);  // from the edge, which runs along y
+    const Vec3 radial(off.x(), 0, off.z());
+    EXPECT_EQ(edge.wall_contacts(), 1u);
+    EXPECT_LT(rel(edge.wall_force(0), kn * (r - radial.norm()) * radial.normalized()), 1e-9);
+}
+
+TEST(sphere_in_tessellated_pipe, converges_to_the_cylinder) {
+    // A pipe along z, gravity along -x: the sphere rests on the inner bottom.
+    // Smooth cylinder: centre at R - r + m g / K from the axis. Facets lie inside
+    // the circle, so the sphere sits nearer the axis by about r (pi/N)^2 / 2.
+    const double big_r = 0.05, m = sphere_mass(r, rho);
+    std::vector<double> error;
+    for (int n : {16, 64, 256}) {
+        World w;
+        w.dt = 2e-5;
+        w.gravity = Vec3(-g, 0, 0);
+        w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.2"}}},
+                                  {"tangential_spring", {{"stiffness", "1e4"}, {"friction", "0.5"}}}}));
+        w.add_wall(std::make_unique<MeshWall>("pipe", pipe_mesh(big_r, -0.05, 0.05, n, 4)));
+        add_sphere(w, Vec3(-(big_r - r), 0, 0), Vec3::Zero(), Vec3::Zero());
+        w.run(10000);
+        error.push_back(std::abs(w.particles.x[0].head<2>().norm() - (big_r - r + m * g / kn)));
+    }
+    EXPECT_LT(error[1], error[0] / 8);  // second order: a 4x finer pipe is 16x closer
+    EXPECT_LT(error[2], error[1] / 8);
+    EXPECT_LT(error[2], 1e-6);
+}
+
+TEST(conveyor, carries_a_particle_at_the_belt_speed) {
+    RigidMotionSpec belt;
+    belt.conveyor = Vec3(0.1, 0, 0);
+    World w;
+    w.dt = 2e-5;
+    w.set_particle_model(full_law(4.0));  // rolling blocked: the particle rides
+    w.add_wall(std::make_unique<MeshWall>("belt", rectangle_mesh(-0.5, 0.5, -0.1, 0.1, 0, 20, 4), SearchBackend::embree, belt));
+    add_sphere(w, Vec3(0, 0, r - sphere_mass(r, rho) * g / kn), Vec3::Zero(), Vec3::Zero());
+    w.run(25000);
+    EXPECT_NEAR(w.particles.v[0].x(), 0.1, 1e-4);
+}
+
+TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
+    RigidMotionSpec pallet;
+    pallet.velocity = Vec3(0.0318, 0, 0);
+    pallet.on_event = true;
+    World w;
+    w.dt = 2e-5;
+    w.skin = 0.001;
+    w.set_particle_model(full_law(4.0));
+    const int k = w.add_wall(std::make_unique<MeshWall>("pallet", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 8, 4),
+                                                        SearchBackend::cgal, pallet));
+    add_sphere(w, Vec3(0, 0, r - sphere_mass(r, rho) * g / kn), Vec3::Zero(), Vec3::Zero());
+    w.run(5000);
+    EXPECT_LT(std::abs(w.particles.x[0].x()), 1e-6);  // waits for the event
+    static_cast<MeshWall&>(w.wall(k)).motion().start();
+    w.run(50000);  // 1 s
+    EXPECT_NEAR(w.particles.v[0].x(), 0.0318, 1e-4);
+    EXPECT_NEAR(w.particles.x[0].x(), 0.0318 * 1.0, 2e-3);  // less the start-up slip
+    EXPECT_GT(w.rebuilds(), 10u);  // the moving mesh triggered rebuilds
+}
