@@ -1,6 +1,6 @@
 # One library per floor; each links only the floors below it (DESIGN.md section 2).
 add_library(sinterdem_core
-  core/units.cpp core/particles.cpp core/insertion.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp)
+  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp)
 target_include_directories(sinterdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX sinterdem_warnings)
 
@@ -32,3 +32,6 @@ target_link_libraries(sinterdem_analysis PUBLIC sinterdem_core)
 add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp)
 target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_io CLI11::CLI11)
 set_target_properties(sinterdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(make_geometry ${PROJECT_SOURCE_DIR}/tools/make_geometry.cpp)
+target_link_libraries(make_geometry PRIVATE sinterdem_mesh)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/bed_height.hpp"
 #include "core/world.hpp"
 
 namespace sinterdem {

@@ -72,6 +72,7 @@ int run_command(const RunOptions& o) {
     std::printf("sinterdem run %s\n  dt = %.4g s (%s), %llu steps, %d thread(s), skin %.3g m\n",
                 c.file.c_str(), w.dt, c.run.dt ? "given" : "auto",
                 static_cast<unsigned long long>(total_steps), w.threads, w.skin);
+    for (const auto& line : sim->mesh_reports) std::printf("  %s\n", line.c_str());
 
     VtkSeries vtk(dir, "particles");
     std::string stats = stats_header();

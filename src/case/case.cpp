@@ -3,14 +3,17 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include "case/table_reader.hpp"
 #include "contact/registry.hpp"
+#include "core/bed_height.hpp"
 #include "core/error.hpp"
 #include "core/plane_wall.hpp"
+#include "mesh/mesh_wall.hpp"
 
 namespace sinterdem {
 namespace {
@@ -89,6 +92,69 @@ LawSpec read_law(const TableReader& r) {
         throw InputError(r.where("") + ": " + e.what());
     }
     return law;
+}
+
+RigidMotionSpec read_motion(const TableReader& m, WallSpec& wall) {
+    RigidMotionSpec s;
+    s.velocity = m.vector("velocity", dim::velocity, Vec3::Zero());
+    s.angular_velocity = m.vector("angular_velocity", dim::rate, Vec3::Zero());
+    s.centre = m.vector("centre", dim::length, Vec3::Zero());
+    s.conveyor = m.vector("conveyor", dim::velocity, Vec3::Zero());
+    s.start_time = m.quantity("start", dim::time, 0.0);
+    if (m.has("start_when")) {
+        // The one event so far: "bed_height >= 630 mm".
+        const std::string when = m.word("start_when");
+        const std::string prefix = "bed_height >=";
+        if (when.rfind(prefix, 0) != 0)
+            throw InputError(m.where("start_when") +
+                             ": expected \"bed_height >= <length>\", got \"" + when + "\"");
+        wall.start_height =
+            parse_quantity(when.substr(prefix.size()), dim::length, m.path() + ".start_when");
+        wall.start_when = when;
+        s.on_event = true;
+    }
+    m.finish();
+    return s;
+}
+
+WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file) {
+    WallSpec p;
+    p.name = w.word("name", "wall" + std::to_string(index));
+    p.type = w.choice("type", {"plane", "mesh"});
+    if (p.type == "plane") {
+        p.point = w.vector("point", dim::length);
+        p.normal = w.vector("normal", dim::none);
+        if (!(p.normal.norm() > 0)) throw InputError(w.where("normal") + ": must not be zero");
+        p.velocity = w.vector("velocity", dim::velocity, Vec3::Zero());
+    } else {
+        const std::string file = w.word("file");
+        const std::filesystem::path base = std::filesystem::path(case_file).parent_path();
+        // Relative to the case file; kept absolute so the resolved case works from anywhere.
+        p.file = std::filesystem::absolute(std::filesystem::path(file).is_absolute()
+                                               ? std::filesystem::path(file)
+                                               : base / file)
+                     .lexically_normal()
+                     .string();
+        if (!w.has("units"))
+            throw InputError(w.where("units") +
+                             ": a mesh file carries no units; say units = \"mm\" (or \"m\")");
+        p.transform.scale = unit_scale(w.word("units"), w.where("units"));
+        p.transform.rotation_deg =
+            w.vector("rotate", dim::none, Vec3::Zero());  // degrees about x, y, z
+        p.transform.translation = w.vector("translate", dim::length, Vec3::Zero());
+        try {
+            p.search = parse_backend(w.word("search", "embree"));
+        } catch (const InputError& e) {
+            throw InputError(w.where("search") + ": " + e.what());
+        }
+        p.merge_angle_deg = w.quantity("merge_angle", dim::none, 20.0);
+        if (!(p.merge_angle_deg >= 0 && p.merge_angle_deg < 90))
+            throw InputError(w.where("merge_angle") + ": must be in [0, 90) degrees");
+        if (auto m = w.table("motion")) p.motion = read_motion(*m, p);
+    }
+    if (auto law = w.table("contact")) p.law = read_law(*law);
+    w.finish();
+    return p;
 }
 
 std::uint16_t material_index(const Case& c, const TableReader& r) {
@@ -178,19 +244,7 @@ Case read_case(const toml::table& root, const std::string& file) {
     c.contact = read_law(*contact);
 
     std::size_t k = 0;
-    for (const auto& w : top.tables("walls")) {
-        PlaneSpec p;
-        p.name = w.word("name", "wall" + std::to_string(k++));
-        const std::string type = w.choice("type", {"plane"});
-        (void)type;
-        p.point = w.vector("point", dim::length);
-        p.normal = w.vector("normal", dim::none);
-        if (!(p.normal.norm() > 0)) throw InputError(w.where("normal") + ": must not be zero");
-        p.velocity = w.vector("velocity", dim::velocity, Vec3::Zero());
-        if (auto law = w.table("contact")) p.law = read_law(*law);
-        w.finish();
-        c.walls.push_back(p);
-    }
+    for (const auto& w : top.tables("walls")) c.walls.push_back(read_wall(w, k++, file));
 
     k = 0;
     for (const auto& ins : top.tables("insertions"))
@@ -227,6 +281,11 @@ Case parse_case(const std::string& text, const std::string& name,
     }
     for (const auto& o : overrides) apply_override(root, o, name);
     Case c = read_case(root, name);
+    // The resolved case names mesh files by their absolute paths.
+    if (auto* walls = root["walls"].as_array())
+        for (std::size_t k = 0; k < walls->size() && k < c.walls.size(); ++k)
+            if (auto* t = walls->get(k)->as_table(); t && c.walls[k].type == "mesh")
+                t->insert_or_assign("file", c.walls[k].file);
     std::ostringstream resolved;
     resolved << root << "\n";
     c.resolved = resolved.str();
@@ -251,7 +310,31 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     for (const auto& p : c.walls) {
         std::shared_ptr<const ContactModel> law;
         if (p.law) law = std::make_shared<const ContactLaw>(p.law->effects, p.law->limit_force);
-        w.add_wall(std::make_unique<PlaneWall>(p.name, p.point, p.normal, p.velocity), law);
+        if (p.type == "plane") {
+            w.add_wall(std::make_unique<PlaneWall>(p.name, p.point, p.normal, p.velocity), law);
+            continue;
+        }
+        LoadReport report;
+        TriangleMesh mesh = load_mesh(p.file, p.transform, &report);
+        std::ostringstream line;
+        line << "wall " << p.name << ": " << p.file << ", " << mesh.triangles.size()
+             << " triangles, " << report.welded_vertices << " vertices welded";
+        for (int kind = 0; kind <= MeshIssue::self_intersection; ++kind)
+            if (auto n = count(report.issues, static_cast<MeshIssue::Kind>(kind)))
+                line << ", " << n << " " << to_string(static_cast<MeshIssue::Kind>(kind));
+        sim->mesh_reports.push_back(line.str());
+        const int index = w.add_wall(std::make_unique<MeshWall>(p.name, std::move(mesh), p.search,
+                                                                p.motion, p.merge_angle_deg),
+                                     law);
+        if (!p.start_when.empty()) {
+            // The event is checked before each step; once true the motion starts.
+            const double height = p.start_height;
+            w.insert_delete_stage.push_back([index, height](World& world) {
+                auto& mw = static_cast<MeshWall&>(world.wall(index));
+                if (!mw.motion().started() && bed_height(world.particles) >= height)
+                    mw.motion().start();
+            });
+        }
     }
     double r_min = 1e300;
     sim->smallest_mass = 1e300;

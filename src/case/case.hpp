@@ -9,6 +9,9 @@
 #include "contact/contact_law.hpp"
 #include "core/insertion.hpp"
 #include "core/world.hpp"
+#include "mesh/candidate_search.hpp"
+#include "mesh/mesh_loader.hpp"
+#include "mesh/rigid_motion.hpp"
 
 namespace sinterdem {
 
@@ -22,9 +25,19 @@ struct MaterialSpec {
     double density;  // kg/m^3
 };
 
-struct PlaneSpec {
+struct WallSpec {
     std::string name;
-    Vec3 point, normal, velocity;
+    std::string type;  // "plane" or "mesh"
+    // plane
+    Vec3 point = Vec3::Zero(), normal = Vec3::UnitZ(), velocity = Vec3::Zero();
+    // mesh: the file (relative to the case file's folder), its units and transform
+    std::string file;
+    MeshTransform transform;
+    RigidMotionSpec motion;
+    std::string start_when;   // "" or "bed_height >= <length>": starts the motion on that event
+    double start_height = 0;  // m, for start_when
+    SearchBackend search = SearchBackend::embree;
+    double merge_angle_deg = 20;
     std::optional<LawSpec> law;  // none: the particles' law
 };
 
@@ -48,7 +61,7 @@ struct Case {
     RunSpec run;
     std::vector<MaterialSpec> materials;
     LawSpec contact;
-    std::vector<PlaneSpec> walls;
+    std::vector<WallSpec> walls;
     std::vector<BoxInsertionSpec> insertions;
     OutputSpec output;
     std::string resolved;  // the case as TOML after the overrides
@@ -63,6 +76,7 @@ Case parse_case(const std::string& text, const std::string& name,
 
 struct Simulation {
     World world;
+    std::vector<std::string> mesh_reports;  // one line per mesh: triangles, welds, warnings
     std::vector<std::shared_ptr<BoxInsertion>> insertions;
     double smallest_mass = 0;  // kg, of any particle the case inserts
 };

@@ -61,8 +61,8 @@ void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
 void World::too_many_touches(std::size_t a, std::size_t n) const {
     std::ostringstream msg;
     msg << "step " << steps << ": particle id " << particles.cold.id[a] << " touches " << n
-        << " wall features at once (at most " << wall_slots << "); is a mesh folded onto itself near "
-        << particles.x[a].transpose() << "?";
+        << " wall features at once (at most " << wall_slots
+        << "); is a mesh folded onto itself near " << particles.x[a].transpose() << "?";
     throw SimulationError(msg.str());
 }
 

@@ -7,7 +7,8 @@
 namespace sinterdem {
 
 bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range) {
-    const ClosestPoint c = closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+    const ClosestPoint c =
+        closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
     return (c.point - x).squaredNorm() < range * range;
 }
 
@@ -20,23 +21,26 @@ SearchBackend parse_backend(const std::string& name) {
 
 std::unique_ptr<CandidateSearch> make_search(const TriangleMesh& mesh, SearchBackend backend) {
     switch (backend) {
-        case SearchBackend::embree: return make_embree_search(mesh);
-        case SearchBackend::cgal: return make_cgal_search(mesh);
-        case SearchBackend::brute_force: return make_brute_force_search(mesh);
+        case SearchBackend::embree:
+            return make_embree_search(mesh);
+        case SearchBackend::cgal:
+            return make_cgal_search(mesh);
+        case SearchBackend::brute_force:
+            return make_brute_force_search(mesh);
     }
     return make_brute_force_search(mesh);
 }
 
 namespace {
 class BruteForceSearch : public CandidateSearch {
-public:
+  public:
     explicit BruteForceSearch(const TriangleMesh& m) : mesh_(m) {}
     void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
         for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t)
             if (within(mesh_, t, x, range)) out.push_back(t);
     }
 
-private:
+  private:
     const TriangleMesh& mesh_;
 };
 }  // namespace

@@ -13,7 +13,7 @@
 namespace sinterdem {
 
 class CandidateSearch {
-public:
+  public:
     virtual ~CandidateSearch() = default;
     // Appends the triangles whose closest point to x is nearer than `range`, in
     // increasing index order. Safe to call from several threads at once.

@@ -33,7 +33,7 @@ struct Primitive {
     Id id() const { return id_; }
     Point reference_point() const { return triangle_.vertex(0); }
 
-private:
+  private:
     Triangle triangle_;
     Id id_ = 0;
 };
@@ -42,20 +42,21 @@ using Traits = CGAL::AABB_traits<K, Primitive>;
 using Tree = CGAL::AABB_tree<Traits>;
 
 class CgalSearch : public CandidateSearch {
-public:
+  public:
     explicit CgalSearch(const TriangleMesh& m) : mesh_(m) {
         auto p = [&](std::uint32_t v) {
             return K::Point_3(m.vertices[v].x(), m.vertices[v].y(), m.vertices[v].z());
         };
         for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
-            triangles_.push_back({Triangle(p(m.triangles[t][0]), p(m.triangles[t][1]), p(m.triangles[t][2])), t});
+            triangles_.push_back(
+                {Triangle(p(m.triangles[t][0]), p(m.triangles[t][1]), p(m.triangles[t][2])), t});
         tree_.insert(triangles_.cbegin(), triangles_.cend());
         tree_.build();
     }
 
     void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
-        const CGAL::Bbox_3 box(x.x() - range, x.y() - range, x.z() - range, x.x() + range, x.y() + range,
-                               x.z() + range);
+        const CGAL::Bbox_3 box(x.x() - range, x.y() - range, x.z() - range, x.x() + range,
+                               x.y() + range, x.z() + range);
         std::vector<std::uint32_t> hits;
         tree_.all_intersected_primitives(box, std::back_inserter(hits));
         std::sort(hits.begin(), hits.end());
@@ -63,7 +64,7 @@ public:
             if (within(mesh_, t, x, range)) out.push_back(t);
     }
 
-private:
+  private:
     const TriangleMesh& mesh_;
     std::vector<IndexedTriangle> triangles_;
     Tree tree_;

@@ -24,22 +24,27 @@ bool collect(RTCPointQueryFunctionArguments* args) {
 }
 
 class EmbreeSearch : public CandidateSearch {
-public:
+  public:
     explicit EmbreeSearch(const TriangleMesh& m) : mesh_(m) {
         device_ = rtcNewDevice(nullptr);
         if (!device_) throw std::runtime_error("Embree: cannot create a device");
         scene_ = rtcNewScene(device_);
         RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), m.vertices.size()));
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                              RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                              m.vertices.size()));
         // Embree's BVH is in single precision: each box is widened by the
         // rounding so no triangle within range is missed; `within` is exact.
         for (std::size_t k = 0; k < m.vertices.size(); ++k)
-            for (int a = 0; a < 3; ++a) v[3 * k + static_cast<std::size_t>(a)] = static_cast<float>(m.vertices[k][a]);
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                   3 * sizeof(unsigned), m.triangles.size()));
+            for (int a = 0; a < 3; ++a)
+                v[3 * k + static_cast<std::size_t>(a)] = static_cast<float>(m.vertices[k][a]);
+        auto* idx = static_cast<unsigned*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                    3 * sizeof(unsigned), m.triangles.size()));
         for (std::size_t t = 0; t < m.triangles.size(); ++t)
-            for (int a = 0; a < 3; ++a) idx[3 * t + static_cast<std::size_t>(a)] = m.triangles[t][static_cast<std::size_t>(a)];
+            for (int a = 0; a < 3; ++a)
+                idx[3 * t + static_cast<std::size_t>(a)] =
+                    m.triangles[t][static_cast<std::size_t>(a)];
         rtcCommitGeometry(geom);
         rtcAttachGeometry(scene_, geom);
         rtcReleaseGeometry(geom);
@@ -67,10 +72,11 @@ public:
         rtcInitPointQueryContext(&context);
         rtcPointQuery(scene_, &q, &context, collect, &data);
         std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
-        out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()), out.end());
+        out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()),
+                  out.end());
     }
 
-private:
+  private:
     const TriangleMesh& mesh_;
     RTCDevice device_;
     RTCScene scene_;

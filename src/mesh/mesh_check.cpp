@@ -12,14 +12,18 @@
 namespace sinterdem {
 
 const char* to_string(MeshIssue::Kind k) {
-    static const char* names[] = {"degenerate", "duplicate", "open edge", "non-manifold edge",
-                                  "inconsistent orientation", "self-intersection"};
+    static const char* names[] = {"degenerate",
+                                  "duplicate",
+                                  "open edge",
+                                  "non-manifold edge",
+                                  "inconsistent orientation",
+                                  "self-intersection"};
     return names[k];
 }
 
 std::size_t count(const std::vector<MeshIssue>& issues, MeshIssue::Kind k) {
-    return static_cast<std::size_t>(
-        std::count_if(issues.begin(), issues.end(), [k](const MeshIssue& i) { return i.kind == k; }));
+    return static_cast<std::size_t>(std::count_if(issues.begin(), issues.end(),
+                                                  [k](const MeshIssue& i) { return i.kind == k; }));
 }
 
 namespace {
@@ -55,12 +59,14 @@ std::vector<MeshIssue> check_mesh(const TriangleMesh& m) {
     auto at = [&](std::uint32_t t) { return m.source + ": triangle " + std::to_string(t) + ": "; };
     for (std::uint32_t e = 0; e < m.edges.size(); ++e) {
         const auto& tris = m.edge_triangles[e];
-        const std::string verts = " (vertices " + std::to_string(m.edges[e][0]) + "-" + std::to_string(m.edges[e][1]) + ")";
+        const std::string verts = " (vertices " + std::to_string(m.edges[e][0]) + "-" +
+                                  std::to_string(m.edges[e][1]) + ")";
         if (tris.size() == 1)
             issues.push_back({MeshIssue::open_edge, tris[0], at(tris[0]) + "open edge" + verts});
         else if (tris.size() > 2)
             issues.push_back({MeshIssue::non_manifold_edge, tris[0],
-                              at(tris[0]) + "non-manifold edge shared by " + std::to_string(tris.size()) + " triangles" + verts});
+                              at(tris[0]) + "non-manifold edge shared by " +
+                                  std::to_string(tris.size()) + " triangles" + verts});
         else {
             // Consistent orientation: the two triangles run along the edge in opposite directions.
             auto runs_forward = [&](std::uint32_t t) {
@@ -71,11 +77,13 @@ std::vector<MeshIssue> check_mesh(const TriangleMesh& m) {
             };
             if (runs_forward(tris[0]) == runs_forward(tris[1]))
                 issues.push_back({MeshIssue::inconsistent_orientation, tris[1],
-                                  at(tris[1]) + "orientation opposite to triangle " + std::to_string(tris[0]) + verts});
+                                  at(tris[1]) + "orientation opposite to triangle " +
+                                      std::to_string(tris[0]) + verts});
         }
     }
     for (const auto& [a, b] : self_intersections(m))
-        issues.push_back({MeshIssue::self_intersection, a, at(a) + "intersects triangle " + std::to_string(b)});
+        issues.push_back(
+            {MeshIssue::self_intersection, a, at(a) + "intersects triangle " + std::to_string(b)});
     return issues;
 }
 

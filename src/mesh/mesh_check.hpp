@@ -18,7 +18,14 @@
 namespace sinterdem {
 
 struct MeshIssue {
-    enum Kind { degenerate, duplicate, open_edge, non_manifold_edge, inconsistent_orientation, self_intersection };
+    enum Kind {
+        degenerate,
+        duplicate,
+        open_edge,
+        non_manifold_edge,
+        inconsistent_orientation,
+        self_intersection
+    };
     Kind kind;
     std::uint32_t triangle;  // index in the file's order after cleaning
     std::string message;     // "chute.stl: triangle 12: open edge (vertices 3-7)"

@@ -3,8 +3,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-#include <assimp/Importer.hpp>
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -18,18 +18,21 @@ namespace sinterdem {
 
 Vec3 MeshTransform::apply(const Vec3& p) const {
     const Vec3 a = rotation_deg * (std::numbers::pi / 180.0);
-    const Eigen::Matrix3d r = (Eigen::AngleAxisd(a.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(a.y(), Vec3::UnitY()) *
-                               Eigen::AngleAxisd(a.x(), Vec3::UnitX()))
-                                  .toRotationMatrix();
+    const Eigen::Matrix3d r =
+        (Eigen::AngleAxisd(a.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(a.y(), Vec3::UnitY()) *
+         Eigen::AngleAxisd(a.x(), Vec3::UnitX()))
+            .toRotationMatrix();
     return r * (scale * p) + translation;
 }
 
 double unit_scale(const std::string& units, const std::string& what) {
-    static const std::map<std::string, double> table = {
-        {"m", 1.0}, {"mm", 1e-3}, {"cm", 1e-2}, {"dm", 0.1}, {"um", 1e-6}, {"in", 0.0254}, {"ft", 0.3048}};
+    static const std::map<std::string, double> table = {{"m", 1.0},    {"mm", 1e-3}, {"cm", 1e-2},
+                                                        {"dm", 0.1},   {"um", 1e-6}, {"in", 0.0254},
+                                                        {"ft", 0.3048}};
     auto it = table.find(units);
     if (it == table.end())
-        throw InputError(what + ": unknown length unit \"" + units + "\" (m, mm, cm, dm, um, in, ft)");
+        throw InputError(what + ": unknown length unit \"" + units +
+                         "\" (m, mm, cm, dm, um, in, ft)");
     return it->second;
 }
 
@@ -48,10 +51,12 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
             if (face.mNumIndices != 3) continue;  // points and lines left by triangulation
-            out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+            out.triangles.push_back(
+                {base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
         }
     }
-    for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], m, out, transform);
+    for (unsigned c = 0; c < node->mNumChildren; ++c)
+        collect(scene, node->mChildren[c], m, out, transform);
 }
 
 }  // namespace
@@ -72,7 +77,8 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
         std::uint32_t found = static_cast<std::uint32_t>(-1);
         for (std::int64_t dz = -1; dz <= 1 && found == static_cast<std::uint32_t>(-1); ++dz)
             for (std::int64_t dy = -1; dy <= 1 && found == static_cast<std::uint32_t>(-1); ++dy)
-                for (std::int64_t dx = -1; dx <= 1 && found == static_cast<std::uint32_t>(-1); ++dx) {
+                for (std::int64_t dx = -1; dx <= 1 && found == static_cast<std::uint32_t>(-1);
+                     ++dx) {
                     auto it = grid.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
                     if (it == grid.end()) continue;
                     for (auto k : it->second)
@@ -100,14 +106,17 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
                                          remap[mesh.triangles[t][2]]};
         const Vec3 a = mesh.vertices[tri[0]], b = mesh.vertices[tri[1]], c = mesh.vertices[tri[2]];
         const std::string where = mesh.source + ": triangle " + std::to_string(t) + ": ";
-        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] || 0.5 * (b - a).cross(c - a).norm() <= min_area) {
-            report.issues.push_back({MeshIssue::degenerate, t, where + "degenerate (zero area), dropped"});
+        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] ||
+            0.5 * (b - a).cross(c - a).norm() <= min_area) {
+            report.issues.push_back(
+                {MeshIssue::degenerate, t, where + "degenerate (zero area), dropped"});
             continue;
         }
         auto sorted = tri;
         std::sort(sorted.begin(), sorted.end());
         if (!seen.insert(sorted).second) {
-            report.issues.push_back({MeshIssue::duplicate, t, where + "duplicate of an earlier triangle, dropped"});
+            report.issues.push_back(
+                {MeshIssue::duplicate, t, where + "duplicate of an earlier triangle, dropped"});
             continue;
         }
         tris.push_back(tri);
@@ -121,13 +130,15 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
     report.issues.insert(report.issues.end(), more.begin(), more.end());
 }
 
-TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform, LoadReport* report) {
+TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
+                       LoadReport* report) {
     if (!std::filesystem::exists(path)) throw InputError(path + ": mesh file not found");
     Assimp::Importer importer;
     // No vertex joining here: welding with a tolerance is done below.
     const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
     if (!scene || !scene->mRootNode)
-        throw InputError(path + ": cannot read the mesh (" + std::string(importer.GetErrorString()) + ")");
+        throw InputError(path + ": cannot read the mesh (" +
+                         std::string(importer.GetErrorString()) + ")");
     TriangleMesh mesh;
     mesh.source = path;
     collect(scene, scene->mRootNode, aiMatrix4x4(), mesh, transform);
@@ -135,7 +146,8 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform, 
     for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
         for (int k = 0; k < 3; ++k)
             if (!mesh.corner(t, k).allFinite())
-                throw InputError(path + ": triangle " + std::to_string(t) + " has a coordinate that is not a finite number");
+                throw InputError(path + ": triangle " + std::to_string(t) +
+                                 " has a coordinate that is not a finite number");
     LoadReport local;
     LoadReport& r = report ? *report : local;
     r.file_triangles = mesh.triangles.size();

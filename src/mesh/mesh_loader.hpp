@@ -13,7 +13,7 @@
 namespace sinterdem {
 
 struct MeshTransform {
-    double scale = 1.0;            // file units to metres (e.g. 1e-3 for "mm")
+    double scale = 1.0;                // file units to metres (e.g. 1e-3 for "mm")
     Vec3 rotation_deg = Vec3::Zero();  // about x, then y, then z, degrees
     Vec3 translation = Vec3::Zero();   // m, applied last
     Vec3 apply(const Vec3& p) const;
@@ -31,7 +31,8 @@ double unit_scale(const std::string& units, const std::string& what);
 
 // Throws InputError naming the file (and the triangle) for a missing or unreadable
 // file, no triangles, non-finite coordinates, or only degenerate triangles.
-TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform, LoadReport* report = nullptr);
+TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
+                       LoadReport* report = nullptr);
 
 // Welds vertices closer than `tolerance`, drops degenerate and duplicate triangles
 // (recorded in `report`), builds the topology and checks it.

@@ -9,13 +9,16 @@
 
 namespace sinterdem {
 
-MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend, const RigidMotionSpec& motion,
-                   double merge_angle_deg)
-    : name_(std::move(name)), mesh_(std::move(mesh)), motion_(motion),
+MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
+                   const RigidMotionSpec& motion, double merge_angle_deg)
+    : name_(std::move(name)),
+      mesh_(std::move(mesh)),
+      motion_(motion),
       cos_merge_(std::cos(merge_angle_deg * std::numbers::pi / 180.0)) {
     require(!mesh_.triangles.empty(), "wall " + name_ + ": the mesh has no triangles");
     require(merge_angle_deg >= 0 && merge_angle_deg < 90,
-            "wall " + name_ + ": merge_angle must be in [0, 90) degrees, got " + std::to_string(merge_angle_deg));
+            "wall " + name_ + ": merge_angle must be in [0, 90) degrees, got " +
+                std::to_string(merge_angle_deg));
     if (mesh_.edges.empty()) mesh_.build_topology();
     search_ = make_search(mesh_, backend);
     for (const auto& v : mesh_.vertices) body_radius_ = std::max(body_radius_, v.norm());
@@ -52,13 +55,15 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     std::size_t n = 0;
     const Vec3 xb = pose_.to_body(x);
     for (const std::uint32_t t : candidates) {
-        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1), mesh_.corner(t, 2));
+        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
+                                                         mesh_.corner(t, 2));
         const Vec3 d = xb - c.point;
         const double dist = d.norm();
         if (dist >= r) continue;
         std::uint32_t feature = mesh_.face_feature(t);
         if (c.region == Region::edge)
-            feature = mesh_.edge_feature(mesh_.triangle_edges[t][static_cast<std::size_t>(c.index)]);
+            feature =
+                mesh_.edge_feature(mesh_.triangle_edges[t][static_cast<std::size_t>(c.index)]);
         else if (c.region == Region::vertex)
             feature = mesh_.vertex_feature(mesh_.triangles[t][static_cast<std::size_t>(c.index)]);
         bool seen = false;
@@ -69,11 +74,12 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     }
     // Deepest first; ties (a sphere over a shared edge) by region then feature id,
     // so the same feature wins on every step.
-    std::sort(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(n), [](const Raw& a, const Raw& b) {
-        if (a.overlap != b.overlap) return a.overlap > b.overlap;
-        if (a.region != b.region) return a.region < b.region;
-        return a.feature < b.feature;
-    });
+    std::sort(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(n),
+              [](const Raw& a, const Raw& b) {
+                  if (a.overlap != b.overlap) return a.overlap > b.overlap;
+                  if (a.region != b.region) return a.region < b.region;
+                  return a.feature < b.feature;
+              });
     const double tol = 1e-7 * r;
     std::array<std::size_t, max_raw> kept;
     std::size_t nk = 0;
@@ -81,7 +87,8 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
         bool drop = false;
         for (std::size_t q = 0; q < nk && !drop; ++q) {
             const Raw& deeper = raw[kept[q]];
-            drop = (raw[k].point - deeper.point).dot(deeper.normal) <= tol || raw[k].normal.dot(deeper.normal) > cos_merge_;
+            drop = (raw[k].point - deeper.point).dot(deeper.normal) <= tol ||
+                   raw[k].normal.dot(deeper.normal) > cos_merge_;
         }
         if (!drop) kept[nk++] = k;
     }

@@ -26,7 +26,7 @@
 namespace sinterdem {
 
 class MeshWall : public Wall {
-public:
+  public:
     MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend = SearchBackend::embree,
              const RigidMotionSpec& motion = {}, double merge_angle_deg = 20.0);
     const std::string& name() const override { return name_; }
@@ -42,7 +42,7 @@ public:
     const Pose& pose() const { return pose_; }
     RigidMotion& motion() { return motion_; }
 
-private:
+  private:
     std::string name_;
     TriangleMesh mesh_;
     std::unique_ptr<CandidateSearch> search_;

@@ -16,7 +16,8 @@ void write_mesh(const TriangleMesh& m, const std::string& path, MeshFormat forma
             out << "solid sinterdem\n";
             for (std::uint32_t t = 0; t < m.triangles.size(); ++t) {
                 const Vec3 n = m.normal(t);
-                out << "facet normal " << n.x() << " " << n.y() << " " << n.z() << "\n  outer loop\n";
+                out << "facet normal " << n.x() << " " << n.y() << " " << n.z()
+                    << "\n  outer loop\n";
                 for (int k = 0; k < 3; ++k) {
                     const Vec3 p = m.corner(t, k);
                     out << "    vertex " << p.x() << " " << p.y() << " " << p.z() << "\n";
@@ -35,7 +36,8 @@ void write_mesh(const TriangleMesh& m, const std::string& path, MeshFormat forma
                 const Vec3 nn = m.normal(t);
                 for (int a = 0; a < 3; ++a) f[a] = static_cast<float>(nn[a]);
                 for (int k = 0; k < 3; ++k)
-                    for (int a = 0; a < 3; ++a) f[3 + 3 * k + a] = static_cast<float>(m.corner(t, k)[a]);
+                    for (int a = 0; a < 3; ++a)
+                        f[3 + 3 * k + a] = static_cast<float>(m.corner(t, k)[a]);
                 bytes.append(reinterpret_cast<const char*>(f), sizeof f);
                 bytes.append(2, '\0');
             }
@@ -43,15 +45,18 @@ void write_mesh(const TriangleMesh& m, const std::string& path, MeshFormat forma
             return;
         }
         case MeshFormat::obj:
-            for (const auto& v : m.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-            for (const auto& t : m.triangles) out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+            for (const auto& v : m.vertices)
+                out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+            for (const auto& t : m.triangles)
+                out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
             break;
         case MeshFormat::ply:
             out << "ply\nformat ascii 1.0\nelement vertex " << m.vertices.size()
-                << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << m.triangles.size()
-                << "\nproperty list uchar int vertex_indices\nend_header\n";
+                << "\nproperty double x\nproperty double y\nproperty double z\nelement face "
+                << m.triangles.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
             for (const auto& v : m.vertices) out << v.x() << " " << v.y() << " " << v.z() << "\n";
-            for (const auto& t : m.triangles) out << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
+            for (const auto& t : m.triangles)
+                out << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
             break;
     }
     write_file_atomically(path, out.str());

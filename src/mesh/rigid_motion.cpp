@@ -7,7 +7,8 @@ void RigidMotion::advance(Pose& pose, double t, double dt) {
     if (!moving(t)) return;
     const double angle = spec_.angular_velocity.norm() * dt;
     if (angle > 0) {
-        const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, spec_.angular_velocity.normalized()).toRotationMatrix();
+        const Eigen::Matrix3d r =
+            Eigen::AngleAxisd(angle, spec_.angular_velocity.normalized()).toRotationMatrix();
         pose.rotation = r * pose.rotation;
         pose.translation = centre_ + r * (pose.translation - centre_);
     }

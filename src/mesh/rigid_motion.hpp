@@ -25,7 +25,7 @@ struct Pose {
 };
 
 class RigidMotion {
-public:
+  public:
     explicit RigidMotion(const RigidMotionSpec& spec = {}) : spec_(spec), centre_(spec.centre) {}
     bool moving(double t) const { return t >= spec_.start_time && (!spec_.on_event || started_); }
     void start() { started_ = true; }
@@ -36,7 +36,7 @@ public:
     Vec3 velocity_at(const Vec3& p, double t) const;
     const RigidMotionSpec& spec() const { return spec_; }
 
-private:
+  private:
     RigidMotionSpec spec_;
     Vec3 centre_;
     bool started_ = false;

@@ -7,8 +7,8 @@
 
 namespace sinterdem {
 
-TriangleMesh rectangle_mesh(double x0, double x1, double y0, double y1, double z, int nx, int ny, double jitter,
-                            std::uint64_t seed) {
+TriangleMesh rectangle_mesh(double x0, double x1, double y0, double y1, double z, int nx, int ny,
+                            double jitter, std::uint64_t seed) {
     TriangleMesh m;
     m.source = "rectangle";
     Random rnd(seed);
@@ -45,17 +45,19 @@ TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, int n, bool open_top) {
     };
     const Vec3 d = hi - lo;
     std::vector<Face> faces = {
-        {lo, Vec3(d.x(), 0, 0), Vec3(0, d.y(), 0)},                        // floor, +z
+        {lo, Vec3(d.x(), 0, 0), Vec3(0, d.y(), 0)},                            // floor, +z
         {Vec3(lo.x(), lo.y(), lo.z()), Vec3(0, 0, d.z()), Vec3(d.x(), 0, 0)},  // y = lo, +y
         {Vec3(lo.x(), hi.y(), lo.z()), Vec3(d.x(), 0, 0), Vec3(0, 0, d.z())},  // y = hi, -y
         {Vec3(lo.x(), lo.y(), lo.z()), Vec3(0, d.y(), 0), Vec3(0, 0, d.z())},  // x = lo, +x
         {Vec3(hi.x(), lo.y(), lo.z()), Vec3(0, 0, d.z()), Vec3(0, d.y(), 0)},  // x = hi, -x
     };
-    if (!open_top) faces.push_back({Vec3(lo.x(), lo.y(), hi.z()), Vec3(0, d.y(), 0), Vec3(d.x(), 0, 0)});
+    if (!open_top)
+        faces.push_back({Vec3(lo.x(), lo.y(), hi.z()), Vec3(0, d.y(), 0), Vec3(d.x(), 0, 0)});
     for (const auto& f : faces) {
         const auto base = static_cast<std::uint32_t>(m.vertices.size());
         for (int j = 0; j <= n; ++j)
-            for (int i = 0; i <= n; ++i) m.vertices.push_back(f.o + f.u * (double(i) / n) + f.v * (double(j) / n));
+            for (int i = 0; i <= n; ++i)
+                m.vertices.push_back(f.o + f.u * (double(i) / n) + f.v * (double(j) / n));
         auto v = [&](int i, int j) { return base + static_cast<std::uint32_t>(j * (n + 1) + i); };
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
@@ -67,7 +69,8 @@ TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, int n, bool open_top) {
 }
 
 namespace {
-TriangleMesh surface_of_revolution(double r0, double z0, double r1, double z1, int segments, int rings) {
+TriangleMesh surface_of_revolution(double r0, double z0, double r1, double z1, int segments,
+                                   int rings) {
     TriangleMesh m;
     m.source = "surface of revolution";
     for (int j = 0; j <= rings; ++j)
@@ -76,7 +79,9 @@ TriangleMesh surface_of_revolution(double r0, double z0, double r1, double z1, i
             const double r = r0 + (r1 - r0) * s;
             m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), z0 + (z1 - z0) * s);
         }
-    auto v = [&](int i, int j) { return static_cast<std::uint32_t>(j * segments + (i % segments)); };
+    auto v = [&](int i, int j) {
+        return static_cast<std::uint32_t>(j * segments + (i % segments));
+    };
     for (int j = 0; j < rings; ++j)
         for (int i = 0; i < segments; ++i) {
             m.triangles.push_back({v(i, j), v(i, j + 1), v(i + 1, j + 1)});

@@ -18,7 +18,7 @@ struct TriangleMesh {
     std::vector<std::array<std::uint32_t, 3>> triangles;
 
     // Topology, filled by build_topology().
-    std::vector<std::array<std::uint32_t, 2>> edges;          // vertex pairs, low index first
+    std::vector<std::array<std::uint32_t, 2>> edges;           // vertex pairs, low index first
     std::vector<std::array<std::uint32_t, 3>> triangle_edges;  // edge k joins corners k and k+1
     std::vector<std::vector<std::uint32_t>> edge_triangles;
     std::vector<std::vector<std::uint32_t>> vertex_triangles;
@@ -31,7 +31,9 @@ struct TriangleMesh {
     std::uint32_t vertex_feature(std::uint32_t v) const {
         return static_cast<std::uint32_t>(triangles.size() + edges.size()) + v;
     }
-    Vec3 corner(std::uint32_t t, int k) const { return vertices[triangles[t][static_cast<std::size_t>(k)]]; }
+    Vec3 corner(std::uint32_t t, int k) const {
+        return vertices[triangles[t][static_cast<std::size_t>(k)]];
+    }
     Vec3 normal(std::uint32_t t) const;  // unit, by the corner order
     double area(std::uint32_t t) const;
     double bounding_diagonal() const;

@@ -14,8 +14,11 @@ using namespace sinterdem;
 
 namespace {
 
+// Cases are parsed under the pour case's own path, so that its mesh file is found.
+const std::string pour_path = SINTERDEM_SOURCE_DIR "/cases/pour/pour.toml";
+
 std::string read_pour() {
-    std::ifstream in(SINTERDEM_SOURCE_DIR "/cases/pour/pour.toml");
+    std::ifstream in(pour_path);
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
@@ -23,7 +26,7 @@ std::string read_pour() {
 
 std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
     try {
-        Case c = parse_case(text, "test.toml", sets);
+        Case c = parse_case(text, pour_path, sets);
         build_simulation(c);
     } catch (const InputError& e) {
         return e.what();
@@ -42,10 +45,12 @@ std::string pour_with(const std::string& from, const std::string& to) {
 }  // namespace
 
 TEST(case_file, reads_the_pour_case_in_si) {
-    Case c = parse_case(read_pour(), "pour.toml");
+    Case c = parse_case(read_pour(), pour_path);
     EXPECT_DOUBLE_EQ(c.run.duration, 0.8);
     EXPECT_FALSE(c.run.dt.has_value());
-    EXPECT_EQ(c.walls.size(), 5u);
+    ASSERT_EQ(c.walls.size(), 1u);
+    EXPECT_EQ(c.walls[0].type, "mesh");
+    EXPECT_DOUBLE_EQ(c.walls[0].transform.scale, 1e-3);
     ASSERT_EQ(c.insertions.size(), 1u);
     EXPECT_DOUBLE_EQ(c.insertions[0].sizes[0].radius, 0.004);
     EXPECT_DOUBLE_EQ(c.insertions[0].lo.x(), -0.095);
@@ -54,7 +59,9 @@ TEST(case_file, reads_the_pour_case_in_si) {
     EXPECT_EQ(c.contact.effects.size(), 4u);
     auto sim = build_simulation(c);
     EXPECT_GT(sim->world.dt, 0);
-    EXPECT_EQ(sim->world.wall_count(), 5);
+    EXPECT_EQ(sim->world.wall_count(), 1);
+    ASSERT_EQ(sim->mesh_reports.size(), 1u);
+    EXPECT_NE(sim->mesh_reports[0].find("10 triangles"), std::string::npos) << sim->mesh_reports[0];
 }
 
 TEST(case_file, unknown_key_names_file_line_and_nearest_key) {
@@ -64,7 +71,7 @@ TEST(case_file, unknown_key_names_file_line_and_nearest_key) {
     const auto line =
         1 + std::count(text.begin(),
                        text.begin() + static_cast<std::ptrdiff_t>(text.find("duration =")), '\n');
-    EXPECT_NE(m.find("test.toml:" + std::to_string(line) + ": run.durration"), std::string::npos)
+    EXPECT_NE(m.find("pour.toml:" + std::to_string(line) + ": run.durration"), std::string::npos)
         << m;
     EXPECT_NE(m.find("run.durration"), std::string::npos) << m;
     EXPECT_NE(m.find("did you mean \"duration\""), std::string::npos) << m;
@@ -83,7 +90,7 @@ TEST(case_file, wrong_dimension_is_an_error_with_line) {
                        text.begin() + static_cast<std::ptrdiff_t>(text.find("density =")), '\n');
     const std::string m =
         error_of(pour_with("density = \"2500 kg/m^3\"", "density = \"2500 kg/m^2\""));
-    EXPECT_NE(m.find("test.toml:" + std::to_string(line) + ": materials[0].density"),
+    EXPECT_NE(m.find("pour.toml:" + std::to_string(line) + ": materials[0].density"),
               std::string::npos)
         << m;
     EXPECT_NE(m.find("expected kg/m^3"), std::string::npos) << m;
@@ -91,13 +98,22 @@ TEST(case_file, wrong_dimension_is_an_error_with_line) {
 
 TEST(case_file, malformed_toml_gives_line_and_column) {
     const std::string m = error_of(pour_with("[output]", "[output"));
-    EXPECT_NE(m.find("test.toml:"), std::string::npos) << m;
-    EXPECT_EQ(m.find("test.toml:0"), std::string::npos) << m;
+    EXPECT_NE(m.find("pour.toml:"), std::string::npos) << m;
+    EXPECT_EQ(m.find("pour.toml:0"), std::string::npos) << m;
 }
 
 TEST(case_file, too_large_dt_names_run_dt) {
     const std::string m = error_of(read_pour(), {"run.dt=\"1 ms\""});
     EXPECT_NE(m.find("run.dt"), std::string::npos) << m;
+}
+
+TEST(case_file, mesh_without_units_or_missing_is_an_error) {
+    const std::string no_units = error_of(pour_with("units = \"mm\"\n", ""));
+    EXPECT_NE(no_units.find("walls[0].units"), std::string::npos) << no_units;
+    const std::string unknown = error_of(read_pour(), {"walls[0].units=\"furlong\""});
+    EXPECT_NE(unknown.find("furlong"), std::string::npos) << unknown;
+    const std::string missing = error_of(read_pour(), {"walls[0].file=\"nowhere.stl\""});
+    EXPECT_NE(missing.find("nowhere.stl: mesh file not found"), std::string::npos) << missing;
 }
 
 TEST(case_file, out_of_range_and_missing_values) {
@@ -111,7 +127,7 @@ TEST(case_file, out_of_range_and_missing_values) {
 }
 
 TEST(case_file, set_overrides_any_value_and_resolved_case_reproduces_it) {
-    Case c = parse_case(read_pour(), "pour.toml",
+    Case c = parse_case(read_pour(), pour_path,
                         {"run.duration=0.25 s", "insertions[0].count=123", "run.dt=1e-5",
                          "contact.adhesion.force=5 mN"});
     EXPECT_DOUBLE_EQ(c.run.duration, 0.25);

@@ -54,14 +54,18 @@ TEST(mesh_loading, stl_ascii_binary_obj_and_ply_give_the_same_triangles) {
     const TriangleMesh m = rectangle_mesh(0, 0.25, 0, 0.125, 0.5, 6, 4, 0.3, 3);
     std::vector<TriangleMesh> loaded;
     const std::vector<std::pair<MeshFormat, std::string>> formats = {
-        {MeshFormat::stl_ascii, "a.stl"}, {MeshFormat::stl_binary, "b.stl"}, {MeshFormat::obj, "c.obj"}, {MeshFormat::ply, "d.ply"}};
+        {MeshFormat::stl_ascii, "a.stl"},
+        {MeshFormat::stl_binary, "b.stl"},
+        {MeshFormat::obj, "c.obj"},
+        {MeshFormat::ply, "d.ply"}};
     for (const auto& [format, name] : formats) {
         write_mesh(m, temp(name).string(), format);
         loaded.push_back(load_mesh(temp(name).string(), {}));
     }
     for (const auto& l : loaded) {
         ASSERT_EQ(l.triangles.size(), m.triangles.size());
-        ASSERT_EQ(l.vertices.size(), m.vertices.size());  // STL soups are welded back to shared vertices
+        ASSERT_EQ(l.vertices.size(),
+                  m.vertices.size());  // STL soups are welded back to shared vertices
         for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
             for (int k = 0; k < 3; ++k)  // binary STL stores floats: 1e-7 relative
                 EXPECT_LT((l.corner(t, k) - m.corner(t, k)).norm(), 1e-7) << "triangle " << t;
@@ -104,11 +108,11 @@ TEST(mesh_loading, open_sheet_warns_by_triangle_and_closed_box_is_clean) {
 
 TEST(mesh_loading, flipped_duplicate_degenerate_and_crossing_triangles_are_reported) {
     TriangleMesh m = rectangle_mesh(0, 1, 0, 1, 0, 2, 2);
-    std::swap(m.triangles[3][0], m.triangles[3][1]);        // flipped
-    m.triangles.push_back(m.triangles[0]);                  // duplicate
-    m.vertices.emplace_back(0.5, 0.5, 0);                   // (same place as the centre vertex)
+    std::swap(m.triangles[3][0], m.triangles[3][1]);  // flipped
+    m.triangles.push_back(m.triangles[0]);            // duplicate
+    m.vertices.emplace_back(0.5, 0.5, 0);             // (same place as the centre vertex)
     m.triangles.push_back({0, 1, static_cast<std::uint32_t>(m.vertices.size() - 1)});
-    m.vertices.emplace_back(0.25, 0.25, -0.5);              // a triangle piercing the sheet
+    m.vertices.emplace_back(0.25, 0.25, -0.5);  // a triangle piercing the sheet
     m.vertices.emplace_back(0.3, 0.2, 0.5);
     m.vertices.emplace_back(0.2, 0.3, 0.5);
     const auto n = static_cast<std::uint32_t>(m.vertices.size());
@@ -126,7 +130,9 @@ TEST(mesh_loading, flipped_duplicate_degenerate_and_crossing_triangles_are_repor
 }
 
 TEST(mesh_loading, bad_files_name_the_file) {
-    EXPECT_NE(error_of("/nonexistent/chute.stl").find("/nonexistent/chute.stl: mesh file not found"), std::string::npos);
+    EXPECT_NE(
+        error_of("/nonexistent/chute.stl").find("/nonexistent/chute.stl: mesh file not found"),
+        std::string::npos);
     std::ofstream(temp("garbage.stl")) << "this is not a mesh \x01\x02\x03 at all";
     EXPECT_NE(error_of(temp("garbage.stl").string()).find("garbage.stl"), std::string::npos);
     std::ofstream(temp("empty.obj")) << "# nothing\n";
@@ -139,7 +145,8 @@ TEST(mesh_loading, bad_files_name_the_file) {
 }
 
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
-    const fs::path chute = fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
+    const fs::path chute =
+        fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
     if (!fs::exists(chute)) GTEST_SKIP() << "shared/meshes is not beside the project";
     LoadReport r;
     const TriangleMesh m = load_mesh(chute.string(), {}, &r);

@@ -41,7 +41,8 @@ TEST(mesh_search, three_backends_agree_on_an_irregular_mesh) {
 }
 
 TEST(mesh_search, three_backends_agree_on_the_cad_chute) {
-    const auto chute = std::filesystem::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
+    const auto chute = std::filesystem::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" /
+                       "simple_chute.stl";
     if (!std::filesystem::exists(chute)) GTEST_SKIP() << "shared/meshes is not beside the project";
     const TriangleMesh m = load_mesh(chute.string(), {});
     expect_same_candidates(m, 0.006, 2000);

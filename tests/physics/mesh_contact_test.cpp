@@ -19,10 +19,12 @@ namespace {
 
 constexpr double r = 0.004, rho = 2500, kn = 2e4, g = 9.81;
 
-std::shared_ptr<const ContactLaw> full_law(double mu_r = 0.1, const char* lever = "particle_radius") {
-    return law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
-                {"tangential_spring", {{"stiffness", "1e4"}, {"damping", "0.05"}, {"friction", "0.4"}}},
-                {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}});
+std::shared_ptr<const ContactLaw> full_law(double mu_r = 0.1,
+                                           const char* lever = "particle_radius") {
+    return law(
+        {{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+         {"tangential_spring", {{"stiffness", "1e4"}, {"damping", "0.05"}, {"friction", "0.4"}}},
+         {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}});
 }
 
 // The same world twice: over the analytic plane z = 0, and over an irregular
@@ -32,7 +34,8 @@ std::pair<World, World> plane_and_mesh(std::shared_ptr<const ContactLaw> l) {
     World mesh;
     mesh.dt = 2e-5;
     mesh.set_particle_model(l);
-    mesh.add_wall(std::make_unique<MeshWall>("floor", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 80, 40, 0.35, 9)));
+    mesh.add_wall(std::make_unique<MeshWall>(
+        "floor", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 80, 40, 0.35, 9)));
     return {std::move(plane), std::move(mesh)};
 }
 
@@ -50,13 +53,16 @@ void run_both(World& plane, World& mesh, int n) {
     }
 }
 
-double rel(const Vec3& a, const Vec3& b) { return (a - b).norm() / std::max(1e-12, b.norm()); }
+double rel(const Vec3& a, const Vec3& b) {
+    return (a - b).norm() / std::max(1e-12, b.norm());
+}
 
 }  // namespace
 
 TEST(sphere_on_tessellated_plane, bounces_like_the_analytic_plane) {
     auto [plane, mesh] = plane_and_mesh(full_law());
-    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(0.013, 0.007, 0.01), Vec3(0.2, 0.1, -1), Vec3::Zero());
+    for (World* w : {&plane, &mesh})
+        add_sphere(*w, Vec3(0.013, 0.007, 0.01), Vec3(0.2, 0.1, -1), Vec3::Zero());
     run_both(plane, mesh, 3000);
     EXPECT_LT(rel(mesh.particles.v[0], plane.particles.v[0]), 1e-9);
     EXPECT_LT(rel(mesh.particles.x[0], plane.particles.x[0]), 1e-9);
@@ -65,7 +71,8 @@ TEST(sphere_on_tessellated_plane, bounces_like_the_analytic_plane) {
 TEST(sphere_on_tessellated_plane, slides_and_rolls_like_the_analytic_plane) {
     auto [plane, mesh] = plane_and_mesh(full_law(0.1));
     const double z0 = r - sphere_mass(r, rho) * g / kn;
-    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(-0.1, 0.003, z0), Vec3(0.5, 0.05, 0), Vec3::Zero());
+    for (World* w : {&plane, &mesh})
+        add_sphere(*w, Vec3(-0.1, 0.003, z0), Vec3(0.5, 0.05, 0), Vec3::Zero());
     run_both(plane, mesh, 40000);  // slides, rolls, stops after ~0.1 m
     EXPECT_LT(plane.particles.v[0].norm(), 1e-3);
     EXPECT_LT(rel(mesh.particles.x[0], plane.particles.x[0]), 1e-9);
@@ -77,13 +84,15 @@ TEST(sphere_on_tessellated_plane, force_is_continuous_across_edges_and_vertices)
     // vertices; the wall force must equal the plane's at every step.
     auto [plane, mesh] = plane_and_mesh(full_law(0.0));
     const double z0 = r - sphere_mass(r, rho) * g / kn;
-    for (World* w : {&plane, &mesh}) add_sphere(*w, Vec3(-0.1, 0.01, z0), Vec3(0.3, 0.05, 0), Vec3(-0.05 / r, 0.3 / r, 0));
+    for (World* w : {&plane, &mesh})
+        add_sphere(*w, Vec3(-0.1, 0.01, z0), Vec3(0.3, 0.05, 0), Vec3(-0.05 / r, 0.3 / r, 0));
     double worst = 0;
     for (int s = 0; s < 20000; ++s) {
         plane.step();
         mesh.step();
         ASSERT_EQ(mesh.wall_contacts(), 1u) << "step " << s;
-        worst = std::max(worst, (mesh.wall_force(0) - plane.wall_force(0)).norm() / plane.wall_force(0).norm());
+        worst = std::max(
+            worst, (mesh.wall_force(0) - plane.wall_force(0)).norm() / plane.wall_force(0).norm());
     }
     EXPECT_GT(mesh.particles.x[0].x(), 0.0);  // it did travel 10 cm
     EXPECT_LT(worst, 1e-9);
@@ -131,8 +140,9 @@ TEST(sphere_in_tessellated_pipe, converges_to_the_cylinder) {
         World w;
         w.dt = 2e-5;
         w.gravity = Vec3(-g, 0, 0);
-        w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.2"}}},
-                                  {"tangential_spring", {{"stiffness", "1e4"}, {"friction", "0.5"}}}}));
+        w.set_particle_model(
+            law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.2"}}},
+                 {"tangential_spring", {{"stiffness", "1e4"}, {"friction", "0.5"}}}}));
         w.add_wall(std::make_unique<MeshWall>("pipe", pipe_mesh(big_r, -0.05, 0.05, n, 4)));
         add_sphere(w, Vec3(-(big_r - r), 0, 0), Vec3::Zero(), Vec3::Zero());
         w.run(10000);
@@ -149,7 +159,8 @@ TEST(conveyor, carries_a_particle_at_the_belt_speed) {
     World w;
     w.dt = 2e-5;
     w.set_particle_model(full_law(4.0));  // rolling blocked: the particle rides
-    w.add_wall(std::make_unique<MeshWall>("belt", rectangle_mesh(-0.5, 0.5, -0.1, 0.1, 0, 20, 4), SearchBackend::embree, belt));
+    w.add_wall(std::make_unique<MeshWall>("belt", rectangle_mesh(-0.5, 0.5, -0.1, 0.1, 0, 20, 4),
+                                          SearchBackend::embree, belt));
     add_sphere(w, Vec3(0, 0, r - sphere_mass(r, rho) * g / kn), Vec3::Zero(), Vec3::Zero());
     w.run(25000);
     EXPECT_NEAR(w.particles.v[0].x(), 0.1, 1e-4);
@@ -163,8 +174,8 @@ TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
     w.dt = 2e-5;
     w.skin = 0.001;
     w.set_particle_model(full_law(4.0));
-    const int k = w.add_wall(std::make_unique<MeshWall>("pallet", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 8, 4),
-                                                        SearchBackend::cgal, pallet));
+    const int k = w.add_wall(std::make_unique<MeshWall>(
+        "pallet", rectangle_mesh(-0.2, 0.2, -0.1, 0.1, 0, 8, 4), SearchBackend::cgal, pallet));
     add_sphere(w, Vec3(0, 0, r - sphere_mass(r, rho) * g / kn), Vec3::Zero(), Vec3::Zero());
     w.run(5000);
     EXPECT_LT(std::abs(w.particles.x[0].x()), 1e-6);  // waits for the event
@@ -172,5 +183,5 @@ TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
     w.run(50000);  // 1 s
     EXPECT_NEAR(w.particles.v[0].x(), 0.0318, 1e-4);
     EXPECT_NEAR(w.particles.x[0].x(), 0.0318 * 1.0, 2e-3);  // less the start-up slip
-    EXPECT_GT(w.rebuilds(), 10u);  // the moving mesh triggered rebuilds
+    EXPECT_GT(w.rebuilds(), 10u);                           // the moving mesh triggered rebuilds
 }
