@@ -48,11 +48,12 @@ class RollingFriction : public Effect {
             double* h = c.history + ctx.history_offset;
             const Vec3 w = c.omega_relative - c.omega_relative.dot(c.normal) * c.normal;
             Vec3 phi(h[0], h[1], h[2]);
-            const double length = phi.norm();
-            if (length > 0) {
+            // Rotate into the current tangent plane, keeping the length (one sqrt).
+            const double length2 = phi.squaredNorm();
+            if (length2 > 0) {
                 phi -= phi.dot(c.normal) * c.normal;
-                const double l2 = phi.norm();
-                phi = l2 > 0 ? Vec3(phi * (length / l2)) : Vec3::Zero();
+                const double l2 = phi.squaredNorm();
+                phi = l2 > 0 ? Vec3(phi * std::sqrt(length2 / l2)) : Vec3::Zero();
             }
             phi += w * dt;
             const double kr = stiffness_ratio_ * c.kn * c.r_eff * c.r_eff;
@@ -60,8 +61,9 @@ class RollingFriction : public Effect {
             Vec3 m = -kr * phi - eta * w;
             const double b = contact_lever_ ? std::sqrt(c.r_eff * c.overlap) : c.r_eff;
             const double m_max = mu_r_ * b * limit_normal_force(c, ctx.limit_force);
-            const double mn = m.norm();
-            if (mn > m_max) {
+            const double mn2 = m.squaredNorm();
+            if (mn2 > m_max * m_max) {
+                const double mn = std::sqrt(mn2);
                 const double wn = w.norm();
                 const double m_stop = wn / (dt * c.inv_inertia_sum);
                 if (wn > 0 && m_stop < m_max) {

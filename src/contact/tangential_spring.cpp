@@ -31,17 +31,19 @@ class TangentialSpring : public Effect {
             Contact& c = batch.contact[static_cast<std::size_t>(k)];
             double* h = c.history + ctx.history_offset;
             Vec3 xi(h[0], h[1], h[2]);
-            const double length = xi.norm();
-            if (length > 0) {
+            // Rotate into the current tangent plane, keeping the length (one sqrt).
+            const double length2 = xi.squaredNorm();
+            if (length2 > 0) {
                 xi -= xi.dot(c.normal) * c.normal;
-                const double l2 = xi.norm();
-                xi = l2 > 0 ? Vec3(xi * (length / l2)) : Vec3::Zero();
+                const double l2 = xi.squaredNorm();
+                xi = l2 > 0 ? Vec3(xi * std::sqrt(length2 / l2)) : Vec3::Zero();
             }
             xi += c.v_tangential * dt;
             Vec3 ft = -k_ * xi - eta_ * c.v_tangential;
             const double cap = mu_ * limit_normal_force(c, ctx.limit_force);
-            const double f = ft.norm();
-            if (f > cap) {
+            const double f2 = ft.squaredNorm();
+            if (f2 > cap * cap) {
+                const double f = std::sqrt(f2);
                 ft *= f > 0 ? cap / f : 0.0;
                 xi = -ft / k_;
             }
