@@ -9,6 +9,7 @@ add_executable(sinterdem_tests
   mesh/mesh_search_test.cpp
   io/vtk_test.cpp
   app/run_test.cpp
+  app/resume_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp

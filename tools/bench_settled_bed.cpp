@@ -86,15 +86,21 @@ Result run_sinterdem(const Options& o) {
     w.run(static_cast<std::uint64_t>(o.steps));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const BedStatistics b = bed_statistics(w);
-    std::printf("  sinterdem: %zu particles, %zu triangles, %d thread(s): %d steps in %.2f s = %.3g particle-steps/s\n",
-                w.particles.size(), triangles, o.threads, o.steps, s, double(w.particles.size()) * o.steps / s);
-    std::printf("    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu\n", b.bed_height,
-                b.coordination, b.kinetic_energy, static_cast<unsigned long long>(w.rebuilds()));
+    std::printf(
+        "  sinterdem: %zu particles, %zu triangles, %d thread(s): %d steps in %.2f s = %.3g "
+        "particle-steps/s\n",
+        w.particles.size(), triangles, o.threads, o.steps, s,
+        double(w.particles.size()) * o.steps / s);
+    std::printf("    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu\n",
+                b.bed_height, b.coordination, b.kinetic_energy,
+                static_cast<unsigned long long>(w.rebuilds()));
     std::printf("    stages (s):");
     for (int k = 0; k < stage_count; ++k)
-        std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)), w.stage_seconds()[static_cast<std::size_t>(k)]);
+        std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
+                    w.stage_seconds()[static_cast<std::size_t>(k)]);
     std::printf("\n");
-    return {double(w.particles.size()) * o.steps / s, s, b.bed_height, b.coordination, b.kinetic_energy};
+    return {double(w.particles.size()) * o.steps / s, s, b.bed_height, b.coordination,
+            b.kinetic_energy};
 }
 
 Result run_liggghts(const Options& o, const fs::path& dir) {
@@ -103,40 +109,56 @@ Result run_liggghts(const Options& o, const fs::path& dir) {
     std::system(("gzip -dc '" + o.bench + "/data.bed.gz' > '" + data + "'").c_str());
     fs::copy_file(o.bench + "/box.stl", dir / "box.stl", fs::copy_options::overwrite_existing);
     std::ofstream in(dir / "in.bench");
-    in << "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\n"
-          "units si\nread_data data.bed\nneighbor 0.002 bin\nneigh_modify delay 0\nhard_particles yes\n"
-          "fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt peratomtypepair 1 1000\n"
-          "fix m3 all property/global gamman_abs peratomtypepair 1 0.5\nfix m4 all property/global gammat_abs peratomtypepair 1 0.25\n"
+    in << "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate "
+          "single vel yes\n"
+          "units si\nread_data data.bed\nneighbor 0.002 bin\nneigh_modify delay 0\nhard_particles "
+          "yes\n"
+          "fix m1 all property/global kn peratomtypepair 1 2000\nfix m2 all property/global kt "
+          "peratomtypepair 1 1000\n"
+          "fix m3 all property/global gamman_abs peratomtypepair 1 0.5\nfix m4 all property/global "
+          "gammat_abs peratomtypepair 1 0.25\n"
           "fix m5 all property/global coefficientFriction peratomtypepair 1 0.65\n"
           "fix m6 all property/global coefficientRollingFriction peratomtypepair 1 0.1\n"
-          "fix m7 all property/global youngsModulus peratomtype 5e6\nfix m8 all property/global poissonsRatio peratomtype 0.3\n"
-          "pair_style gran model hooke/stiffness tangential history rolling_friction cdt absolute_damping on\npair_coeff * *\n"
-          "timestep 2e-5\nfix gravi all gravity 9.81 vector 0 0 -1\nfix cad all mesh/surface file box.stl type 1\n"
-          "fix granwalls all wall/gran model hooke/stiffness tangential history rolling_friction cdt mesh n_meshes 1 meshes cad absolute_damping on\n"
-          "fix integr all nve/sphere\ncompute ke all ke\nthermo_style custom step atoms c_ke\nthermo 1000000\nrun 100\n"
+          "fix m7 all property/global youngsModulus peratomtype 5e6\nfix m8 all property/global "
+          "poissonsRatio peratomtype 0.3\n"
+          "pair_style gran model hooke/stiffness tangential history rolling_friction cdt "
+          "absolute_damping on\npair_coeff * *\n"
+          "timestep 2e-5\nfix gravi all gravity 9.81 vector 0 0 -1\nfix cad all mesh/surface file "
+          "box.stl type 1\n"
+          "fix granwalls all wall/gran model hooke/stiffness tangential history rolling_friction "
+          "cdt mesh n_meshes 1 meshes cad absolute_damping on\n"
+          "fix integr all nve/sphere\ncompute ke all ke\nthermo_style custom step atoms "
+          "c_ke\nthermo 1000000\nrun 100\n"
        << "run " << o.steps << "\n";
     in.close();
     const std::string log = (dir / "log.txt").string();
-    const std::string cmd = "cd '" + dir.string() + "' && liggghts -in in.bench -log none > '" + log + "' 2>&1";
+    const std::string cmd =
+        "cd '" + dir.string() + "' && liggghts -in in.bench -log none > '" + log + "' 2>&1";
     const auto t0 = std::chrono::steady_clock::now();
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("liggghts failed, see " + log);
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // "Loop time of X on 1 procs for N steps": the last one is the timed run.
     std::ifstream l(log);
     std::string line;
     double loop = total, ke = 0;
     while (std::getline(l, line)) {
-        if (line.rfind("Loop time of", 0) == 0) std::sscanf(line.c_str(), "Loop time of %lf", &loop);
+        if (line.rfind("Loop time of", 0) == 0)
+            std::sscanf(line.c_str(), "Loop time of %lf", &loop);
         long step, atoms;
         double k;
         if (std::sscanf(line.c_str(), " %ld %ld %lf", &step, &atoms, &k) == 3) ke = k;
     }
-    std::printf("  LIGGGHTS:  17251 particles, 1 thread: %d steps in %.2f s (loop time) = %.3g particle-steps/s, kinetic energy %.3g J\n",
-                o.steps, loop, 17251.0 * o.steps / loop, ke);
+    std::printf(
+        "  LIGGGHTS:  17251 particles, 1 thread: %d steps in %.2f s (loop time) = %.3g "
+        "particle-steps/s, kinetic energy %.3g J\n",
+        o.steps, loop, 17251.0 * o.steps / loop, ke);
     return {17251.0 * o.steps / loop, loop, 0, 0, ke};
 }
 
-bool have_liggghts() { return std::system("command -v liggghts > /dev/null 2>&1") == 0; }
+bool have_liggghts() {
+    return std::system("command -v liggghts > /dev/null 2>&1") == 0;
+}
 
 }  // namespace
 
@@ -145,19 +167,26 @@ int main(int argc, char** argv) {
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
         auto next = [&] { return k + 1 < argc ? std::string(argv[++k]) : std::string(); };
-        if (a == "--bench") o.bench = next();
-        else if (a == "--steps") o.steps = std::atoi(next().c_str());
-        else if (a == "--threads") o.threads = std::atoi(next().c_str());
-        else if (a == "--tessellate") o.tessellate = std::atoi(next().c_str());
-        else if (a == "--rounds") o.rounds = std::atoi(next().c_str());
-        else if (a == "--no-liggghts") o.liggghts = false;
+        if (a == "--bench")
+            o.bench = next();
+        else if (a == "--steps")
+            o.steps = std::atoi(next().c_str());
+        else if (a == "--threads")
+            o.threads = std::atoi(next().c_str());
+        else if (a == "--tessellate")
+            o.tessellate = std::atoi(next().c_str());
+        else if (a == "--rounds")
+            o.rounds = std::atoi(next().c_str());
+        else if (a == "--no-liggghts")
+            o.liggghts = false;
         else {
             std::fprintf(stderr, "bench_settled_bed: unknown option %s\n", a.c_str());
             return 2;
         }
     }
     if (!fs::exists(o.bench + "/data.bed.gz")) {
-        std::fprintf(stderr, "bench_settled_bed: %s/data.bed.gz not found (use --bench DIR)\n", o.bench.c_str());
+        std::fprintf(stderr, "bench_settled_bed: %s/data.bed.gz not found (use --bench DIR)\n",
+                     o.bench.c_str());
         return 2;
     }
     const bool lig = o.liggghts && have_liggghts();
@@ -166,7 +195,10 @@ int main(int argc, char** argv) {
         for (int r = 0; r < o.rounds; ++r) {
             std::printf("round %d\n", r + 1);
             best_ours = std::max(best_ours, run_sinterdem(o).rate);
-            if (lig) best_lig = std::max(best_lig, run_liggghts(o, fs::temp_directory_path() / "sinterdem_bench_liggghts").rate);
+            if (lig)
+                best_lig = std::max(
+                    best_lig,
+                    run_liggghts(o, fs::temp_directory_path() / "sinterdem_bench_liggghts").rate);
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_settled_bed: %s\n", e.what());

@@ -11,6 +11,7 @@ struct RunOptions {
     std::vector<std::string> overrides;
     bool force = false;
     bool quiet = false;
+    bool resume = false;
 };
 
 int run_command(const RunOptions& options);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
                         "override a case value: --set run.duration=\"0.2 s\"");
     run_cmd->add_flag("--force", run.force, "overwrite a non-empty output folder");
     run_cmd->add_flag("--quiet", run.quiet, "no progress line");
+    run_cmd->add_flag("--resume", run.resume, "continue from the output folder's checkpoint.bin");
 
     auto* effects_cmd =
         app.add_subcommand("effects", "list the contact effects and their parameters");

@@ -1,11 +1,15 @@
 // `sinterdem run case.toml`: builds the case, runs it for its duration, and
 // writes into the output folder: case.resolved.toml (the case as run, which
 // reproduces it), stats.csv (bed statistics over time), particles_*.vtp and
-// particles.pvd (ParaView), and a summary on stdout.
+// particles.pvd (ParaView), checkpoint.bin (the state at the last checkpoint,
+// written atomically), and a summary on stdout. `--resume` continues from the
+// checkpoint and reaches the same final state, bit for bit, as a run that was
+// never stopped (same thread count).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "analysis/bed_statistics.hpp"
@@ -13,6 +17,7 @@
 #include "app/progress.hpp"
 #include "case/case.hpp"
 #include "core/error.hpp"
+#include "core/serial.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -50,6 +55,52 @@ std::string stats_row(const World& w, std::size_t inserted, double wall_clock) {
     return line;
 }
 
+// FNV-1a of the resolved case: a checkpoint is only resumed by the case that wrote it.
+std::uint64_t fnv1a(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
+    return h;
+}
+
+constexpr const char* checkpoint_magic = "sinterdem checkpoint 1";
+
+void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint64_t step,
+                     Simulation& sim, const std::string& stats, const VtkSeries& vtk) {
+    sim.world.prepare_checkpoint();
+    ByteWriter b;
+    b.str(checkpoint_magic);
+    b.pod(case_hash);
+    b.pod(step);
+    b.str(sim.world.save_state());
+    b.pod(static_cast<std::uint64_t>(sim.insertions.size()));
+    for (const auto& ins : sim.insertions) b.str(ins->save_state());
+    b.str(stats);
+    b.vec(vtk.times());
+    write_file_atomically(path, b.bytes());
+}
+
+std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, Simulation& sim,
+                              std::string& stats, VtkSeries& vtk) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string bytes = text.str();
+    ByteReader r(bytes, path);
+    if (r.str() != checkpoint_magic) r.fail("not a sinterdem checkpoint (or of another version)");
+    if (r.pod<std::uint64_t>() != case_hash)
+        r.fail(
+            "written by another case: resume with the same case file and --set values (see "
+            "case.resolved.toml)");
+    const auto step = r.pod<std::uint64_t>();
+    sim.world.load_state(r.str(), path);
+    if (r.pod<std::uint64_t>() != sim.insertions.size()) r.fail("another number of insertions");
+    for (auto& ins : sim.insertions) ins->load_state(r.str());
+    stats = r.str();
+    vtk.restore(r.vec<double>());
+    if (!r.done()) r.fail("unexpected bytes at the end");
+    return step;
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -57,10 +108,15 @@ int run_command(const RunOptions& o) {
     if (!o.out.empty()) c.output.folder = o.out;
     auto sim = build_simulation(c);
     World& w = sim->world;
-    prepare_folder(c.output.folder, o.force);
     const std::string& dir = c.output.folder;
-    write_file_atomically(dir + "/case.resolved.toml",
-                          "# " + c.file + " as run (with every --set applied)\n" + c.resolved);
+    const std::string checkpoint_file = dir + "/checkpoint.bin";
+    if (!o.resume) {
+        prepare_folder(c.output.folder, o.force);
+        write_file_atomically(dir + "/case.resolved.toml",
+                              "# " + c.file + " as run (with every --set applied)\n" + c.resolved);
+    } else if (!fs::exists(checkpoint_file)) {
+        throw InputError(checkpoint_file + ": no checkpoint to resume from");
+    }
 
     const double duration = c.run.duration;
     const auto total_steps = static_cast<std::uint64_t>(std::llround(duration / w.dt));
@@ -74,8 +130,18 @@ int run_command(const RunOptions& o) {
                 static_cast<unsigned long long>(total_steps), w.threads, w.skin);
     for (const auto& line : sim->mesh_reports) std::printf("  %s\n", line.c_str());
 
+    const auto checkpoint_steps = std::max<std::uint64_t>(
+        1, std::llround(
+               (c.output.checkpoint_every > 0 ? c.output.checkpoint_every : duration / 10) / w.dt));
     VtkSeries vtk(dir, "particles");
     std::string stats = stats_header();
+    std::uint64_t first_step = 1;
+    const std::uint64_t case_hash = fnv1a(c.resolved);
+    if (o.resume) {
+        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk) + 1;
+        std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),
+                    static_cast<unsigned long long>(first_step - 1), w.time);
+    }
     auto inserted = [&] {
         std::size_t n = 0;
         for (const auto& ins : sim->insertions) n += ins->inserted();
@@ -87,7 +153,7 @@ int run_command(const RunOptions& o) {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     std::uint64_t particle_steps = 0;
-    for (std::uint64_t s = 1; s <= total_steps; ++s) {
+    for (std::uint64_t s = first_step; s <= total_steps; ++s) {
         w.step();
         particle_steps += w.particles.size();
         if (s % stats_steps == 0 || s == total_steps) {
@@ -95,6 +161,8 @@ int run_command(const RunOptions& o) {
             write_file_atomically(dir + "/stats.csv", stats);
         }
         if (s % vtk_steps == 0 || s == total_steps) vtk.write(w.particles, w.time);
+        if (s % checkpoint_steps == 0 && s < total_steps)
+            save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk);
         progress.update(w.time, w.particles.size(), s);
     }
     progress.done();

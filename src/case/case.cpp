@@ -256,6 +256,9 @@ Case read_case(const toml::table& root, const std::string& file) {
         c.output.folder = out->word("folder", c.output.folder);
         c.output.vtk_every = out->quantity("vtk_every", dim::time, 0.0);
         c.output.stats_every = out->quantity("stats_every", dim::time, 0.0);
+        c.output.checkpoint_every = out->quantity("checkpoint_every", dim::time, 0.0);
+        if (!(c.output.checkpoint_every >= 0))
+            throw InputError(out->where("checkpoint_every") + ": must be >= 0");
         if (!(c.output.vtk_every >= 0))
             throw InputError(out->where("vtk_every") + ": must be >= 0");
         if (!(c.output.stats_every >= 0))

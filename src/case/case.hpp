@@ -52,8 +52,9 @@ struct RunSpec {
 
 struct OutputSpec {
     std::string folder = "out";
-    double vtk_every = 0;    // s; 0: only the final state
-    double stats_every = 0;  // s; 0: every 1% of the duration
+    double vtk_every = 0;         // s; 0: only the final state
+    double stats_every = 0;       // s; 0: every 1% of the duration
+    double checkpoint_every = 0;  // s; 0: every 10% of the duration
 };
 
 struct Case {

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/serial.hpp"
 #include "core/world.hpp"
 
 namespace sinterdem {
@@ -46,6 +47,22 @@ double BoxInsertion::draw_radius() {
     for (std::size_t k = 0; k < cumulative_.size(); ++k)
         if (u < cumulative_[k]) return spec_.sizes[k].radius;
     return spec_.sizes.back().radius;
+}
+
+std::string BoxInsertion::save_state() const {
+    ByteWriter w;
+    w.pod(inserted_);
+    w.pod(random_.state());
+    w.pod(next_event_);
+    return w.bytes();
+}
+
+void BoxInsertion::load_state(const std::string& bytes) {
+    ByteReader r(bytes, "checkpoint: insertion " + spec_.name);
+    inserted_ = r.pod<std::uint64_t>();
+    random_.set_state(r.pod<std::uint64_t>());
+    next_event_ = r.pod<double>();
+    if (!r.done()) r.fail("unexpected bytes");
 }
 
 double BoxInsertion::smallest_mass() const {

@@ -43,6 +43,8 @@ class BoxInsertion {
     std::uint64_t inserted() const { return inserted_; }
     double smallest_mass() const;
     const BoxInsertionSpec& spec() const { return spec_; }
+    std::string save_state() const;
+    void load_state(const std::string& bytes);
 
   private:
     double draw_radius();

@@ -37,6 +37,9 @@ class Wall {
     // mark_rebuilt(); the neighbour lists are rebuilt when it exceeds half the skin.
     virtual double moved_since_rebuild() const { return 0.0; }
     virtual void mark_rebuilt() {}
+    // The state a checkpoint keeps (pose, motion), as bytes; empty for a still wall.
+    virtual std::string save_state() const { return {}; }
+    virtual void load_state(const std::string& /*bytes*/) {}
 };
 
 }  // namespace sinterdem

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "core/serial.hpp"
 
 namespace sinterdem {
 namespace {
@@ -523,6 +524,98 @@ void World::contacts() {
         wall_touches_ += wall_count[static_cast<std::size_t>(t)];
     }
     forces_valid_ = true;
+}
+
+void World::prepare_checkpoint() {
+    if (!forces_valid_) return;  // nothing has run yet: the first step builds everything
+    rebuild();
+}
+
+std::string World::save_state() {
+    ByteWriter w;
+    w.str("sinterdem world state 1");
+    w.pod(time);
+    w.pod(steps);
+    w.pod(dt);
+    w.pod(static_cast<std::uint8_t>(forces_valid_));
+    const auto& p = particles;
+    w.vec(p.x);
+    w.vec(p.v);
+    w.vec(p.omega);
+    w.vec(p.force);
+    w.vec(p.torque);
+    w.vec(p.radius);
+    w.vec(p.inv_mass);
+    w.vec(p.inv_inertia);
+    w.vec(p.cold.id);
+    w.vec(p.cold.material);
+    w.vec(p.cold.birth_time);
+    w.pod(p.next_id());
+    // Pair history by particle ids (the list itself is rebuilt on loading).
+    save_pair_history();
+    w.vec(saved_);
+    w.vec(saved_values_);
+    history_saved_ = false;
+    saved_.clear();
+    saved_values_.clear();
+    resize_per_particle();
+    w.vec(wall_key_);
+    w.vec(wall_normal_);
+    w.vec(wall_history_);
+    w.pod(static_cast<std::uint64_t>(walls_.size()));
+    for (const auto& wall : walls_) w.str(wall.wall->save_state());
+    return w.bytes();
+}
+
+void World::load_state(const std::string& bytes, const std::string& what) {
+    ByteReader r(bytes, what);
+    if (r.str() != "sinterdem world state 1") r.fail("not a sinterdem world state of this version");
+    time = r.pod<double>();
+    steps = r.pod<std::uint64_t>();
+    dt = r.pod<double>();
+    const bool had_forces = r.pod<std::uint8_t>() != 0;
+    auto& p = particles;
+    p.x = r.vec<Vec3>();
+    p.v = r.vec<Vec3>();
+    p.omega = r.vec<Vec3>();
+    p.force = r.vec<Vec3>();
+    p.torque = r.vec<Vec3>();
+    p.radius = r.vec<double>();
+    p.inv_mass = r.vec<double>();
+    p.inv_inertia = r.vec<double>();
+    p.cold.id = r.vec<std::uint32_t>();
+    p.cold.material = r.vec<std::uint16_t>();
+    p.cold.birth_time = r.vec<double>();
+    p.set_next_id(r.pod<std::uint32_t>());
+    const std::size_t n = p.x.size();
+    for (std::size_t size : {p.v.size(), p.omega.size(), p.force.size(), p.torque.size(),
+                             p.radius.size(), p.inv_mass.size(), p.inv_inertia.size(),
+                             p.cold.id.size(), p.cold.material.size(), p.cold.birth_time.size()})
+        if (size != n) r.fail("particle arrays of different lengths");
+    saved_ = r.vec<SavedHistory>();
+    saved_values_ = r.vec<double>();
+    history_saved_ = true;
+    wall_key_ = r.vec<std::uint64_t>();
+    wall_normal_ = r.vec<Vec3>();
+    wall_history_ = r.vec<double>();
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    if (wall_key_.size() != n * wall_slots || wall_normal_.size() != n * wall_slots ||
+        wall_history_.size() != n * wall_slots * hw)
+        r.fail("wall contact history does not match the particles or the contact law");
+    if (r.pod<std::uint64_t>() != walls_.size()) r.fail("the case has another number of walls");
+    for (auto& wall : walls_) wall.wall->load_state(r.str());
+    if (!r.done()) r.fail("unexpected bytes at the end");
+    wall_force_.assign(n, Vec3::Zero());
+    wall_torque_.assign(n, Vec3::Zero());
+    if (had_forces) {
+        rebuild();  // the same lists as the saving run built in prepare_checkpoint()
+        forces_valid_ = true;
+    } else {
+        forces_valid_ = false;
+        saved_.clear();
+        saved_values_.clear();
+        history_saved_ = false;
+    }
 }
 
 double World::kinetic_energy() const {

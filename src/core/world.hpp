@@ -72,6 +72,15 @@ class World {
         for (std::uint64_t k = 0; k < n; ++k) step();
     }
 
+    // Checkpoints. prepare_checkpoint() rebuilds the neighbour lists now, so that a
+    // run resumed from the state saved right after it continues bit for bit as the
+    // uninterrupted run does (both then sum forces in the same order).
+    void prepare_checkpoint();
+    std::string save_state();
+    // Throws InputError naming `what` if the bytes are not a state of this world
+    // (other particle count in the walls, truncated file).
+    void load_state(const std::string& bytes, const std::string& what);
+
     // Removes the flagged particles, keeping the contact history of the others.
     void remove_particles(const std::vector<char>& flag);
 

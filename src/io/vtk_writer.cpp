@@ -106,9 +106,24 @@ std::string particles_vtp(const Particles& p) {
 VtkSeries::VtkSeries(std::string folder, std::string stem)
     : folder_(std::move(folder)), stem_(std::move(stem)) {}
 
+std::vector<double> VtkSeries::times() const {
+    std::vector<double> t;
+    for (const auto& f : frames_) t.push_back(f.time);
+    return t;
+}
+
+void VtkSeries::restore(const std::vector<double>& times) {
+    frames_.clear();
+    for (double t : times) frames_.push_back({t, frame_name(frames_.size())});
+}
+
+std::string VtkSeries::frame_name(std::size_t k) const {
+    return stem_ + "_" + std::to_string(k) + ".vtp";
+}
+
 void VtkSeries::write(const Particles& p, double time) {
     std::ostringstream name;
-    name << stem_ << "_" << frames_.size() << ".vtp";
+    name << frame_name(frames_.size());
     write_file_atomically(folder_ + "/" + name.str(), particles_vtp(p));
     frames_.push_back({time, name.str()});
     std::ostringstream pvd;

@@ -19,12 +19,16 @@ class VtkSeries {
     VtkSeries(std::string folder, std::string stem);
     void write(const Particles& p, double time);  // throws std::runtime_error on I/O failure
     std::size_t frames() const { return frames_.size(); }
+    // The times of the frames written so far; restore() takes them back after a resume.
+    std::vector<double> times() const;
+    void restore(const std::vector<double>& times);
 
   private:
     struct Frame {
         double time;
         std::string file;
     };
+    std::string frame_name(std::size_t k) const;
     std::string folder_, stem_;
     std::vector<Frame> frames_;
 };

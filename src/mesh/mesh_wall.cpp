@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/serial.hpp"
 #include "mesh/closest_point.hpp"
 
 namespace sinterdem {
@@ -26,6 +27,28 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
 
 void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
     search_->query(pose_.to_body(x), range, out);
+}
+
+std::string MeshWall::save_state() const {
+    ByteWriter w;
+    w.pod(pose_.rotation);
+    w.pod(pose_.translation);
+    w.pod(pose_at_rebuild_.rotation);
+    w.pod(pose_at_rebuild_.translation);
+    w.pod(time_);
+    w.pod(motion_.state());
+    return w.bytes();
+}
+
+void MeshWall::load_state(const std::string& bytes) {
+    ByteReader r(bytes, "checkpoint: wall " + name_);
+    pose_.rotation = r.pod<Eigen::Matrix3d>();
+    pose_.translation = r.pod<Vec3>();
+    pose_at_rebuild_.rotation = r.pod<Eigen::Matrix3d>();
+    pose_at_rebuild_.translation = r.pod<Vec3>();
+    time_ = r.pod<double>();
+    motion_.set_state(r.pod<RigidMotion::State>());
+    if (!r.done()) r.fail("unexpected bytes");
 }
 
 void MeshWall::advance(double t, double dt) {

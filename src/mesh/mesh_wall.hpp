@@ -37,6 +37,8 @@ class MeshWall : public Wall {
     void advance(double t, double dt) override;
     double moved_since_rebuild() const override;
     void mark_rebuilt() override { pose_at_rebuild_ = pose_; }
+    std::string save_state() const override;
+    void load_state(const std::string& bytes) override;
 
     const TriangleMesh& mesh() const { return mesh_; }
     const Pose& pose() const { return pose_; }

@@ -36,6 +36,19 @@ class RigidMotion {
     Vec3 velocity_at(const Vec3& p, double t) const;
     const RigidMotionSpec& spec() const { return spec_; }
 
+    // What a checkpoint keeps.
+    struct State {
+        Vec3 centre;
+        bool started;
+        double now;
+    };
+    State state() const { return {centre_, started_, now_}; }
+    void set_state(const State& s) {
+        centre_ = s.centre;
+        started_ = s.started;
+        now_ = s.now;
+    }
+
   private:
     RigidMotionSpec spec_;
     Vec3 centre_;

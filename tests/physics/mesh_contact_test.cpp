@@ -171,25 +171,31 @@ TEST(sphere_on_tessellated_hopper, converges_to_the_cone) {
     for (int n : {16, 64, 256}) {
         World w;
         w.dt = 2e-5;
-        w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.2"}}},
-                                  {"tangential_spring", {{"stiffness", "1e4"}, {"damping", "0.05"}, {"friction", "1.5"}}},
-                                  {"rolling_friction", {{"coefficient", "4"}, {"lever", "particle_radius"}}}}));
+        w.set_particle_model(
+            law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.2"}}},
+                 {"tangential_spring",
+                  {{"stiffness", "1e4"}, {"damping", "0.05"}, {"friction", "1.5"}}},
+                 {"rolling_friction", {{"coefficient", "4"}, {"lever", "particle_radius"}}}}));
         w.add_wall(std::make_unique<MeshWall>("hopper", cone_mesh(0.01, 0, 0.1, 0.1, n)));
         // At a facet's middle (azimuth pi/n), where the facet lies cos(pi/n) nearer
         // the axis than the cone, on the facet at height 50 mm, moved r - d_eq
         // along the cone's normal (in the plane of that azimuth).
         const double phi = std::numbers::pi / n;
-        const Eigen::Vector2d on(0.055 * std::cos(phi), 0.05), normal(-std::sin(beta), std::cos(beta));
+        const Eigen::Vector2d on(0.055 * std::cos(phi), 0.05),
+            normal(-std::sin(beta), std::cos(beta));
         const Eigen::Vector2d c = on + (r - m * g * std::cos(beta) / kn) * normal;
-        add_sphere(w, Vec3(c.x() * std::cos(phi), c.x() * std::sin(phi), c.y()), Vec3::Zero(), Vec3::Zero());
+        add_sphere(w, Vec3(c.x() * std::cos(phi), c.x() * std::sin(phi), c.y()), Vec3::Zero(),
+                   Vec3::Zero());
         w.run(10000);
         EXPECT_LT(w.particles.v[0].norm(), 1e-4) << "n = " << n;
-        error.push_back(std::abs(smooth_distance(w.particles.x[0]) - (r - m * g * std::cos(beta) / kn)));
+        error.push_back(
+            std::abs(smooth_distance(w.particles.x[0]) - (r - m * g * std::cos(beta) / kn)));
     }
     EXPECT_LT(error[1], error[0] / 8);
     EXPECT_LT(error[2], error[1] / 8);
     // Bounded by the chord's sagitta at the contact, rho (1 - cos(pi/256)) = 4 um.
-    EXPECT_LT(error[2], 0.055 * (1 - std::cos(std::numbers::pi / 256))) << error[0] << " " << error[1];
+    EXPECT_LT(error[2], 0.055 * (1 - std::cos(std::numbers::pi / 256)))
+        << error[0] << " " << error[1];
 }
 
 TEST(conveyor, carries_a_particle_at_the_belt_speed) {

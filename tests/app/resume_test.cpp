@@ -1,0 +1,96 @@
+// A run killed with SIGKILL at random moments (during stepping or while a
+// checkpoint is being written) and resumed each time with --resume reaches the
+// same final state as the run that was never stopped, bit for bit (same thread
+// count). A checkpoint from another case is refused.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+const std::string args = std::string(SINTERDEM_SOURCE_DIR) +
+                         "/cases/pour/pour.toml --quiet --set insertions[0].count=600 "
+                         "--set run.duration=\"0.25 s\" --set output.checkpoint_every=\"0.01 s\" "
+                         "--set output.vtk_every=\"0.25 s\"";
+
+}  // namespace
+
+TEST(resume, killed_runs_resume_to_the_same_final_state_bitwise) {
+    const fs::path dir = fs::temp_directory_path() / "sinterdem_resume_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string bin = SINTERDEM_BINARY;
+    ASSERT_EQ(
+        std::system(
+            (bin + " run " + args + " --out " + (dir / "whole").string() + " > /dev/null").c_str()),
+        0);
+
+    // Kill, resume, kill again... until a run finishes. Delays are random, so a
+    // kill may land while a checkpoint is written (write, fsync, rename).
+    const std::string script = R"(
+set -u
+out=")" + (dir / "killed").string() +
+                               R"("
+kills=0
+for attempt in $(seq 1 40); do
+  if [ -f "$out/checkpoint.bin" ]; then mode="--resume"; else mode="--force"; fi
+  )" + bin + " run " + args + R"( --out "$out" $mode > "$out.log" 2>&1 &
+  pid=$!
+  sleep 0.$(( (RANDOM % 5) + 1 ))
+  if kill -9 $pid 2>/dev/null; then
+    wait $pid 2>/dev/null
+    kills=$((kills + 1))
+  else
+    wait $pid; rc=$?
+    [ $rc -eq 0 ] || { cat "$out.log"; exit 1; }
+    echo "$kills" > "$out.kills"; exit 0
+  fi
+done
+exit 1
+)";
+    std::ofstream(dir / "kill.sh") << script;
+    ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0)
+        << slurp(dir / "killed.log");
+    const int kills = std::stoi(slurp(dir / "killed.kills"));
+    EXPECT_GE(kills, 1);  // the test did kill the run
+    std::printf("killed %d times\n", kills);
+    const std::string whole = slurp(dir / "whole" / "particles_0.vtp");
+    ASSERT_GT(whole.size(), 10000u);
+    EXPECT_EQ(whole, slurp(dir / "killed" / "particles_0.vtp"));
+    fs::remove_all(dir);
+}
+
+TEST(resume, checkpoint_from_another_case_is_refused) {
+    const fs::path dir = fs::temp_directory_path() / "sinterdem_resume_other";
+    fs::remove_all(dir);
+    const std::string bin = SINTERDEM_BINARY;
+    const std::string small =
+        std::string(SINTERDEM_SOURCE_DIR) +
+        "/cases/pour/pour.toml --quiet --set insertions[0].count=100 "
+        "--set run.duration=\"0.02 s\" --set output.checkpoint_every=\"0.005 s\"";
+    ASSERT_EQ(
+        std::system((bin + " run " + small + " --out " + dir.string() + " > /dev/null").c_str()),
+        0);
+    const std::string before = slurp(dir / "stats.csv");
+    const int rc = std::system((bin + " run " + small +
+                                " --set contact.adhesion.force=\"3 mN\" --resume --out " +
+                                dir.string() + " > " + dir.string() + ".log 2>&1")
+                                   .c_str());
+    EXPECT_EQ(WEXITSTATUS(rc), 2);
+    EXPECT_NE(slurp(dir.string() + ".log").find("another case"), std::string::npos)
+        << slurp(dir.string() + ".log");
+    EXPECT_EQ(slurp(dir / "stats.csv"), before);  // nothing written over
+    fs::remove_all(dir);
+}
