@@ -1,6 +1,6 @@
 # One library per floor; each links only the floors below it (DESIGN.md section 2).
 add_library(sinterdem_core
-  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp)
+  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp)
 target_include_directories(sinterdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX sinterdem_warnings)
 
@@ -18,7 +18,7 @@ target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
 add_library(sinterdem_mesh
   mesh/triangle_mesh.cpp mesh/closest_point.cpp mesh/mesh_loader.cpp mesh/mesh_check.cpp
   mesh/brute_force_search.cpp mesh/embree_search.cpp mesh/cgal_search.cpp
-  mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/shapes.cpp mesh/mesh_writer.cpp)
+  mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/shapes.cpp mesh/mesh_writer.cpp mesh/triangle_box.cpp)
 target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE assimp::assimp embree CGAL::CGAL)
 
 # case/ reads TOML into a Case and builds the world from it.

@@ -3,6 +3,7 @@ add_executable(sinterdem_tests
   core/units_test.cpp
   core/neighbour_list_test.cpp
   core/determinism_test.cpp
+  core/insertion_test.cpp
   contact/bad_input_test.cpp
   case/case_test.cpp
   mesh/mesh_load_test.cpp

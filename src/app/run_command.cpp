@@ -20,6 +20,7 @@
 #include "core/serial.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtk_writer.hpp"
+#include "mesh/mesh_wall.hpp"
 
 namespace sinterdem {
 namespace {
@@ -32,6 +33,17 @@ void prepare_folder(const std::string& folder, bool force) {
         throw InputError(
             folder +
             ": the output folder is not empty; use --force to overwrite it, or --out elsewhere");
+    if (force) {
+        // Clear what an earlier run wrote, so frames of two runs never mix.
+        for (const auto& entry : fs::directory_iterator(folder, ec)) {
+            const std::string name = entry.path().filename().string();
+            const bool ours = name == "case.resolved.toml" || name == "stats.csv" ||
+                              name == "checkpoint.bin" || name.ends_with(".pvd") ||
+                              (name.ends_with(".vtp") &&
+                               (name.starts_with("particles_") || name.starts_with("walls_")));
+            if (ours) fs::remove(entry.path(), ec);
+        }
+    }
     fs::create_directories(folder, ec);
     if (ec) throw InputError(folder + ": cannot create the output folder (" + ec.message() + ")");
     const std::string probe = folder + "/.write_test";
@@ -42,17 +54,34 @@ void prepare_folder(const std::string& folder, bool force) {
 }
 
 std::string stats_header() {
-    return "time_s,particles,inserted,kinetic_energy_J,max_speed_m_s,bed_height_m,coordination,"
+    return "time_s,particles,inserted,mass_out_kg,kinetic_energy_J,max_speed_m_s,bed_height_m,"
+           "coordination,"
            "wall_contacts,wall_clock_s\n";
 }
 
-std::string stats_row(const World& w, std::size_t inserted, double wall_clock) {
+std::string stats_row(const World& w, std::size_t inserted, double mass_out, double wall_clock) {
     const BedStatistics s = bed_statistics(w);
     char line[256];
-    std::snprintf(line, sizeof line, "%.6g,%zu,%zu,%.6g,%.6g,%.6g,%.4f,%zu,%.3f\n", w.time,
-                  s.particles, inserted, s.kinetic_energy, s.max_speed, s.bed_height,
+    std::snprintf(line, sizeof line, "%.6g,%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.4f,%zu,%.3f\n", w.time,
+                  s.particles, inserted, mass_out, s.kinetic_energy, s.max_speed, s.bed_height,
                   s.coordination, s.wall_contacts, wall_clock);
     return line;
+}
+
+// The mesh walls at their current pose.
+WallSurfaces wall_surfaces(const World& w) {
+    WallSurfaces s;
+    for (int k = 0; k < w.wall_count(); ++k) {
+        const auto* mw = dynamic_cast<const MeshWall*>(&w.wall(k));
+        if (!mw) continue;
+        const auto base = static_cast<std::uint32_t>(s.points.size());
+        for (const auto& v : mw->mesh().vertices) s.points.push_back(mw->pose().to_world(v));
+        for (const auto& t : mw->mesh().triangles) {
+            s.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+            s.wall.push_back(k);
+        }
+    }
+    return s;
 }
 
 // FNV-1a of the resolved case: a checkpoint is only resumed by the case that wrote it.
@@ -65,7 +94,8 @@ std::uint64_t fnv1a(const std::string& text) {
 constexpr const char* checkpoint_magic = "sinterdem checkpoint 1";
 
 void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint64_t step,
-                     Simulation& sim, const std::string& stats, const VtkSeries& vtk) {
+                     Simulation& sim, const std::string& stats, const VtkSeries& vtk,
+                     const VtkSeries& walls) {
     sim.world.prepare_checkpoint();
     ByteWriter b;
     b.str(checkpoint_magic);
@@ -74,13 +104,16 @@ void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint
     b.str(sim.world.save_state());
     b.pod(static_cast<std::uint64_t>(sim.insertions.size()));
     for (const auto& ins : sim.insertions) b.str(ins->save_state());
+    b.pod(static_cast<std::uint64_t>(sim.sinks.size()));
+    for (const auto& sink : sim.sinks) b.str(sink->save_state());
     b.str(stats);
     b.vec(vtk.times());
+    b.vec(walls.times());
     write_file_atomically(path, b.bytes());
 }
 
 std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, Simulation& sim,
-                              std::string& stats, VtkSeries& vtk) {
+                              std::string& stats, VtkSeries& vtk, VtkSeries& walls) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
@@ -95,8 +128,11 @@ std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, 
     sim.world.load_state(r.str(), path);
     if (r.pod<std::uint64_t>() != sim.insertions.size()) r.fail("another number of insertions");
     for (auto& ins : sim.insertions) ins->load_state(r.str());
+    if (r.pod<std::uint64_t>() != sim.sinks.size()) r.fail("another number of sinks");
+    for (auto& sink : sim.sinks) sink->load_state(r.str());
     stats = r.str();
     vtk.restore(r.vec<double>());
+    walls.restore(r.vec<double>());
     if (!r.done()) r.fail("unexpected bytes at the end");
     return step;
 }
@@ -134,11 +170,17 @@ int run_command(const RunOptions& o) {
         1, std::llround(
                (c.output.checkpoint_every > 0 ? c.output.checkpoint_every : duration / 10) / w.dt));
     VtkSeries vtk(dir, "particles");
+    VtkSeries wall_series(dir, "walls");
+    auto write_frame = [&] {
+        vtk.write(w.particles, w.time);
+        const WallSurfaces surfaces = wall_surfaces(w);
+        if (!surfaces.triangles.empty()) wall_series.write_bytes(walls_vtp(surfaces), w.time);
+    };
     std::string stats = stats_header();
     std::uint64_t first_step = 1;
     const std::uint64_t case_hash = fnv1a(c.resolved);
     if (o.resume) {
-        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk) + 1;
+        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk, wall_series) + 1;
         std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),
                     static_cast<unsigned long long>(first_step - 1), w.time);
     }
@@ -146,6 +188,11 @@ int run_command(const RunOptions& o) {
         std::size_t n = 0;
         for (const auto& ins : sim->insertions) n += ins->inserted();
         return n;
+    };
+    auto mass_out = [&] {
+        double m = 0;
+        for (const auto& sink : sim->sinks) m += sink->mass_out();
+        return m;
     };
     Progress progress(duration, o.quiet);
     const auto t0 = std::chrono::steady_clock::now();
@@ -157,12 +204,12 @@ int run_command(const RunOptions& o) {
         w.step();
         particle_steps += w.particles.size();
         if (s % stats_steps == 0 || s == total_steps) {
-            stats += stats_row(w, inserted(), clock());
+            stats += stats_row(w, inserted(), mass_out(), clock());
             write_file_atomically(dir + "/stats.csv", stats);
         }
-        if (s % vtk_steps == 0 || s == total_steps) vtk.write(w.particles, w.time);
+        if (s % vtk_steps == 0 || s == total_steps) write_frame();
         if (s % checkpoint_steps == 0 && s < total_steps)
-            save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk);
+            save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk, wall_series);
         progress.update(w.time, w.particles.size(), s);
     }
     progress.done();
@@ -182,8 +229,11 @@ int run_command(const RunOptions& o) {
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
                     w.stage_seconds()[static_cast<std::size_t>(k)]);
     std::printf(
-        "\n  wrote %s/{case.resolved.toml, stats.csv, particles.pvd, %zu particles_*.vtp}\n",
+        "\n  wrote %s/{case.resolved.toml, stats.csv, checkpoint.bin, particles.pvd, %zu "
+        "particles_*.vtp",
         dir.c_str(), vtk.frames());
+    if (wall_series.frames() > 0) std::printf(", walls.pvd, %zu walls_*.vtp", wall_series.frames());
+    std::printf("}\n");
     return 0;
 }
 

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/plane_wall.hpp"
 #include "mesh/mesh_wall.hpp"
+#include "mesh/triangle_box.hpp"
 
 namespace sinterdem {
 namespace {
@@ -164,37 +165,92 @@ std::uint16_t material_index(const Case& c, const TableReader& r) {
     throw InputError(r.where("material") + ": no material named \"" + name + "\"");
 }
 
-BoxInsertionSpec read_insertion(const Case& c, const TableReader& r, std::size_t index) {
-    BoxInsertionSpec s;
-    s.name = r.word("name", "insertion" + std::to_string(index));
+InsertionRegion read_region(const TableReader& r, double max_diameter) {
     auto region = r.table("region");
     if (!region)
-        throw InputError(r.where("region") + ": is missing ({ min = [...], max = [...] })");
-    s.lo = region->vector("min", dim::length);
-    s.hi = region->vector("max", dim::length);
+        throw InputError(r.where("region") + ": is missing, e.g. { min = [...], max = [...] }");
+    const std::string type = region->choice("type", {"box", "cylinder", "plane"});
+    InsertionRegion g;
+    if (type == "cylinder") {
+        g = InsertionRegion::make_cylinder(region->vector("base", dim::length),
+                                           region->quantity("radius", dim::length),
+                                           region->quantity("height", dim::length));
+        if (!(g.radius > 0 && g.height > 0))
+            throw InputError(region->where("radius") +
+                             ": the cylinder needs a positive radius and height");
+    } else {
+        Vec3 lo = region->vector("min", dim::length), hi = region->vector("max", dim::length);
+        if (type == "plane") {
+            // Particles come through a plane: a rectangle with one flat axis, given
+            // the thickness of the largest particle on the side away from it.
+            int flat = -1;
+            for (int a = 0; a < 3; ++a)
+                if (hi[a] == lo[a]) flat = a;
+            if (flat < 0)
+                throw InputError(region->where("max") +
+                                 ": a plane region has min = max along one axis");
+            hi[flat] += max_diameter * 1.001;
+        }
+        if (!((hi - lo).array() > 0).all())
+            throw InputError(region->where("max") + ": must exceed min in x, y and z");
+        g = InsertionRegion::make_box(lo, hi);
+    }
     region->finish();
-    if (!((s.hi - s.lo).array() > 0).all())
-        throw InputError(region->where("max") + ": must exceed min in x, y and z");
+    return g;
+}
+
+InsertionSpec read_insertion(const Case& c, const TableReader& r, std::size_t index) {
+    InsertionSpec s;
+    s.name = r.word("name", "insertion" + std::to_string(index));
     s.by_mass = r.choice("fractions", {"number", "mass"}) == "mass";
+    double max_diameter = 0;
     for (const auto& size : r.tables("sizes")) {
-        const double d = size.quantity("diameter", dim::length);
+        // A discrete size (diameter) or a sieve class (min and max diameter).
+        double lo = 0, hi = 0;
+        if (size.has("diameter")) {
+            lo = hi = size.quantity("diameter", dim::length);
+        } else {
+            lo = size.quantity("min", dim::length);
+            hi = size.quantity("max", dim::length);
+            if (!(hi >= lo)) throw InputError(size.where("max") + ": must be >= min");
+        }
+        if (!(lo > 0))
+            throw InputError(size.where(size.has("diameter") ? "diameter" : "min") +
+                             ": must be positive");
         const double f = size.quantity("fraction", dim::none, 1.0);
-        if (!(d > 0)) throw InputError(size.where("diameter") + ": must be positive");
         if (!(f >= 0)) throw InputError(size.where("fraction") + ": must be >= 0");
-        s.sizes.push_back({d / 2, f});
+        s.sizes.push_back({lo / 2, hi / 2, f});
+        max_diameter = std::max(max_diameter, hi);
         size.finish();
     }
     if (s.sizes.empty())
         throw InputError(r.where("sizes") +
                          ": give at least one size, e.g. sizes = [{ diameter = \"8 mm\" }]");
+    s.region = read_region(r, max_diameter);
     s.material = material_index(c, r);
     s.density = c.materials[s.material].density;
     s.velocity = r.vector("velocity", dim::velocity, Vec3::Zero());
-    const std::int64_t count = r.integer("count", 0);
-    if (count <= 0) throw InputError(r.where("count") + ": must be a positive number of particles");
-    s.count = static_cast<std::uint64_t>(count);
-    s.rate = r.quantity("rate", dim::rate, 0.0);
-    if (!(s.rate >= 0)) throw InputError(r.where("rate") + ": must be >= 0 (particles per second)");
+    if (r.has("count") == r.has("mass"))
+        throw InputError(r.where("count") +
+                         ": give either count (particles) or mass (e.g. \"4 kg\")");
+    if (r.has("count")) {
+        const std::int64_t count = r.integer("count", 0);
+        if (count <= 0)
+            throw InputError(r.where("count") + ": must be a positive number of particles");
+        s.count = static_cast<std::uint64_t>(count);
+        s.rate = r.quantity("rate", dim::rate, 0.0);
+        if (!(s.rate >= 0))
+            throw InputError(r.where("rate") + ": must be >= 0 (particles per second)");
+        r.mark("mass");
+        r.mark("mass_rate");
+    } else {
+        s.mass = r.quantity("mass", dim::mass);
+        if (!(s.mass > 0)) throw InputError(r.where("mass") + ": must be positive");
+        s.rate = r.quantity("mass_rate", dim::mass_rate, 0.0);
+        if (!(s.rate >= 0)) throw InputError(r.where("mass_rate") + ": must be >= 0 (kg/s)");
+        r.mark("count");
+        r.mark("rate");
+    }
     s.start = r.quantity("start", dim::time, 0.0);
     s.every = r.quantity("every", dim::time, s.every);
     if (!(s.every >= 0)) throw InputError(r.where("every") + ": must be >= 0");
@@ -246,11 +302,50 @@ Case read_case(const toml::table& root, const std::string& file) {
     std::size_t k = 0;
     for (const auto& w : top.tables("walls")) c.walls.push_back(read_wall(w, k++, file));
 
+    if (auto d = top.table("domain")) {
+        SinkSpec s;
+        s.name = "domain";
+        s.shape = SinkSpec::outside_box;
+        s.lo = d->vector("min", dim::length);
+        s.hi = d->vector("max", dim::length);
+        if (!((s.hi - s.lo).array() > 0).all())
+            throw InputError(d->where("max") + ": must exceed min in x, y and z");
+        d->finish();
+        c.sinks.push_back(s);
+    }
+    k = 0;
+    for (const auto& sk : top.tables("sinks")) {
+        SinkSpec s;
+        s.name = sk.word("name", "sink" + std::to_string(k++));
+        const std::string type = sk.choice("type", {"box", "plane"});
+        if (type == "box") {
+            s.shape = SinkSpec::box;
+            s.lo = sk.vector("min", dim::length);
+            s.hi = sk.vector("max", dim::length);
+            if (!((s.hi - s.lo).array() > 0).all())
+                throw InputError(sk.where("max") + ": must exceed min in x, y and z");
+        } else {
+            s.shape = SinkSpec::beyond_plane;
+            s.point = sk.vector("point", dim::length);
+            s.normal = sk.vector("normal", dim::none);
+            if (!(s.normal.norm() > 0)) throw InputError(sk.where("normal") + ": must not be zero");
+        }
+        s.every = sk.quantity("every", dim::time, s.every);
+        sk.finish();
+        c.sinks.push_back(s);
+    }
+
     k = 0;
     for (const auto& ins : top.tables("insertions"))
         c.insertions.push_back(read_insertion(c, ins, k++));
     if (c.insertions.empty())
         throw InputError(file + ": the case inserts no particles ([[insertions]])");
+    if (!c.sinks.empty() && c.sinks[0].shape == SinkSpec::outside_box)
+        for (const auto& ins : c.insertions)
+            if (((ins.region.lo - c.sinks[0].lo).array() < 0).any() ||
+                ((c.sinks[0].hi - ins.region.hi).array() < 0).any())
+                throw InputError(file + ": insertion " + ins.name +
+                                 ": the region is not inside the [domain]");
 
     if (auto out = top.table("output")) {
         c.output.folder = out->word("folder", c.output.folder);
@@ -342,11 +437,38 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     double r_min = 1e300;
     sim->smallest_mass = 1e300;
     for (const auto& spec : c.insertions) {
-        auto ins = std::make_shared<BoxInsertion>(spec);
+        auto ins = std::make_shared<Insertion>(spec);
         sim->smallest_mass = std::min(sim->smallest_mass, ins->smallest_mass());
-        for (const auto& s : spec.sizes) r_min = std::min(r_min, s.radius);
+        for (const auto& s : spec.sizes) r_min = std::min(r_min, s.radius_min);
         sim->insertions.push_back(ins);
         w.insert_delete_stage.push_back([ins](World& world) { (*ins)(world); });
+    }
+    for (const auto& spec : c.sinks) {
+        auto sink = std::make_shared<Sink>(spec);
+        sim->sinks.push_back(sink);
+        w.insert_delete_stage.push_back([sink](World& world) { (*sink)(world); });
+    }
+    // No insertion region may cut through a wall: particles would be born
+    // overlapping it. A cylinder is checked by the square box inscribed in it.
+    for (const auto& spec : c.insertions) {
+        Vec3 lo = spec.region.lo, hi = spec.region.hi;
+        if (spec.region.shape == InsertionRegion::cylinder) {
+            const double h = spec.region.radius / std::sqrt(2.0);
+            lo = spec.region.base + Vec3(-h, -h, 0);
+            hi = spec.region.base + Vec3(h, h, spec.region.height);
+        }
+        for (int k = 0; k < w.wall_count(); ++k) {
+            const auto* mw = dynamic_cast<const MeshWall*>(&w.wall(k));
+            if (!mw) continue;
+            const TriangleMesh& m = mw->mesh();
+            for (std::uint32_t t = 0; t < m.triangles.size(); ++t)
+                if (triangle_overlaps_box(mw->pose().to_world(m.corner(t, 0)),
+                                          mw->pose().to_world(m.corner(t, 1)),
+                                          mw->pose().to_world(m.corner(t, 2)), lo, hi))
+                    throw InputError(c.file + ": insertion " + spec.name +
+                                     ": the region overlaps wall " + mw->name() + " (" + m.source +
+                                     ", triangle " + std::to_string(t) + ")");
+        }
     }
     // Default skin: 20% of the smallest radius, a common compromise between
     // the cost of the pair list and how often it is rebuilt.

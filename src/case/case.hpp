@@ -8,6 +8,7 @@
 
 #include "contact/contact_law.hpp"
 #include "core/insertion.hpp"
+#include "core/sink.hpp"
 #include "core/world.hpp"
 #include "mesh/candidate_search.hpp"
 #include "mesh/mesh_loader.hpp"
@@ -63,7 +64,8 @@ struct Case {
     std::vector<MaterialSpec> materials;
     LawSpec contact;
     std::vector<WallSpec> walls;
-    std::vector<BoxInsertionSpec> insertions;
+    std::vector<InsertionSpec> insertions;
+    std::vector<SinkSpec> sinks;  // the [domain], when given, is the first: everything outside it
     OutputSpec output;
     std::string resolved;  // the case as TOML after the overrides
 };
@@ -78,7 +80,8 @@ Case parse_case(const std::string& text, const std::string& name,
 struct Simulation {
     World world;
     std::vector<std::string> mesh_reports;  // one line per mesh: triangles, welds, warnings
-    std::vector<std::shared_ptr<BoxInsertion>> insertions;
+    std::vector<std::shared_ptr<Insertion>> insertions;
+    std::vector<std::shared_ptr<Sink>> sinks;
     double smallest_mass = 0;  // kg, of any particle the case inserts
 };
 

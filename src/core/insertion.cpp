@@ -11,101 +11,136 @@
 
 namespace sinterdem {
 
-BoxInsertion::BoxInsertion(BoxInsertionSpec spec) : spec_(std::move(spec)), random_(spec_.seed) {
+InsertionRegion InsertionRegion::make_box(const Vec3& lo, const Vec3& hi) {
+    InsertionRegion r;
+    r.shape = box;
+    r.lo = lo;
+    r.hi = hi;
+    return r;
+}
+
+InsertionRegion InsertionRegion::make_cylinder(const Vec3& base, double radius, double height) {
+    InsertionRegion r;
+    r.shape = cylinder;
+    r.base = base;
+    r.radius = radius;
+    r.height = height;
+    r.lo = base - Vec3(radius, radius, 0);
+    r.hi = base + Vec3(radius, radius, height);
+    return r;
+}
+
+bool InsertionRegion::holds(const Vec3& x, double r) const {
+    if (((x - lo).array() < r).any() || ((hi - x).array() < r).any()) return false;
+    if (shape == box) return true;
+    return (x - base).head<2>().norm() <= radius - r;
+}
+
+double InsertionRegion::volume() const {
+    return shape == box ? (hi - lo).prod() : std::numbers::pi * radius * radius * height;
+}
+
+double Insertion::sphere_mass(double r) const {
+    return spec_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
+
+Insertion::Insertion(InsertionSpec spec) : spec_(std::move(spec)), random_(spec_.seed) {
     const std::string& n = spec_.name;
+    const auto& g = spec_.region;
     require(!spec_.sizes.empty(), "insertion " + n + ": no sizes given");
     require(spec_.density > 0 && std::isfinite(spec_.density),
             "insertion " + n + ": density must be positive, got " + std::to_string(spec_.density));
-    require(spec_.every >= 0 && std::isfinite(spec_.every),
-            "insertion " + n + ": every must be >= 0, got " + std::to_string(spec_.every));
     require(spec_.rate >= 0 && std::isfinite(spec_.rate),
             "insertion " + n + ": rate must be >= 0, got " + std::to_string(spec_.rate));
-    require(spec_.lo.allFinite() && spec_.hi.allFinite() && spec_.velocity.allFinite(),
+    require(spec_.every >= 0 && std::isfinite(spec_.every),
+            "insertion " + n + ": every must be >= 0, got " + std::to_string(spec_.every));
+    require((spec_.count > 0) != (spec_.mass > 0),
+            "insertion " + n + ": give either a count or a mass");
+    require(std::isfinite(spec_.mass) && spec_.mass >= 0, "insertion " + n + ": mass must be >= 0");
+    require(g.lo.allFinite() && g.hi.allFinite() && spec_.velocity.allFinite() &&
+                std::isfinite(g.radius) && std::isfinite(g.height),
             "insertion " + n + ": region and velocity must be finite");
+    require(g.shape == InsertionRegion::box || (g.radius > 0 && g.height > 0),
+            "insertion " + n + ": the cylinder needs a positive radius and height");
     double total = 0;
     for (const auto& s : spec_.sizes) {
-        require(s.radius > 0 && std::isfinite(s.radius),
-                "insertion " + n + ": particle radius must be positive, got " +
-                    std::to_string(s.radius));
+        require(s.radius_min > 0 && std::isfinite(s.radius_max) && s.radius_max >= s.radius_min,
+                "insertion " + n + ": particle radius must be positive (and min <= max), got " +
+                    std::to_string(s.radius_min));
         require(
             s.fraction >= 0 && std::isfinite(s.fraction),
             "insertion " + n + ": size fraction must be >= 0, got " + std::to_string(s.fraction));
-        const double diameter = 2 * s.radius;
-        require(((spec_.hi - spec_.lo).array() > diameter).all(),
+        const Vec3 centre = 0.5 * (g.lo + g.hi);
+        require(g.holds(g.shape == InsertionRegion::box ? centre
+                                                        : Vec3(g.base + Vec3(0, 0, 0.5 * g.height)),
+                        s.radius_max),
                 "insertion " + n + ": the region is smaller than a particle of diameter " +
-                    std::to_string(diameter) + " m");
-        // Mass fractions become number fractions: n_k ~ f_k / r_k^3.
-        total += spec_.by_mass ? s.fraction / std::pow(s.radius, 3) : s.fraction;
+                    std::to_string(2 * s.radius_max) + " m");
+        // Mass fractions become number fractions: n_k ~ f_k / <r^3>_k, r uniform in the class.
+        const double a = s.radius_min, b = s.radius_max;
+        const double r3 = b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4 * (b - a)) : a * a * a;
+        total += spec_.by_mass ? s.fraction / r3 : s.fraction;
         cumulative_.push_back(total);
     }
     require(total > 0, "insertion " + n + ": the size fractions add up to zero");
     for (double& c : cumulative_) c /= total;
 }
 
-double BoxInsertion::draw_radius() {
+double Insertion::draw_radius() {
     const double u = random_.uniform();
-    for (std::size_t k = 0; k < cumulative_.size(); ++k)
-        if (u < cumulative_[k]) return spec_.sizes[k].radius;
-    return spec_.sizes.back().radius;
+    std::size_t k = 0;
+    while (k + 1 < cumulative_.size() && u >= cumulative_[k]) ++k;
+    const SizeClass& s = spec_.sizes[k];
+    return s.radius_max > s.radius_min ? random_.uniform(s.radius_min, s.radius_max) : s.radius_min;
 }
 
-std::string BoxInsertion::save_state() const {
-    ByteWriter w;
-    w.pod(inserted_);
-    w.pod(random_.state());
-    w.pod(next_event_);
-    return w.bytes();
+double Insertion::smallest_mass() const {
+    double r = spec_.sizes[0].radius_min;
+    for (const auto& s : spec_.sizes) r = std::min(r, s.radius_min);
+    return sphere_mass(r);
 }
 
-void BoxInsertion::load_state(const std::string& bytes) {
-    ByteReader r(bytes, "checkpoint: insertion " + spec_.name);
-    inserted_ = r.pod<std::uint64_t>();
-    random_.set_state(r.pod<std::uint64_t>());
-    next_event_ = r.pod<double>();
-    if (!r.done()) r.fail("unexpected bytes");
+bool Insertion::finished() const {
+    return spec_.count > 0 ? inserted_ >= spec_.count : inserted_mass_ >= spec_.mass;
 }
 
-double BoxInsertion::smallest_mass() const {
-    double r = spec_.sizes[0].radius;
-    for (const auto& s : spec_.sizes) r = std::min(r, s.radius);
-    return spec_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-}
-
-void BoxInsertion::operator()(World& world) {
-    if (world.time < spec_.start || inserted_ >= spec_.count) return;
+void Insertion::operator()(World& world) {
+    if (world.time < spec_.start || finished()) return;
     if (next_event_ >= 0 && world.time < next_event_) return;
     next_event_ = std::max(world.time, spec_.start) + spec_.every;
-    std::uint64_t target = spec_.count;
-    if (spec_.rate > 0)
-        target = std::min<std::uint64_t>(
-            spec_.count, static_cast<std::uint64_t>((world.time - spec_.start) * spec_.rate) + 1);
-    if (target <= inserted_) return;
+    // What is due by now: a count or a mass, at the rate or all at once (the +1
+    // puts the first sphere of a counted feed in at its first event).
+    const double elapsed = world.time - spec_.start;
+    const bool by_count = spec_.count > 0;
+    const double total = by_count ? static_cast<double>(spec_.count) : spec_.mass;
+    const double due =
+        spec_.rate > 0 ? std::min(total, spec_.rate * elapsed + (by_count ? 1.0 : 0.0)) : total;
+    auto done = [&] { return (by_count ? static_cast<double>(inserted_) : inserted_mass_) >= due; };
+    if (done()) return;
 
     // A hash grid of the spheres that could touch the region, and of the new ones.
     double r_max = 0;
-    for (const auto& s : spec_.sizes) r_max = std::max(r_max, s.radius);
+    for (const auto& s : spec_.sizes) r_max = std::max(r_max, s.radius_max);
     auto& p = world.particles;
     for (double r : p.radius) r_max = std::max(r_max, r);
+    const Vec3 lo = spec_.region.lo, hi = spec_.region.hi;
     const double cell = 2 * r_max;
-    auto key = [&](const Vec3& x) {
-        const auto c = ((x - spec_.lo) / cell).array().floor().cast<std::int64_t>();
-        return (c[0] & 0x1fffff) | (c[1] & 0x1fffff) << 21 | (c[2] & 0x1fffff) << 42;
+    auto key_of = [&](const Vec3& x, std::int64_t dx, std::int64_t dy, std::int64_t dz) {
+        const auto c = ((x - lo) / cell).array().floor().cast<std::int64_t>();
+        return ((c[0] + dx) & 0x1fffff) | ((c[1] + dy) & 0x1fffff) << 21 |
+               ((c[2] + dz) & 0x1fffff) << 42;
     };
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
     const Vec3 margin = Vec3::Constant(2 * r_max);
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (((p.x[i] - spec_.lo + margin).array() >= 0).all() &&
-            ((spec_.hi + margin - p.x[i]).array() >= 0).all())
-            grid[key(p.x[i])].push_back(static_cast<std::uint32_t>(i));
+        if (((p.x[i] - lo + margin).array() >= 0).all() &&
+            ((hi + margin - p.x[i]).array() >= 0).all())
+            grid[key_of(p.x[i], 0, 0, 0)].push_back(static_cast<std::uint32_t>(i));
     auto is_free = [&](const Vec3& x, double r) {
-        const auto c = ((x - spec_.lo) / cell).array().floor().cast<std::int64_t>();
         for (std::int64_t dz = -1; dz <= 1; ++dz)
             for (std::int64_t dy = -1; dy <= 1; ++dy)
                 for (std::int64_t dx = -1; dx <= 1; ++dx) {
-                    const std::int64_t k = ((c[0] + dx) & 0x1fffff) |
-                                           ((c[1] + dy) & 0x1fffff) << 21 |
-                                           ((c[2] + dz) & 0x1fffff) << 42;
-                    auto it = grid.find(k);
+                    auto it = grid.find(key_of(x, dx, dy, dz));
                     if (it == grid.end()) continue;
                     for (auto j : it->second) {
                         const double reach = r + p.radius[j];
@@ -116,21 +151,40 @@ void BoxInsertion::operator()(World& world) {
     };
 
     constexpr int tries_per_sphere = 50;
-    while (inserted_ < target) {
+    while (!done() && !finished()) {
         const double r = draw_radius();
         bool placed = false;
         for (int t = 0; t < tries_per_sphere && !placed; ++t) {
-            const Vec3 x(random_.uniform(spec_.lo.x() + r, spec_.hi.x() - r),
-                         random_.uniform(spec_.lo.y() + r, spec_.hi.y() - r),
-                         random_.uniform(spec_.lo.z() + r, spec_.hi.z() - r));
-            if (!is_free(x, r)) continue;
+            const Vec3 x(random_.uniform(lo.x() + r, hi.x() - r),
+                         random_.uniform(lo.y() + r, hi.y() - r),
+                         random_.uniform(lo.z() + r, hi.z() - r));
+            if (!spec_.region.holds(x, r) || !is_free(x, r)) continue;
             p.add(x, spec_.velocity, r, spec_.density, world.time, spec_.material);
-            grid[key(x)].push_back(static_cast<std::uint32_t>(p.size() - 1));
+            grid[key_of(x, 0, 0, 0)].push_back(static_cast<std::uint32_t>(p.size() - 1));
             placed = true;
         }
         if (!placed) break;  // the region is full for now
         ++inserted_;
+        inserted_mass_ += sphere_mass(r);
     }
+}
+
+std::string Insertion::save_state() const {
+    ByteWriter w;
+    w.pod(inserted_);
+    w.pod(inserted_mass_);
+    w.pod(random_.state());
+    w.pod(next_event_);
+    return w.bytes();
+}
+
+void Insertion::load_state(const std::string& bytes) {
+    ByteReader r(bytes, "checkpoint: insertion " + spec_.name);
+    inserted_ = r.pod<std::uint64_t>();
+    inserted_mass_ = r.pod<double>();
+    random_.set_state(r.pod<std::uint64_t>());
+    next_event_ = r.pod<double>();
+    if (!r.done()) r.fail("unexpected bytes");
 }
 
 }  // namespace sinterdem

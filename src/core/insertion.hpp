@@ -1,9 +1,11 @@
 #pragma once
-// Insertion of spheres into a box region, all at once or at a rate, with a
-// discrete size distribution (by number or by mass fraction). New spheres never
-// overlap existing ones or each other: a position is drawn at random and kept only
-// if it is free; when the region is full the rest wait for the next step.
-// Used as an insert_delete stage of the World.
+// Insertion of spheres into a region (a box or an upright cylinder), all at once
+// or at a rate, by count or by mass, with a size distribution: discrete sizes or
+// sieve classes (diameters uniform within a class), weighted by number or by mass.
+// New spheres never overlap existing ones or each other: a position is drawn at
+// random and kept only if free; when the region is full, the rest wait for the
+// next insertion event. Each sphere records its birth time (its colour follows
+// from it). Used as an insert_delete stage of the World.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,19 +18,33 @@ namespace sinterdem {
 class World;
 
 struct SizeClass {
-    double radius;    // m
-    double fraction;  // share of the class (normalised over the classes)
+    double radius_min;  // m
+    double radius_max;  // m; equal to radius_min for a discrete size
+    double fraction;    // share of the class (normalised over the classes)
 };
 
-struct BoxInsertionSpec {
+struct InsertionRegion {
+    enum Shape { box, cylinder };
+    Shape shape = box;
+    Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box; for a cylinder its bounding box
+    Vec3 base = Vec3::Zero();                   // cylinder: centre of the bottom face, axis +z
+    double radius = 0, height = 0;              // cylinder, m
+    static InsertionRegion make_box(const Vec3& lo, const Vec3& hi);
+    static InsertionRegion make_cylinder(const Vec3& base, double radius, double height);
+    bool holds(const Vec3& x, double r) const;  // the whole sphere lies inside
+    double volume() const;
+};
+
+struct InsertionSpec {
     std::string name = "insertion";
-    Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // the region, m (spheres lie wholly inside)
+    InsertionRegion region;
     std::vector<SizeClass> sizes;
     bool by_mass = false;   // fractions are mass fractions, else number fractions
     double density = 2500;  // kg/m^3
     Vec3 velocity = Vec3::Zero();
-    std::uint64_t count = 0;  // total number of spheres
-    double rate = 0;          // spheres per second; 0: all at the start time
+    std::uint64_t count = 0;  // total number of spheres (when mass is 0)
+    double mass = 0;          // total mass, kg (when count is 0)
+    double rate = 0;          // spheres per second (count) or kg per second (mass); 0: all at once
     double start = 0;         // s
     double every = 0.005;     // s between insertion events: each event inserts what is due,
                               // so the neighbour lists are not rebuilt at every step
@@ -36,23 +52,27 @@ struct BoxInsertionSpec {
     std::uint16_t material = 0;
 };
 
-class BoxInsertion {
+class Insertion {
   public:
-    explicit BoxInsertion(BoxInsertionSpec spec);  // throws InputError for bad values
+    explicit Insertion(InsertionSpec spec);  // throws InputError for bad values
     void operator()(World& world);
     std::uint64_t inserted() const { return inserted_; }
+    double inserted_mass() const { return inserted_mass_; }
+    bool finished() const;
     double smallest_mass() const;
-    const BoxInsertionSpec& spec() const { return spec_; }
+    const InsertionSpec& spec() const { return spec_; }
     std::string save_state() const;
     void load_state(const std::string& bytes);
 
   private:
     double draw_radius();
+    double sphere_mass(double r) const;
 
-    BoxInsertionSpec spec_;
+    InsertionSpec spec_;
     std::vector<double> cumulative_;  // number-fraction CDF over size classes
     Random random_;
     std::uint64_t inserted_ = 0;
+    double inserted_mass_ = 0;
     double next_event_ = -1;  // s; < 0: at the start time
 };
 

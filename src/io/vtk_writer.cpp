@@ -103,6 +103,37 @@ std::string particles_vtp(const Particles& p) {
     return text;
 }
 
+std::string walls_vtp(const WallSurfaces& s) {
+    Appended data;
+    std::vector<Vec3> pts = s.points;
+    const std::size_t points = data.add(flatten(pts));
+    std::vector<std::int64_t> connectivity, offsets;
+    for (const auto& t : s.triangles) {
+        for (auto v : t) connectivity.push_back(v);
+        offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
+    }
+    const std::size_t conn = data.add(connectivity), offs = data.add(offsets),
+                      wall = data.add(s.wall);
+    std::ostringstream out;
+    out << "<?xml version=\"1.0\"?>\n"
+        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+           "header_type=\"UInt64\">\n"
+        << "  <PolyData>\n    <Piece NumberOfPoints=\"" << s.points.size()
+        << "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\""
+        << s.triangles.size() << "\">\n      <CellData Scalars=\"wall\">\n";
+    data_array(out, {"Int32", "wall", 1, wall});
+    out << "      </CellData>\n      <Points>\n";
+    data_array(out, {"Float64", "position", 3, points});
+    out << "      </Points>\n      <Polys>\n";
+    data_array(out, {"Int64", "connectivity", 1, conn});
+    data_array(out, {"Int64", "offsets", 1, offs});
+    out << "      </Polys>\n    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _";
+    std::string text = out.str();
+    text += data.bytes();
+    text += "\n  </AppendedData>\n</VTKFile>\n";
+    return text;
+}
+
 VtkSeries::VtkSeries(std::string folder, std::string stem)
     : folder_(std::move(folder)), stem_(std::move(stem)) {}
 
@@ -122,10 +153,13 @@ std::string VtkSeries::frame_name(std::size_t k) const {
 }
 
 void VtkSeries::write(const Particles& p, double time) {
-    std::ostringstream name;
-    name << frame_name(frames_.size());
-    write_file_atomically(folder_ + "/" + name.str(), particles_vtp(p));
-    frames_.push_back({time, name.str()});
+    write_bytes(particles_vtp(p), time);
+}
+
+void VtkSeries::write_bytes(const std::string& vtp, double time) {
+    const std::string name = frame_name(frames_.size());
+    write_file_atomically(folder_ + "/" + name, vtp);
+    frames_.push_back({time, name});
     std::ostringstream pvd;
     pvd.precision(10);
     pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  "

@@ -3,8 +3,12 @@
 // appended binary) and a .pvd collection that lists the frames with their times.
 // Fields: id, radius, velocity, angular_velocity, force, generation_time,
 // colour (the seed's red/green/blue cycle of generation time, index 0-2) and rgb.
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "core/vec3.hpp"
 
 namespace sinterdem {
 
@@ -13,11 +17,21 @@ class Particles;
 // Bytes of one .vtp file for the particles.
 std::string particles_vtp(const Particles& p);
 
+// Triangles of the walls at their current position, for walls_*.vtp.
+struct WallSurfaces {
+    std::vector<Vec3> points;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<std::int32_t> wall;  // the wall index of each triangle
+};
+std::string walls_vtp(const WallSurfaces& s);
+
 class VtkSeries {
   public:
     // Frames go to <folder>/<stem>_<n>.vtp and the collection to <folder>/<stem>.pvd.
     VtkSeries(std::string folder, std::string stem);
     void write(const Particles& p, double time);  // throws std::runtime_error on I/O failure
+    // A frame of an already made .vtp text (e.g. walls_vtp()).
+    void write_bytes(const std::string& vtp, double time);
     std::size_t frames() const { return frames_.size(); }
     // The times of the frames written so far; restore() takes them back after a resume.
     std::vector<double> times() const;

@@ -52,8 +52,8 @@ TEST(case_file, reads_the_pour_case_in_si) {
     EXPECT_EQ(c.walls[0].type, "mesh");
     EXPECT_DOUBLE_EQ(c.walls[0].transform.scale, 1e-3);
     ASSERT_EQ(c.insertions.size(), 1u);
-    EXPECT_DOUBLE_EQ(c.insertions[0].sizes[0].radius, 0.004);
-    EXPECT_DOUBLE_EQ(c.insertions[0].lo.x(), -0.095);
+    EXPECT_DOUBLE_EQ(c.insertions[0].sizes[0].radius_min, 0.004);
+    EXPECT_DOUBLE_EQ(c.insertions[0].region.lo.x(), -0.095);
     EXPECT_DOUBLE_EQ(c.insertions[0].velocity.z(), -0.5);
     EXPECT_TRUE(c.insertions[0].by_mass);
     EXPECT_EQ(c.contact.effects.size(), 4u);
@@ -114,6 +114,17 @@ TEST(case_file, mesh_without_units_or_missing_is_an_error) {
     EXPECT_NE(unknown.find("furlong"), std::string::npos) << unknown;
     const std::string missing = error_of(read_pour(), {"walls[0].file=\"nowhere.stl\""});
     EXPECT_NE(missing.find("nowhere.stl: mesh file not found"), std::string::npos) << missing;
+}
+
+TEST(case_file, insertion_region_into_a_wall_or_outside_the_domain) {
+    // The floor of the box is at z = 0: a region reaching below it cuts the mesh.
+    const std::string into =
+        error_of(read_pour(), {"insertions[0].region.min=[\"-95 mm\", \"-95 mm\", \"-5 mm\"]"});
+    EXPECT_NE(into.find("overlaps wall box"), std::string::npos) << into;
+    EXPECT_NE(into.find("triangle"), std::string::npos) << into;
+    const std::string outside = error_of(read_pour(), {"domain.min=[\"-0.2\", \"-0.2\", \"-0.01\"]",
+                                                       "domain.max=[\"0.2\", \"0.2\", \"0.2\"]"});
+    EXPECT_NE(outside.find("not inside the [domain]"), std::string::npos) << outside;
 }
 
 TEST(case_file, out_of_range_and_missing_values) {

@@ -77,10 +77,11 @@ TEST(bad_input, negative_radius_or_density) {
               std::string::npos);
     EXPECT_NE(error_of([&] { p.add(Vec3(NAN, 0, 0), Vec3::Zero(), 0.001, 2500, 0); }), "");
     EXPECT_EQ(p.size(), 0u);
-    BoxInsertionSpec spec;
-    spec.hi = Vec3(1, 1, 1);
-    spec.sizes = {{-0.01, 1}};
-    EXPECT_NE(error_of([&] { BoxInsertion b(spec); }).find("radius"), std::string::npos);
+    InsertionSpec spec;
+    spec.region = InsertionRegion::make_box(Vec3::Zero(), Vec3(1, 1, 1));
+    spec.sizes = {{-0.01, -0.01, 1}};
+    spec.count = 1;
+    EXPECT_NE(error_of([&] { Insertion b(spec); }).find("radius"), std::string::npos);
 }
 
 TEST(time_step, too_large_names_run_dt_and_the_stiffness) {

@@ -21,13 +21,12 @@ World pour(int threads, int steps) {
     w.skin = 0.002;
     w.set_particle_model(seed_law(0.002));
     add_box(w, Vec3::Zero(), Vec3(0.1, 0.1, 0.3), false);
-    BoxInsertionSpec spec;
-    spec.lo = Vec3(0, 0, 0);
-    spec.hi = Vec3(0.1, 0.1, 0.2);
-    spec.sizes = {{0.004, 0.7}, {0.003, 0.3}};
+    InsertionSpec spec;
+    spec.region = InsertionRegion::make_box(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.2));
+    spec.sizes = {{0.004, 0.004, 0.7}, {0.003, 0.003, 0.3}};
     spec.count = 1500;
     spec.velocity = Vec3(0, 0, -0.5);
-    w.insert_delete_stage.push_back(BoxInsertion(spec));
+    w.insert_delete_stage.push_back(Insertion(spec));
     w.run(static_cast<std::uint64_t>(steps));
     return w;
 }

@@ -18,11 +18,11 @@ TEST(neighbour_list, matches_brute_force_with_skin) {
     w.gravity = Vec3::Zero();
     w.skin = 0.002;
     w.set_particle_model(seed_law());
-    BoxInsertionSpec spec;
-    spec.hi = Vec3(0.1, 0.1, 0.05);
-    spec.sizes = {{0.002, 0.5}, {0.004, 0.5}};
+    InsertionSpec spec;
+    spec.region = InsertionRegion::make_box(Vec3::Zero(), Vec3(0.1, 0.1, 0.05));
+    spec.sizes = {{0.002, 0.002, 0.5}, {0.004, 0.004, 0.5}};
     spec.count = 450;
-    BoxInsertion fill(spec);
+    Insertion fill(spec);
     fill(w);
     ASSERT_EQ(w.particles.size(), 450u);
     w.step();  // builds the list (and re-sorts)

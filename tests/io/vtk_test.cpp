@@ -68,6 +68,34 @@ print(open(sys.argv[2]).read().count('<DataSet'))
     std::filesystem::remove_all(dir);
 }
 
+TEST(vtk_output, walls_load_in_vtk_with_their_triangles) {
+    if (std::system("/usr/bin/python3 -c 'import vtk' 2>/dev/null") != 0)
+        GTEST_SKIP() << "python3-vtk9 is not installed (tools/setup.sh installs it)";
+    const auto dir = std::filesystem::temp_directory_path() / "sinterdem_vtk_walls";
+    std::filesystem::create_directories(dir);
+    WallSurfaces s;
+    s.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 2.5)};
+    s.triangles = {{0, 1, 2}, {0, 1, 3}};
+    s.wall = {0, 3};
+    std::ofstream(dir / "w.vtp", std::ios::binary) << walls_vtp(s);
+    const std::string cmd =
+        "/usr/bin/python3 -c \"import vtk; r = vtk.vtkXMLPolyDataReader(); r.SetFileName('" +
+        (dir / "w.vtp").string() +
+        "'); r.Update(); d = r.GetOutput(); print(d.GetNumberOfPoints(), d.GetNumberOfPolys(), "
+        "d.GetPoint(3)[2], int(d.GetCellData().GetArray('wall').GetValue(1)))\" > " +
+        (dir / "out.txt").string();
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream out(dir / "out.txt");
+    int points = 0, polys = 0, wall = -1;
+    double z = 0;
+    out >> points >> polys >> z >> wall;
+    EXPECT_EQ(points, 4);
+    EXPECT_EQ(polys, 2);
+    EXPECT_EQ(z, 2.5);
+    EXPECT_EQ(wall, 3);
+    std::filesystem::remove_all(dir);
+}
+
 TEST(vtk_output, generation_colour_cycles_red_green_blue_each_second) {
     EXPECT_EQ(generation_colour(0.0), 0);
     EXPECT_EQ(generation_colour(0.99), 0);

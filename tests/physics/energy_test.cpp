@@ -43,12 +43,11 @@ TEST(energy_conservation, elastic_gas_in_a_box_does_not_drift) {
     w.gravity = Vec3::Zero();
     w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(k)}, {"restitution", "1"}}}}));
     add_box(w, Vec3::Zero(), Vec3(0.05, 0.05, 0.05), true);
-    BoxInsertionSpec spec;
-    spec.lo = Vec3::Zero();
-    spec.hi = Vec3(0.05, 0.05, 0.05);
-    spec.sizes = {{0.002, 0.5}, {0.0025, 0.5}};
+    InsertionSpec spec;
+    spec.region = InsertionRegion::make_box(Vec3::Zero(), Vec3(0.05, 0.05, 0.05));
+    spec.sizes = {{0.002, 0.002, 0.5}, {0.0025, 0.0025, 0.5}};
     spec.count = 300;
-    BoxInsertion fill(spec);
+    Insertion fill(spec);
     fill(w);
     ASSERT_EQ(w.particles.size(), 300u);
     Random rnd(7);
