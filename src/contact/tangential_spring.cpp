@@ -31,10 +31,11 @@ class TangentialSpring : public Effect {
             Contact& c = batch.contact[static_cast<std::size_t>(k)];
             double* h = c.history + ctx.history_offset;
             Vec3 xi(h[0], h[1], h[2]);
-            // Rotate into the current tangent plane, keeping the length (one sqrt).
-            const double length2 = xi.squaredNorm();
-            if (length2 > 0) {
-                xi -= xi.dot(c.normal) * c.normal;
+            // Rotate into the current tangent plane, keeping the length. Skipped
+            // (to round-off) when the normal has not turned, as in a resting bed.
+            const double length2 = xi.squaredNorm(), along = xi.dot(c.normal);
+            if (along * along > 1e-24 * length2) {
+                xi -= along * c.normal;
                 const double l2 = xi.squaredNorm();
                 xi = l2 > 0 ? Vec3(xi * std::sqrt(length2 / l2)) : Vec3::Zero();
             }

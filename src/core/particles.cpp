@@ -10,12 +10,13 @@ namespace sinterdem {
 
 std::uint32_t Particles::add(const Vec3& position, const Vec3& velocity, double r, double density,
                              double time, std::uint16_t material) {
-    require(std::isfinite(r) && r > 0,
-            "particle radius must be positive, got " + std::to_string(r));
-    require(std::isfinite(density) && density > 0,
-            "particle density must be positive, got " + std::to_string(density));
-    require(position.allFinite() && velocity.allFinite(),
-            "particle position and velocity must be finite numbers");
+    // Messages are built only on failure: add() runs for every inserted particle.
+    if (!(std::isfinite(r) && r > 0))
+        throw InputError("particle radius must be positive, got " + std::to_string(r));
+    if (!(std::isfinite(density) && density > 0))
+        throw InputError("particle density must be positive, got " + std::to_string(density));
+    if (!position.allFinite() || !velocity.allFinite())
+        throw InputError("particle position and velocity must be finite numbers");
     const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
     x.push_back(position);
     v.push_back(velocity);

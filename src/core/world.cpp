@@ -253,6 +253,8 @@ void World::restore_pair_history() {
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     pair_history_.assign(nbr_.pairs() * h, 0.0);
     pair_result_.resize(nbr_.pairs());
+    // Pairs with history may be touching; the others start apart with zero history.
+    pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
     if (h > 0 && !saved_.empty()) {
         for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
@@ -265,6 +267,7 @@ void World::restore_pair_history() {
             const double sign = (it->low_is_i == (a < b)) ? 1.0 : -1.0;
             for (std::size_t e = 0; e < h; ++e)
                 pair_history_[q * h + e] = sign * saved_values_[it->offset + e];
+            pair_touching_[q] = 1;
         }
     }
     saved_.clear();
@@ -328,6 +331,15 @@ void World::build_wall_candidates() {
     });
     wall_row_.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
+    // A particle far from every wall keeps no wall history: the contact loop skips it.
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    for (std::size_t a = 0; a < n; ++a)
+        if (count[a] == 0)
+            for (std::size_t s = 0; s < wall_slots; ++s)
+                if (wall_key_[a * wall_slots + s] != empty_key) {
+                    wall_key_[a * wall_slots + s] = empty_key;
+                    std::fill_n(wall_history_.begin() + static_cast<std::ptrdiff_t>((a * wall_slots + s) * hw), hw, 0.0);
+                }
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();
     for (int t = 0; t < nt; ++t) {
@@ -381,13 +393,17 @@ void World::contacts() {
                 const double d2 = dx.squaredNorm();
                 double* h = pair_history_.data() + q * hp;
                 if (d2 >= reach * reach) {
-                    std::fill(h, h + hp, 0.0);
-                    pair_result_[q] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+                    // Apart: clear the history once, when the contact ends.
+                    if (pair_touching_[q]) {
+                        std::fill(h, h + hp, 0.0);
+                        pair_touching_[q] = 0;
+                    }
                     continue;
                 }
+                pair_touching_[q] = 1;
                 const double dist = std::sqrt(d2);
                 Contact& c = batches[0].add(q);
-                c.normal = dx / dist;
+                c.normal = dx * (1.0 / dist);
                 c.overlap = reach - dist;
                 c.arm_i = ra - 0.5 * c.overlap;
                 c.arm_j = p.radius[b] - 0.5 * c.overlap;
@@ -404,7 +420,12 @@ void World::contacts() {
                 if (batches[0].full()) flush(0);
             }
 
-            // Wall contacts: candidates are grouped by wall.
+            // Wall contacts: candidates are grouped by wall. A particle with no
+            // candidates has no wall slots in use (cleared at the rebuild).
+            if (wall_row_[a] == wall_row_[a + 1]) {
+                wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+                continue;
+            }
             touches.clear();
             touch_wall.clear();
             for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
@@ -423,7 +444,7 @@ void World::contacts() {
             std::uint64_t* keys = &wall_key_[a * wall_slots];
             Vec3* slot_normal = &wall_normal_[a * wall_slots];
             double* hist = wall_history_.data() + a * wall_slots * hw;
-            std::array<int, 64> slot_of{};
+            std::array<int, 64> slot_of;  // set below for every touch
             std::array<bool, wall_slots> used{};
             if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
             auto key_of = [&](std::size_t k) {
@@ -506,11 +527,13 @@ void World::contacts() {
         Vec3 f = gravity / p.inv_mass[a] + wall_force_[a];
         Vec3 tq = wall_torque_[a];
         for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
+            if (!pair_touching_[q]) continue;
             f += pair_result_[q].force;
             tq += pair_result_[q].torque_i;
         }
         for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
             const std::uint32_t q = nbr_.pair_by_j[s];
+            if (!pair_touching_[q]) continue;
             f -= pair_result_[q].force;
             tq += pair_result_[q].torque_j;
         }
