@@ -8,6 +8,7 @@ add_executable(sinterdem_tests
   case/case_test.cpp
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
+  mesh/geometry_test.cpp
   io/vtk_test.cpp
   app/run_test.cpp
   app/resume_test.cpp
@@ -21,7 +22,8 @@ target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sint
                       GTest::gtest_main)
 target_compile_definitions(sinterdem_tests PRIVATE
   SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SINTERDEM_BINARY="$<TARGET_FILE:sinterdem>")
-add_dependencies(sinterdem_tests sinterdem)
+  SINTERDEM_BINARY="$<TARGET_FILE:sinterdem>"
+  SINTERDEM_MAKE_GEOMETRY="$<TARGET_FILE:make_geometry>")
+add_dependencies(sinterdem_tests sinterdem make_geometry)
 include(GoogleTest)
 gtest_discover_tests(sinterdem_tests DISCOVERY_TIMEOUT 60)

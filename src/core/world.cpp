@@ -338,7 +338,9 @@ void World::build_wall_candidates() {
             for (std::size_t s = 0; s < wall_slots; ++s)
                 if (wall_key_[a * wall_slots + s] != empty_key) {
                     wall_key_[a * wall_slots + s] = empty_key;
-                    std::fill_n(wall_history_.begin() + static_cast<std::ptrdiff_t>((a * wall_slots + s) * hw), hw, 0.0);
+                    std::fill_n(wall_history_.begin() +
+                                    static_cast<std::ptrdiff_t>((a * wall_slots + s) * hw),
+                                hw, 0.0);
                 }
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();

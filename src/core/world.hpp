@@ -137,7 +137,7 @@ class World {
     struct PairResult {
         Vec3 force, torque_i, torque_j;
     };
-    std::vector<PairResult> pair_result_;    // written for touching pairs only
+    std::vector<PairResult> pair_result_;      // written for touching pairs only
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     std::vector<SavedHistory> saved_;
     std::vector<double> saved_values_;

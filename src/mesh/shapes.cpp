@@ -36,6 +36,50 @@ TriangleMesh rectangle_mesh(double x0, double x1, double y0, double y1, double z
     return m;
 }
 
+TriangleMesh parallelogram_mesh(const Vec3& origin, const Vec3& u, const Vec3& v, int nu, int nv) {
+    TriangleMesh m;
+    m.source = "parallelogram";
+    for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i)
+            m.vertices.push_back(origin + u * (double(i) / nu) + v * (double(j) / nv));
+    auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (nu + 1) + i); };
+    for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) {
+            m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+    m.build_topology();
+    return m;
+}
+
+TriangleMesh disk_mesh(const Vec3& centre, double radius, int segments) {
+    TriangleMesh m;
+    m.source = "disk";
+    m.vertices.push_back(centre);
+    for (int i = 0; i < segments; ++i) {
+        const double a = 2 * std::numbers::pi * i / segments;
+        m.vertices.push_back(centre + radius * Vec3(std::cos(a), std::sin(a), 0));
+    }
+    for (int i = 0; i < segments; ++i)
+        m.triangles.push_back({0, static_cast<std::uint32_t>(1 + i),
+                               static_cast<std::uint32_t>(1 + (i + 1) % segments)});
+    m.build_topology();
+    return m;
+}
+
+void flip_orientation(TriangleMesh& m) {
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+    m.edges.clear();
+}
+
+void append_mesh(TriangleMesh& a, const TriangleMesh& b) {
+    const auto base = static_cast<std::uint32_t>(a.vertices.size());
+    a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
+    for (const auto& t : b.triangles)
+        a.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    a.edges.clear();
+}
+
 TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi, int n, bool open_top) {
     TriangleMesh m;
     m.source = "box";
@@ -84,8 +128,9 @@ TriangleMesh surface_of_revolution(double r0, double z0, double r1, double z1, i
     };
     for (int j = 0; j < rings; ++j)
         for (int i = 0; i < segments; ++i) {
-            m.triangles.push_back({v(i, j), v(i, j + 1), v(i + 1, j + 1)});
-            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i + 1, j)});
+            // Normals point away from the axis.
+            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+            m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
         }
     m.build_topology();
     return m;
