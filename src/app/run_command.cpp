@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "analysis/bed_statistics.hpp"
+#include "analysis/probe.hpp"
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "case/case.hpp"
@@ -39,6 +40,7 @@ void prepare_folder(const std::string& folder, bool force) {
             const std::string name = entry.path().filename().string();
             const bool ours = name == "case.resolved.toml" || name == "stats.csv" ||
                               name == "checkpoint.bin" || name.ends_with(".pvd") ||
+                              (name.starts_with("probe_") && name.ends_with(".csv")) ||
                               (name.ends_with(".vtp") &&
                                (name.starts_with("particles_") || name.starts_with("walls_")));
             if (ours) fs::remove(entry.path(), ec);
@@ -95,7 +97,8 @@ constexpr const char* checkpoint_magic = "sinterdem checkpoint 1";
 
 void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint64_t step,
                      Simulation& sim, const std::string& stats, const VtkSeries& vtk,
-                     const VtkSeries& walls) {
+                     const VtkSeries& walls, const std::vector<NamedProbe>& probes,
+                     const std::vector<std::string>& probe_csv) {
     sim.world.prepare_checkpoint();
     ByteWriter b;
     b.str(checkpoint_magic);
@@ -109,11 +112,18 @@ void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint
     b.str(stats);
     b.vec(vtk.times());
     b.vec(walls.times());
+    b.pod(static_cast<std::uint64_t>(probes.size()));
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+        b.str(probe_csv[k]);
+        b.str(probes[k].probe->save_state());
+    }
     write_file_atomically(path, b.bytes());
 }
 
 std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, Simulation& sim,
-                              std::string& stats, VtkSeries& vtk, VtkSeries& walls) {
+                              std::string& stats, VtkSeries& vtk, VtkSeries& walls,
+                              std::vector<NamedProbe>& probes,
+                              std::vector<std::string>& probe_csv) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
@@ -133,6 +143,11 @@ std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, 
     stats = r.str();
     vtk.restore(r.vec<double>());
     walls.restore(r.vec<double>());
+    if (r.pod<std::uint64_t>() != probes.size()) r.fail("another number of probes");
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+        probe_csv[k] = r.str();
+        probes[k].probe->load_state(r.str());
+    }
     if (!r.done()) r.fail("unexpected bytes at the end");
     return step;
 }
@@ -143,6 +158,7 @@ int run_command(const RunOptions& o) {
     Case c = load_case(o.case_file, o.overrides);
     if (!o.out.empty()) c.output.folder = o.out;
     auto sim = build_simulation(c);
+    auto probes = make_probes(c);
     World& w = sim->world;
     const std::string& dir = c.output.folder;
     const std::string checkpoint_file = dir + "/checkpoint.bin";
@@ -177,10 +193,20 @@ int run_command(const RunOptions& o) {
         if (!surfaces.triangles.empty()) wall_series.write_bytes(walls_vtp(surfaces), w.time);
     };
     std::string stats = stats_header();
+    // One CSV per probe, sampled at its own interval (default: the stats interval).
+    std::vector<std::string> probe_csv;
+    std::vector<std::uint64_t> probe_steps;
+    for (const auto& p : probes) {
+        probe_csv.push_back("time_s," + p.probe->header() + "\n");
+        probe_steps.push_back(
+            std::max<std::uint64_t>(1, std::llround((p.every > 0 ? p.every : stats_every) / w.dt)));
+    }
     std::uint64_t first_step = 1;
     const std::uint64_t case_hash = fnv1a(c.resolved);
     if (o.resume) {
-        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk, wall_series) + 1;
+        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk, wall_series,
+                                     probes, probe_csv) +
+                     1;
         std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),
                     static_cast<unsigned long long>(first_step - 1), w.time);
     }
@@ -208,8 +234,16 @@ int run_command(const RunOptions& o) {
             write_file_atomically(dir + "/stats.csv", stats);
         }
         if (s % vtk_steps == 0 || s == total_steps) write_frame();
+        for (std::size_t k = 0; k < probes.size(); ++k)
+            if (s % probe_steps[k] == 0 || s == total_steps) {
+                char t[32];
+                std::snprintf(t, sizeof t, "%.6g,", w.time);
+                probe_csv[k] += t + probes[k].probe->row(w) + "\n";
+                write_file_atomically(dir + "/probe_" + probes[k].name + ".csv", probe_csv[k]);
+            }
         if (s % checkpoint_steps == 0 && s < total_steps)
-            save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk, wall_series);
+            save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk, wall_series, probes,
+                            probe_csv);
         progress.update(w.time, w.particles.size(), s);
     }
     progress.done();

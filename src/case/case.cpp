@@ -360,6 +360,7 @@ Case read_case(const toml::table& root, const std::string& file) {
             throw InputError(out->where("stats_every") + ": must be >= 0");
         out->finish();
     }
+    top.mark("probes");  // read by analysis/ (make_probes)
     top.finish();
     return c;
 }
@@ -387,6 +388,7 @@ Case parse_case(const std::string& text, const std::string& name,
     std::ostringstream resolved;
     resolved << root << "\n";
     c.resolved = resolved.str();
+    c.document = std::make_shared<const toml::table>(std::move(root));
     return c;
 }
 

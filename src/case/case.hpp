@@ -14,6 +14,12 @@
 #include "mesh/mesh_loader.hpp"
 #include "mesh/rigid_motion.hpp"
 
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
 namespace sinterdem {
 
 struct LawSpec {
@@ -68,6 +74,9 @@ struct Case {
     std::vector<SinkSpec> sinks;  // the [domain], when given, is the first: everything outside it
     OutputSpec output;
     std::string resolved;  // the case as TOML after the overrides
+    // The parsed document after the overrides, for tables read by upper floors
+    // ([[probes]] by analysis/).
+    std::shared_ptr<const toml::table> document;
 };
 
 // Reads a case file; `overrides` are "key.path=value" (--set). Throws InputError

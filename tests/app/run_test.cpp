@@ -59,6 +59,44 @@ TEST(sinterdem_run, small_pour_writes_its_outputs) {
     fs::remove_all(dir);
 }
 
+TEST(sinterdem_run, probes_account_for_every_particle_that_fell) {
+    // 200 spheres born above z = 150 mm all end in the bed below 100 mm: the
+    // flow through the plane z = 100 mm (downward) adds up to the mass inserted.
+    const fs::path dir = fs::temp_directory_path() / "sinterdem_probe_test";
+    fs::remove_all(dir);
+    ASSERT_EQ(run("run " + std::string(SINTERDEM_SOURCE_DIR) +
+                      "/cases/pour/pour.toml --quiet --set insertions[0].count=200 --set "
+                      "run.duration=\"0.4 s\" "
+                      "--set 'probes[1].max=[\"100 mm\", \"100 mm\", \"90 mm\"]' --out " +
+                      dir.string(),
+                  dir.string() + ".log"),
+              0)
+        << slurp(dir.string() + ".log");
+    std::istringstream flow(slurp(dir / "probe_feed.csv"));
+    std::string line;
+    std::getline(flow, line);
+    EXPECT_EQ(line, "time_s,mass_crossed_kg,mass_flow_kg_s");
+    double crossed = 0;
+    while (std::getline(flow, line)) crossed += std::stod(line.substr(line.find(',') + 1));
+    std::istringstream region(slurp(dir / "probe_lower_half.csv"));
+    std::string last;
+    while (std::getline(region, line)) last = line;
+    const double in_bed = std::stod(last.substr(last.rfind(',') + 1));
+    // Mass of 200 spheres of 6 and 8 mm: compare with the bed's own count.
+    EXPECT_GT(in_bed, 0.05);
+    EXPECT_NEAR(crossed, in_bed,
+                1e-9 + 1e-9 * in_bed);  // the region, widened to 90 mm, holds them all
+    fs::remove_all(dir);
+}
+
+TEST(sinterdem_run, unwritable_output_folder_is_an_error) {
+    const fs::path log = fs::temp_directory_path() / "sinterdem_unwritable.log";
+    // /proc is never writable, whoever runs the test (root included).
+    EXPECT_EQ(run(small_pour + " --out /proc/sinterdem_out", log), 2);
+    const std::string m = slurp(log);
+    EXPECT_NE(m.find("/proc/sinterdem_out"), std::string::npos) << m;
+}
+
 TEST(sinterdem_run, bad_input_exits_2_with_one_line) {
     const fs::path log = fs::temp_directory_path() / "sinterdem_bad.log";
     EXPECT_EQ(run("run /nonexistent/case.toml", log), 2);

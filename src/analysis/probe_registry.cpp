@@ -1,0 +1,52 @@
+#include "analysis/probe.hpp"
+
+#include <cctype>
+
+#include "case/case.hpp"
+#include "case/table_reader.hpp"
+#include "contact/params.hpp"
+#include "core/error.hpp"
+
+namespace sinterdem {
+
+const std::vector<ProbeInfo>& probe_registry() {
+    static const std::vector<ProbeInfo> registry = {
+        region_mass_info(),
+        flow_through_plane_info(),
+        bed_height_probe_info(),
+    };
+    return registry;
+}
+
+std::unique_ptr<Probe> make_probe(const std::string& type, const TableReader& table) {
+    std::vector<std::string> known;
+    for (const auto& p : probe_registry()) {
+        if (p.type == type) return p.make(table);
+        known.push_back(p.type);
+    }
+    throw InputError(table.where("type") + ": unknown probe type \"" + type +
+                     "\" (did you mean \"" + nearest_name(type, known) + "\"?)");
+}
+
+std::vector<NamedProbe> make_probes(const Case& c) {
+    std::vector<NamedProbe> out;
+    if (!c.document) return out;
+    TableReader top(*c.document, "", c.file);
+    std::size_t k = 0;
+    for (const auto& t : top.tables("probes")) {
+        NamedProbe p;
+        p.name = t.word("name", "probe" + std::to_string(k++));
+        for (char ch : p.name)
+            if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
+                throw InputError(t.where("name") +
+                                 ": use letters, digits, _ and - only (it names a file)");
+        p.every = t.quantity("every", dim::time, 0.0);
+        if (!(p.every >= 0)) throw InputError(t.where("every") + ": must be >= 0");
+        p.probe = make_probe(t.word("type"), t);
+        t.finish();
+        out.push_back(std::move(p));
+    }
+    return out;
+}
+
+}  // namespace sinterdem
