@@ -25,8 +25,9 @@ target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE 
 add_library(sinterdem_case case/table_reader.cpp case/case.cpp)
 target_link_libraries(sinterdem_case PUBLIC sinterdem_contact sinterdem_mesh PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/probe_registry.cpp
-  analysis/probes/region_mass.cpp analysis/probes/flow_through_plane.cpp analysis/probes/bed_height_probe.cpp)
+add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_repose.cpp analysis/probe_registry.cpp
+  analysis/probes/region_mass.cpp analysis/probes/flow_through_plane.cpp analysis/probes/bed_height_probe.cpp
+  analysis/probes/angle_of_repose_probe.cpp)
 target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusplus::tomlplusplus)
 
 

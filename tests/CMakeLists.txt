@@ -6,6 +6,7 @@ add_executable(sinterdem_tests
   core/insertion_test.cpp
   contact/bad_input_test.cpp
   case/case_test.cpp
+  analysis/angle_of_repose_test.cpp
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
   mesh/geometry_test.cpp

@@ -45,5 +45,6 @@ std::vector<NamedProbe> make_probes(const Case& c);
 ProbeInfo region_mass_info();
 ProbeInfo flow_through_plane_info();
 ProbeInfo bed_height_probe_info();
+ProbeInfo angle_of_repose_probe_info();
 
 }  // namespace sinterdem

@@ -14,6 +14,7 @@ const std::vector<ProbeInfo>& probe_registry() {
         region_mass_info(),
         flow_through_plane_info(),
         bed_height_probe_info(),
+        angle_of_repose_probe_info(),
     };
     return registry;
 }

@@ -1,0 +1,57 @@
+// angle_of_repose: the heap's angle on a round pedestal (analysis/angle_of_repose.hpp):
+// mean and spread over `directions`, and the four sides.
+// Keys: axis (a point on the pipe's axis, m), top (z of the pipe's top, m),
+// rim_radius (m), directions (default 36).
+#include <cmath>
+#include <sstream>
+
+#include "analysis/angle_of_repose.hpp"
+#include "analysis/probe.hpp"
+#include "case/table_reader.hpp"
+#include "core/error.hpp"
+#include "core/world.hpp"
+
+namespace sinterdem {
+namespace {
+
+class AngleOfReposeProbe : public Probe {
+public:
+    explicit AngleOfReposeProbe(const TableReader& t) {
+        heap_.axis_point = t.vector("axis", dim::length);
+        heap_.top = t.quantity("top", dim::length);
+        heap_.rim_radius = t.quantity("rim_radius", dim::length);
+        if (!(heap_.rim_radius > 0)) throw InputError(t.where("rim_radius") + ": must be positive");
+        const auto n = t.integer("directions", 36);
+        if (n < 4 || n > 3600) throw InputError(t.where("directions") + ": must be 4 to 3600");
+        options_.directions = static_cast<int>(n);
+    }
+    std::string header() const override {
+        return "angle_deg,spread_deg,side_x_deg,side_y_deg,side_minus_x_deg,side_minus_y_deg,heap_particles";
+    }
+    std::string row(const World& w) override {
+        const AngleOfRepose a = angle_of_repose(w.particles, heap_, options_);
+        std::ostringstream out;
+        out.precision(5);
+        if (!a.valid) {
+            out << "nan,nan,nan,nan,nan,nan," << a.heap_particles;
+            return out.str();
+        }
+        out << a.mean_deg << "," << a.spread_deg;
+        for (double s : a.sides_deg) out << "," << s;
+        out << "," << a.heap_particles;
+        return out.str();
+    }
+
+private:
+    HeapGeometry heap_;
+    AngleOfReposeOptions options_;
+};
+
+}  // namespace
+
+ProbeInfo angle_of_repose_probe_info() {
+    return {"angle_of_repose", "angle of a heap on a pipe (axis, top, rim_radius): mean, spread and four sides",
+            [](const TableReader& t) { return std::make_unique<AngleOfReposeProbe>(t); }};
+}
+
+}  // namespace sinterdem
