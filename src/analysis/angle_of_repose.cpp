@@ -32,8 +32,9 @@ double fitted_slope(const std::vector<double>& rho, const std::vector<double>& h
 // heap particle is projected on the vertical plane through the axis along phi
 // (a camera looking across that plane sees this outline), and the outline is
 // the highest top z + r at each distance s from the axis.
-double direction_angle(const Particles& p, const std::vector<std::size_t>& heap, const HeapGeometry& g,
-                       const AngleOfReposeOptions& o, double bin, double phi) {
+double direction_angle(const Particles& p, const std::vector<std::size_t>& heap,
+                       const HeapGeometry& g, const AngleOfReposeOptions& o, double bin,
+                       double phi) {
     const Vec3 e(std::cos(phi), std::sin(phi), 0);
     const int bins = static_cast<int>(std::ceil(g.rim_radius / bin));
     std::vector<double> top(static_cast<std::size_t>(bins), -1e300);
@@ -42,7 +43,8 @@ double direction_angle(const Particles& p, const std::vector<std::size_t>& heap,
         if (s < 0) continue;
         const int b = static_cast<int>(s / bin);
         if (b >= bins) continue;
-        top[static_cast<std::size_t>(b)] = std::max(top[static_cast<std::size_t>(b)], p.x[i].z() + p.radius[i]);
+        top[static_cast<std::size_t>(b)] =
+            std::max(top[static_cast<std::size_t>(b)], p.x[i].z() + p.radius[i]);
     }
     std::vector<double> rho, h;
     for (int b = 0; b < bins; ++b) {
@@ -58,13 +60,16 @@ double direction_angle(const Particles& p, const std::vector<std::size_t>& heap,
 
 }  // namespace
 
-AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& g, const AngleOfReposeOptions& o) {
+AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& g,
+                              const AngleOfReposeOptions& o) {
     AngleOfRepose out;
     std::vector<std::size_t> heap;
     double diameter = 0;
+    const double height = g.max_height > 0 ? g.max_height : 2 * g.rim_radius;
     for (std::size_t i = 0; i < p.size(); ++i) {
         const Vec3 d = p.x[i] - g.axis_point;
-        if (p.x[i].z() < g.top || d.head<2>().norm() > g.rim_radius) continue;
+        if (p.x[i].z() < g.top || p.x[i].z() > g.top + height || d.head<2>().norm() > g.rim_radius)
+            continue;
         heap.push_back(i);
         diameter += 2 * p.radius[i];
     }
@@ -74,14 +79,17 @@ AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& g, const A
     double sum = 0, sum2 = 0;
     int n = 0;
     for (int k = 0; k < o.directions; ++k) {
-        const double a = direction_angle(p, heap, g, o, bin, 2 * std::numbers::pi * k / o.directions);
+        const double a =
+            direction_angle(p, heap, g, o, bin, 2 * std::numbers::pi * k / o.directions);
         out.by_direction_deg.push_back(a);
         if (std::isnan(a)) continue;
         sum += a;
         sum2 += a * a;
         ++n;
     }
-    for (int s = 0; s < 4; ++s) out.sides_deg[static_cast<std::size_t>(s)] = direction_angle(p, heap, g, o, bin, s * 0.5 * std::numbers::pi);
+    for (int s = 0; s < 4; ++s)
+        out.sides_deg[static_cast<std::size_t>(s)] =
+            direction_angle(p, heap, g, o, bin, s * 0.5 * std::numbers::pi);
     if (n < 2) return out;
     out.mean_deg = sum / n;
     out.spread_deg = std::sqrt(std::max(0.0, (sum2 - n * out.mean_deg * out.mean_deg) / (n - 1)));

@@ -2,15 +2,15 @@
 // The angle of repose of a heap on a round pedestal (the pipe of the seed's
 // test, section 2.2), measured as the experiment reads it and more robustly.
 //
-// The heap is the particles above the pipe's top and within its rim. For each
+// The heap is the particles above the pipe's top (up to max_height) and within its rim. For each
 // of `directions` azimuths the heap is seen from the side, as a camera sees it:
 // all heap particles are projected on the vertical plane through the axis, and
 // the outline on that azimuth's side is the highest particle top z + r at each
 // distance from the axis (binned). A straight line is fitted to the outline's
 // flank, leaving out the apex (inside apex_fraction of the rim radius) and the
-// toe (outside toe_fraction), and its slope is the angle in that direction. The result is the mean over all
-// directions, their spread (standard deviation) as the uncertainty, and the
-// four sides 90 degrees apart that the experiment read.
+// toe (outside toe_fraction), and its slope is the angle in that direction. The result is the mean
+// over all directions, their spread (standard deviation) as the uncertainty, and the four sides 90
+// degrees apart that the experiment read.
 #include <array>
 #include <vector>
 
@@ -24,6 +24,9 @@ struct HeapGeometry {
     Vec3 axis_point = Vec3::Zero();  // a point on the pipe's axis (x, y), any z
     double top = 0;                  // z of the pipe's top, m
     double rim_radius = 0;           // m
+    double max_height = 0;           // m above the top that still counts as heap; 0: 2 rim radii
+                                     // (a 63 degree cone): keeps the hopper's content and the
+                                     // falling stream out
 };
 
 struct AngleOfReposeOptions {
@@ -42,6 +45,7 @@ struct AngleOfRepose {
     bool valid = false;  // false when too few profile points (no heap yet)
 };
 
-AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& heap, const AngleOfReposeOptions& options = {});
+AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& heap,
+                              const AngleOfReposeOptions& options = {});
 
 }  // namespace sinterdem

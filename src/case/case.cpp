@@ -102,6 +102,9 @@ RigidMotionSpec read_motion(const TableReader& m, WallSpec& wall) {
     s.centre = m.vector("centre", dim::length, Vec3::Zero());
     s.conveyor = m.vector("conveyor", dim::velocity, Vec3::Zero());
     s.start_time = m.quantity("start", dim::time, 0.0);
+    s.stop_time = m.quantity("stop", dim::time, 1e300);
+    if (!(s.stop_time > s.start_time))
+        throw InputError(m.where("stop") + ": must be later than start");
     if (m.has("start_when")) {
         // The one event so far: "bed_height >= 630 mm".
         const std::string when = m.word("start_when");

@@ -13,6 +13,7 @@ struct RigidMotionSpec {
     Vec3 centre = Vec3::Zero();            // m, centre of rotation at the start
     Vec3 conveyor = Vec3::Zero();          // m/s, surface velocity (should lie in the surface)
     double start_time = 0;                 // s
+    double stop_time = 1e300;              // s: the motion ends (a gate that has slid away stays)
     bool on_event = false;                 // wait for start() as well as start_time
 };
 
@@ -27,7 +28,9 @@ struct Pose {
 class RigidMotion {
   public:
     explicit RigidMotion(const RigidMotionSpec& spec = {}) : spec_(spec), centre_(spec.centre) {}
-    bool moving(double t) const { return t >= spec_.start_time && (!spec_.on_event || started_); }
+    bool moving(double t) const {
+        return t >= spec_.start_time && t < spec_.stop_time && (!spec_.on_event || started_);
+    }
     void start() { started_ = true; }
     bool started() const { return started_; }
     // Advances the pose over a step of dt that ends at time t.

@@ -28,13 +28,18 @@ Particles cone_heap(double angle_deg, double shake, std::uint64_t seed) {
         for (double y = -rim; y <= rim; y += d)
             for (double z = top + r; z < top + rim * t; z += d) {
                 Vec3 c(x, y, z);
-                if (shake > 0) c += shake * r * Vec3(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1));
+                if (shake > 0)
+                    c += shake * r *
+                         Vec3(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1));
                 const double rho = c.head<2>().norm();
                 if (rho > rim - r || c.z() < top + r) continue;
                 if (c.z() + r <= top + (rim - rho) * t) p.add(c, Vec3::Zero(), r, 2500, 0);
             }
-    // Some spilled particles on the floor below must not count.
+    // Spilled particles on the floor below, and a hopper's content high above the
+    // pipe (more than two rim radii up), must not count.
     for (int k = 0; k < 50; ++k) p.add(Vec3(0.08 + 0.002 * k, 0, 0.001), Vec3::Zero(), r, 2500, 0);
+    for (int k = 0; k < 50; ++k)
+        p.add(Vec3(0.001 * (k % 7), 0.001 * (k / 7), top + 0.15), Vec3::Zero(), r, 2500, 0);
     return p;
 }
 

@@ -211,6 +211,19 @@ TEST(conveyor, carries_a_particle_at_the_belt_speed) {
     EXPECT_NEAR(w.particles.v[0].x(), 0.1, 1e-4);
 }
 
+TEST(moving_mesh, motion_runs_from_start_to_stop_only) {
+    RigidMotionSpec spec;
+    spec.velocity = Vec3(1, 0, 0);
+    spec.start_time = 0.105;
+    spec.stop_time = 0.305;
+    RigidMotion motion(spec);
+    Pose pose;
+    for (int k = 1; k <= 50; ++k) motion.advance(pose, 0.01 * k, 0.01);  // to t = 0.5 s
+    // The 20 steps ending at 0.11 .. 0.30 (t in [start, stop)) move it by 1 m/s x 0.01 s.
+    EXPECT_NEAR(pose.translation.x(), 0.20, 1e-12);
+    EXPECT_EQ(motion.velocity_at(Vec3::Zero(), 0.4), Vec3::Zero());
+}
+
 TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
     RigidMotionSpec pallet;
     pallet.velocity = Vec3(0.0318, 0, 0);

@@ -1,7 +1,7 @@
 // angle_of_repose: the heap's angle on a round pedestal (analysis/angle_of_repose.hpp):
 // mean and spread over `directions`, and the four sides.
 // Keys: axis (a point on the pipe's axis, m), top (z of the pipe's top, m),
-// rim_radius (m), directions (default 36).
+// rim_radius (m), max_height (m above the top, default 2 rim radii), directions (default 36).
 #include <cmath>
 #include <sstream>
 
@@ -15,18 +15,21 @@ namespace sinterdem {
 namespace {
 
 class AngleOfReposeProbe : public Probe {
-public:
+  public:
     explicit AngleOfReposeProbe(const TableReader& t) {
         heap_.axis_point = t.vector("axis", dim::length);
         heap_.top = t.quantity("top", dim::length);
         heap_.rim_radius = t.quantity("rim_radius", dim::length);
         if (!(heap_.rim_radius > 0)) throw InputError(t.where("rim_radius") + ": must be positive");
+        heap_.max_height = t.quantity("max_height", dim::length, 0.0);
+        if (!(heap_.max_height >= 0)) throw InputError(t.where("max_height") + ": must be >= 0");
         const auto n = t.integer("directions", 36);
         if (n < 4 || n > 3600) throw InputError(t.where("directions") + ": must be 4 to 3600");
         options_.directions = static_cast<int>(n);
     }
     std::string header() const override {
-        return "angle_deg,spread_deg,side_x_deg,side_y_deg,side_minus_x_deg,side_minus_y_deg,heap_particles";
+        return "angle_deg,spread_deg,side_x_deg,side_y_deg,side_minus_x_deg,side_minus_y_deg,heap_"
+               "particles";
     }
     std::string row(const World& w) override {
         const AngleOfRepose a = angle_of_repose(w.particles, heap_, options_);
@@ -42,7 +45,7 @@ public:
         return out.str();
     }
 
-private:
+  private:
     HeapGeometry heap_;
     AngleOfReposeOptions options_;
 };
@@ -50,7 +53,8 @@ private:
 }  // namespace
 
 ProbeInfo angle_of_repose_probe_info() {
-    return {"angle_of_repose", "angle of a heap on a pipe (axis, top, rim_radius): mean, spread and four sides",
+    return {"angle_of_repose",
+            "angle of a heap on a pipe (axis, top, rim_radius): mean, spread and four sides",
             [](const TableReader& t) { return std::make_unique<AngleOfReposeProbe>(t); }};
 }
 
