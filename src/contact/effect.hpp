@@ -2,6 +2,7 @@
 // An effect is one term of the contact law (DESIGN.md section 4). Each lives in
 // its own file that opens with its equation and source, and is listed by one
 // line in registry.cpp. The law runs its effects over a batch in stage order.
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -25,6 +26,18 @@ inline double limit_normal_force(const Contact& c, LimitForce which) {
     const double fn =
         which == LimitForce::repulsive ? c.fn_repulsive : c.fn_repulsive - c.fn_adhesion;
     return fn > 0 ? fn : 0.0;
+}
+
+// Turns a history vector (a tangential or rolling displacement) into the current
+// tangent plane of normal n, keeping its length; skipped, to round-off, when the
+// normal has not turned (a resting bed), which saves a square root per contact.
+inline void rotate_into_tangent_plane(Vec3& v, const Vec3& n) {
+    const double length2 = v.squaredNorm(), along = v.dot(n);
+    if (along * along > 1e-24 * length2) {
+        v -= along * n;
+        const double l2 = v.squaredNorm();
+        v = l2 > 0 ? Vec3(v * std::sqrt(length2 / l2)) : Vec3::Zero();
+    }
 }
 
 struct EffectContext {

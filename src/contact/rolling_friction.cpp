@@ -48,14 +48,7 @@ class RollingFriction : public Effect {
             double* h = c.history + ctx.history_offset;
             const Vec3 w = c.omega_relative - c.omega_relative.dot(c.normal) * c.normal;
             Vec3 phi(h[0], h[1], h[2]);
-            // Rotate into the current tangent plane, keeping the length. Skipped
-            // (to round-off) when the normal has not turned, as in a resting bed.
-            const double length2 = phi.squaredNorm(), along = phi.dot(c.normal);
-            if (along * along > 1e-24 * length2) {
-                phi -= along * c.normal;
-                const double l2 = phi.squaredNorm();
-                phi = l2 > 0 ? Vec3(phi * std::sqrt(length2 / l2)) : Vec3::Zero();
-            }
+            rotate_into_tangent_plane(phi, c.normal);
             phi += w * dt;
             const double kr = stiffness_ratio_ * c.kn * c.r_eff * c.r_eff;
             const double eta = 2 * damping_ratio_ * std::sqrt(kr / c.inv_inertia_sum);

@@ -31,14 +31,7 @@ class TangentialSpring : public Effect {
             Contact& c = batch.contact[static_cast<std::size_t>(k)];
             double* h = c.history + ctx.history_offset;
             Vec3 xi(h[0], h[1], h[2]);
-            // Rotate into the current tangent plane, keeping the length. Skipped
-            // (to round-off) when the normal has not turned, as in a resting bed.
-            const double length2 = xi.squaredNorm(), along = xi.dot(c.normal);
-            if (along * along > 1e-24 * length2) {
-                xi -= along * c.normal;
-                const double l2 = xi.squaredNorm();
-                xi = l2 > 0 ? Vec3(xi * std::sqrt(length2 / l2)) : Vec3::Zero();
-            }
+            rotate_into_tangent_plane(xi, c.normal);
             xi += c.v_tangential * dt;
             Vec3 ft = -k_ * xi - eta_ * c.v_tangential;
             const double cap = mu_ * limit_normal_force(c, ctx.limit_force);

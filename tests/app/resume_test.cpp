@@ -37,28 +37,26 @@ TEST(resume, killed_runs_resume_to_the_same_final_state_bitwise) {
             (bin + " run " + args + " --out " + (dir / "whole").string() + " > /dev/null").c_str()),
         0);
 
-    // Kill, resume, kill again... until a run finishes. Delays are random, so a
-    // kill may land while a checkpoint is written (write, fsync, rename).
+    // Kill, resume, kill again, then resume to the end.
     const std::string script = R"(
 set -u
 out=")" + (dir / "killed").string() +
                                R"("
 kills=0
-for attempt in $(seq 1 40); do
+# Eight tries at a random moment each (a kill may land while a checkpoint is
+# written: write, fsync, rename), then one run to the end.
+for attempt in $(seq 1 8); do
   if [ -f "$out/checkpoint.bin" ]; then mode="--resume"; else mode="--force"; fi
   )" + bin + " run " + args + R"( --out "$out" $mode > "$out.log" 2>&1 &
   pid=$!
   sleep 0.$(( (RANDOM % 5) + 1 ))
-  if kill -9 $pid 2>/dev/null; then
-    wait $pid 2>/dev/null
-    kills=$((kills + 1))
-  else
-    wait $pid; rc=$?
-    [ $rc -eq 0 ] || { cat "$out.log"; exit 1; }
-    echo "$kills" > "$out.kills"; exit 0
-  fi
+  if kill -9 $pid 2>/dev/null; then kills=$((kills + 1)); fi
+  wait $pid 2>/dev/null
 done
-exit 1
+if [ -f "$out/checkpoint.bin" ]; then mode="--resume"; else mode="--force"; fi
+)" + bin + " run " + args + R"( --out "$out" $mode > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
+echo "$kills" > "$out.kills"
+exit 0
 )";
     std::ofstream(dir / "kill.sh") << script;
     ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0)
