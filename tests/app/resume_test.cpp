@@ -4,21 +4,17 @@
 // count). A checkpoint from another case is refused.
 #include <gtest/gtest.h>
 
+#include "../read_file.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace fs = std::filesystem;
+using sinterdem::testing::read_file;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 const std::string args = std::string(SINTERDEM_SOURCE_DIR) +
                          "/cases/pour/pour.toml --quiet --set insertions[0].count=600 "
@@ -60,13 +56,13 @@ exit 0
 )";
     std::ofstream(dir / "kill.sh") << script;
     ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0)
-        << slurp(dir / "killed.log");
-    const int kills = std::stoi(slurp(dir / "killed.kills"));
+        << read_file(dir / "killed.log");
+    const int kills = std::stoi(read_file(dir / "killed.kills"));
     EXPECT_GE(kills, 1);  // the test did kill the run
     std::printf("killed %d times\n", kills);
-    const std::string whole = slurp(dir / "whole" / "particles_0.vtp");
+    const std::string whole = read_file(dir / "whole" / "particles_0.vtp");
     ASSERT_GT(whole.size(), 10000u);
-    EXPECT_EQ(whole, slurp(dir / "killed" / "particles_0.vtp"));
+    EXPECT_EQ(whole, read_file(dir / "killed" / "particles_0.vtp"));
     fs::remove_all(dir);
 }
 
@@ -81,14 +77,14 @@ TEST(resume, checkpoint_from_another_case_is_refused) {
     ASSERT_EQ(
         std::system((bin + " run " + small + " --out " + dir.string() + " > /dev/null").c_str()),
         0);
-    const std::string before = slurp(dir / "stats.csv");
+    const std::string before = read_file(dir / "stats.csv");
     const int rc = std::system((bin + " run " + small +
                                 " --set contact.adhesion.force=\"3 mN\" --resume --out " +
                                 dir.string() + " > " + dir.string() + ".log 2>&1")
                                    .c_str());
     EXPECT_EQ(WEXITSTATUS(rc), 2);
-    EXPECT_NE(slurp(dir.string() + ".log").find("another case"), std::string::npos)
-        << slurp(dir.string() + ".log");
-    EXPECT_EQ(slurp(dir / "stats.csv"), before);  // nothing written over
+    EXPECT_NE(read_file(dir.string() + ".log").find("another case"), std::string::npos)
+        << read_file(dir.string() + ".log");
+    EXPECT_EQ(read_file(dir / "stats.csv"), before);  // nothing written over
     fs::remove_all(dir);
 }

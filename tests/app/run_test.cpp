@@ -2,6 +2,8 @@
 // that a second run does not overwrite the first without --force.
 #include <gtest/gtest.h>
 
+#include "../read_file.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using sinterdem::testing::read_file;
 
 namespace {
 
@@ -17,13 +20,6 @@ int run(const std::string& args, const fs::path& log) {
         std::string(SINTERDEM_BINARY) + " " + args + " > " + log.string() + " 2>&1";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 const std::string small_pour = "run " + std::string(SINTERDEM_SOURCE_DIR) +
@@ -36,11 +32,11 @@ TEST(sinterdem_run, small_pour_writes_its_outputs) {
     const fs::path dir = fs::temp_directory_path() / "sinterdem_run_test";
     fs::remove_all(dir);
     ASSERT_EQ(run(small_pour + " --out " + (dir / "out").string(), dir.string() + ".log"), 0)
-        << slurp(dir.string() + ".log");
+        << read_file(dir.string() + ".log");
     for (const char* f :
          {"case.resolved.toml", "stats.csv", "particles.pvd", "particles_0.vtp", "particles_1.vtp"})
         EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
-    const std::string stats = slurp(dir / "out" / "stats.csv");
+    const std::string stats = read_file(dir / "out" / "stats.csv");
     EXPECT_NE(stats.find(",200,200,"), std::string::npos) << stats;  // all inserted
 
     // The resolved case, given back, reproduces the run bit for bit.
@@ -48,14 +44,15 @@ TEST(sinterdem_run, small_pour_writes_its_outputs) {
                       (dir / "again").string(),
                   dir.string() + ".log"),
               0)
-        << slurp(dir.string() + ".log");
-    EXPECT_EQ(slurp(dir / "out" / "particles_1.vtp"), slurp(dir / "again" / "particles_1.vtp"));
+        << read_file(dir.string() + ".log");
+    EXPECT_EQ(read_file(dir / "out" / "particles_1.vtp"),
+              read_file(dir / "again" / "particles_1.vtp"));
 
     // A second run into the same folder is refused and leaves it intact.
-    const std::string before = slurp(dir / "out" / "stats.csv");
+    const std::string before = read_file(dir / "out" / "stats.csv");
     EXPECT_EQ(run(small_pour + " --out " + (dir / "out").string(), dir.string() + ".log"), 2);
-    EXPECT_NE(slurp(dir.string() + ".log").find("--force"), std::string::npos);
-    EXPECT_EQ(slurp(dir / "out" / "stats.csv"), before);
+    EXPECT_NE(read_file(dir.string() + ".log").find("--force"), std::string::npos);
+    EXPECT_EQ(read_file(dir / "out" / "stats.csv"), before);
     fs::remove_all(dir);
 }
 
@@ -71,14 +68,14 @@ TEST(sinterdem_run, probes_account_for_every_particle_that_fell) {
                       dir.string(),
                   dir.string() + ".log"),
               0)
-        << slurp(dir.string() + ".log");
-    std::istringstream flow(slurp(dir / "probe_feed.csv"));
+        << read_file(dir.string() + ".log");
+    std::istringstream flow(read_file(dir / "probe_feed.csv"));
     std::string line;
     std::getline(flow, line);
     EXPECT_EQ(line, "time_s,mass_crossed_kg,mass_flow_kg_s");
     double crossed = 0;
     while (std::getline(flow, line)) crossed += std::stod(line.substr(line.find(',') + 1));
-    std::istringstream region(slurp(dir / "probe_lower_half.csv"));
+    std::istringstream region(read_file(dir / "probe_lower_half.csv"));
     std::string last;
     while (std::getline(region, line)) last = line;
     const double in_bed = std::stod(last.substr(last.rfind(',') + 1));
@@ -93,17 +90,17 @@ TEST(sinterdem_run, unwritable_output_folder_is_an_error) {
     const fs::path log = fs::temp_directory_path() / "sinterdem_unwritable.log";
     // /proc is never writable, whoever runs the test (root included).
     EXPECT_EQ(run(small_pour + " --out /proc/sinterdem_out", log), 2);
-    const std::string m = slurp(log);
+    const std::string m = read_file(log);
     EXPECT_NE(m.find("/proc/sinterdem_out"), std::string::npos) << m;
 }
 
 TEST(sinterdem_run, bad_input_exits_2_with_one_line) {
     const fs::path log = fs::temp_directory_path() / "sinterdem_bad.log";
     EXPECT_EQ(run("run /nonexistent/case.toml", log), 2);
-    const std::string m = slurp(log);
+    const std::string m = read_file(log);
     EXPECT_NE(m.find("/nonexistent/case.toml"), std::string::npos) << m;
     EXPECT_EQ(std::count(m.begin(), m.end(), '\n'), 1) << m;
     EXPECT_EQ(run(small_pour + " --set run.dt=\"1 s\" --out /tmp/sinterdem_never", log), 2);
-    EXPECT_NE(slurp(log).find("run.dt"), std::string::npos);
+    EXPECT_NE(read_file(log).find("run.dt"), std::string::npos);
     EXPECT_FALSE(fs::exists("/tmp/sinterdem_never"));
 }

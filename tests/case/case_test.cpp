@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../read_file.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -18,10 +20,7 @@ namespace {
 const std::string pour_path = SINTERDEM_SOURCE_DIR "/cases/pour/pour.toml";
 
 std::string read_pour() {
-    std::ifstream in(pour_path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
+    return sinterdem::testing::read_file(pour_path);
 }
 
 std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {

@@ -2,6 +2,8 @@
 // tools/make_geometry writes, and the closed ones are closed and outward.
 #include <gtest/gtest.h>
 
+#include "../read_file.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,15 +13,9 @@
 
 using namespace sinterdem;
 namespace fs = std::filesystem;
+using sinterdem::testing::read_file;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 // Volume enclosed by the triangles (positive when they face outward).
 double signed_volume(const TriangleMesh& m) {
@@ -44,7 +40,7 @@ TEST(geometry, committed_meshes_are_what_make_geometry_writes) {
         if (!e.is_regular_file()) continue;
         const fs::path committed =
             fs::path(SINTERDEM_SOURCE_DIR) / "geometry" / fs::relative(e.path(), tmp);
-        EXPECT_EQ(slurp(e.path()), slurp(committed))
+        EXPECT_EQ(read_file(e.path()), read_file(committed))
             << committed << " differs from tools/make_geometry";
         ++files;
     }
