@@ -22,11 +22,19 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
                 std::to_string(merge_angle_deg));
     if (mesh_.edges.empty()) mesh_.build_topology();
     search_ = make_search(mesh_, backend);
-    for (const auto& v : mesh_.vertices) body_radius_ = std::max(body_radius_, v.norm());
+    box_lo_ = box_hi_ = mesh_.vertices.front();
+    for (const auto& v : mesh_.vertices) {
+        body_radius_ = std::max(body_radius_, v.norm());
+        box_lo_ = box_lo_.cwiseMin(v);
+        box_hi_ = box_hi_.cwiseMax(v);
+    }
 }
 
 void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
-    search_->query(pose_.to_body(x), range, out);
+    const Vec3 xb = pose_.to_body(x);
+    // Most particles are far from most walls: a box test spares the BVH query.
+    if (((xb - box_lo_).array() < -range).any() || ((xb - box_hi_).array() > range).any()) return;
+    search_->query(xb, range, out);
 }
 
 std::string MeshWall::save_state() const {

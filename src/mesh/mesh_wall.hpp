@@ -53,6 +53,7 @@ class MeshWall : public Wall {
     double time_ = 0;
     double cos_merge_;
     double body_radius_ = 0;  // largest distance of a vertex from the body origin
+    Vec3 box_lo_, box_hi_;    // the mesh's bounding box in its own frame
 };
 
 }  // namespace sinterdem
