@@ -13,6 +13,7 @@ add_executable(sinterdem_tests
   io/vtk_test.cpp
   app/run_test.cpp
   app/resume_test.cpp
+  app/aor_case_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
