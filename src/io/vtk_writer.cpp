@@ -105,8 +105,7 @@ std::string particles_vtp(const Particles& p) {
 
 std::string walls_vtp(const WallSurfaces& s) {
     Appended data;
-    std::vector<Vec3> pts = s.points;
-    const std::size_t points = data.add(flatten(pts));
+    const std::size_t points = data.add(flatten(s.points));
     std::vector<std::int64_t> connectivity, offsets;
     for (const auto& t : s.triangles) {
         for (auto v : t) connectivity.push_back(v);
