@@ -7,6 +7,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "case/table_reader.hpp"
 #include "contact/registry.hpp"
@@ -309,10 +310,7 @@ Case read_case(const toml::table& root, const std::string& file) {
         SinkSpec s;
         s.name = "domain";
         s.shape = SinkSpec::outside_box;
-        s.lo = d->vector("min", dim::length);
-        s.hi = d->vector("max", dim::length);
-        if (!((s.hi - s.lo).array() > 0).all())
-            throw InputError(d->where("max") + ": must exceed min in x, y and z");
+        std::tie(s.lo, s.hi) = d->box();
         d->finish();
         c.sinks.push_back(s);
     }
@@ -323,10 +321,7 @@ Case read_case(const toml::table& root, const std::string& file) {
         const std::string type = sk.choice("type", {"box", "plane"});
         if (type == "box") {
             s.shape = SinkSpec::box;
-            s.lo = sk.vector("min", dim::length);
-            s.hi = sk.vector("max", dim::length);
-            if (!((s.hi - s.lo).array() > 0).all())
-                throw InputError(sk.where("max") + ": must exceed min in x, y and z");
+            std::tie(s.lo, s.hi) = sk.box();
         } else {
             s.shape = SinkSpec::beyond_plane;
             s.point = sk.vector("point", dim::length);

@@ -107,6 +107,12 @@ Vec3 TableReader::vector(const std::string& key, const Dimension& d, const Vec3&
     return has(key) ? vector(key, d) : (read_.insert(key), fallback);
 }
 
+std::pair<Vec3, Vec3> TableReader::box() const {
+    const Vec3 lo = vector("min", dim::length), hi = vector("max", dim::length);
+    if (!((hi - lo).array() > 0).all()) fail("max", "must exceed min in x, y and z");
+    return {lo, hi};
+}
+
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback) const {
     const toml::node* n = get(key);
     if (!n) return fallback;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/units.hpp"
@@ -35,6 +36,8 @@ class TableReader {
     // A vector of three quantities: [0, 0, "-9.81 m/s^2"].
     Vec3 vector(const std::string& key, const Dimension& d) const;
     Vec3 vector(const std::string& key, const Dimension& d, const Vec3& fallback) const;
+    // A box from the keys min and max (m); throws unless max exceeds min in x, y and z.
+    std::pair<Vec3, Vec3> box() const;
     std::int64_t integer(const std::string& key, std::int64_t fallback) const;
     std::string word(const std::string& key, const std::string& fallback) const;
     std::string word(const std::string& key) const;

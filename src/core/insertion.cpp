@@ -133,8 +133,7 @@ void Insertion::operator()(World& world) {
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
     const Vec3 margin = Vec3::Constant(2 * r_max);
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (((p.x[i] - lo + margin).array() >= 0).all() &&
-            ((hi + margin - p.x[i]).array() >= 0).all())
+        if (inside_box(p.x[i], lo - margin, hi + margin))
             grid[key_of(p.x[i], 0, 0, 0)].push_back(static_cast<std::uint32_t>(i));
     auto is_free = [&](const Vec3& x, double r) {
         for (std::int64_t dz = -1; dz <= 1; ++dz)

@@ -22,7 +22,7 @@ Sink::Sink(SinkSpec spec) : spec_(std::move(spec)) {
 }
 
 bool Sink::takes(const Vec3& x) const {
-    const bool inside = ((x - spec_.lo).array() >= 0).all() && ((spec_.hi - x).array() >= 0).all();
+    const bool inside = inside_box(x, spec_.lo, spec_.hi);
     switch (spec_.shape) {
         case SinkSpec::box:
             return inside;

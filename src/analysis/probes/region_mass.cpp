@@ -1,10 +1,10 @@
 // region_mass: the number and mass of particles whose centres lie in a box.
 // Keys: min, max (m).
 #include <sstream>
+#include <tuple>
 
 #include "analysis/probe.hpp"
 #include "case/table_reader.hpp"
-#include "core/error.hpp"
 #include "core/world.hpp"
 
 namespace sinterdem {
@@ -12,18 +12,14 @@ namespace {
 
 class RegionMass : public Probe {
   public:
-    explicit RegionMass(const TableReader& t)
-        : lo_(t.vector("min", dim::length)), hi_(t.vector("max", dim::length)) {
-        if (!((hi_ - lo_).array() > 0).all())
-            throw InputError(t.where("max") + ": must exceed min in x, y and z");
-    }
+    explicit RegionMass(const TableReader& t) { std::tie(lo_, hi_) = t.box(); }
     std::string header() const override { return "count,mass_kg"; }
     std::string row(const World& w) override {
         const auto& p = w.particles;
         std::size_t n = 0;
         double m = 0;
         for (std::size_t i = 0; i < p.size(); ++i)
-            if (((p.x[i] - lo_).array() >= 0).all() && ((hi_ - p.x[i]).array() >= 0).all()) {
+            if (inside_box(p.x[i], lo_, hi_)) {
                 ++n;
                 m += p.mass(i);
             }
