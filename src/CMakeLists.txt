@@ -18,16 +18,16 @@ target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
 add_library(sinterdem_mesh
   mesh/triangle_mesh.cpp mesh/closest_point.cpp mesh/mesh_loader.cpp mesh/mesh_check.cpp
   mesh/brute_force_search.cpp mesh/embree_search.cpp mesh/cgal_search.cpp
-  mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/shapes.cpp mesh/mesh_writer.cpp mesh/triangle_box.cpp)
+  mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/shapes.cpp mesh/mesh_writer.cpp mesh/triangle_box.cpp mesh/inside_mesh.cpp)
 target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE assimp::assimp embree CGAL::CGAL)
 
 # case/ reads TOML into a Case and builds the world from it.
 add_library(sinterdem_case case/table_reader.cpp case/case.cpp)
 target_link_libraries(sinterdem_case PUBLIC sinterdem_contact sinterdem_mesh PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_repose.cpp analysis/probe_registry.cpp
+add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_repose.cpp analysis/porosity.cpp analysis/probe_registry.cpp
   analysis/probes/region_mass.cpp analysis/probes/flow_through_plane.cpp analysis/probes/bed_height_probe.cpp
-  analysis/probes/angle_of_repose_probe.cpp)
+  analysis/probes/angle_of_repose_probe.cpp analysis/probes/porosity_probe.cpp)
 target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusplus::tomlplusplus)
 
 

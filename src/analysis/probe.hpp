@@ -46,5 +46,6 @@ ProbeInfo region_mass_info();
 ProbeInfo flow_through_plane_info();
 ProbeInfo bed_height_probe_info();
 ProbeInfo angle_of_repose_probe_info();
+ProbeInfo porosity_probe_info();
 
 }  // namespace sinterdem

@@ -15,6 +15,7 @@ const std::vector<ProbeInfo>& probe_registry() {
         flow_through_plane_info(),
         bed_height_probe_info(),
         angle_of_repose_probe_info(),
+        porosity_probe_info(),
     };
     return registry;
 }

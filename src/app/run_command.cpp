@@ -238,7 +238,9 @@ int run_command(const RunOptions& o) {
             if (s % probe_steps[k] == 0 || s == total_steps) {
                 char t[32];
                 std::snprintf(t, sizeof t, "%.6g,", w.time);
-                probe_csv[k] += t + probes[k].probe->row(w) + "\n";
+                // A probe may give several lines (one per cell of a map): each gets the time.
+                std::istringstream lines(probes[k].probe->row(w));
+                for (std::string line; std::getline(lines, line);) probe_csv[k] += t + line + "\n";
                 write_file_atomically(dir + "/probe_" + probes[k].name + ".csv", probe_csv[k]);
             }
         if (s % checkpoint_steps == 0 && s < total_steps)

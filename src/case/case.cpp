@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/plane_wall.hpp"
 #include "mesh/mesh_wall.hpp"
+#include "mesh/shapes.hpp"
 #include "mesh/triangle_box.hpp"
 
 namespace sinterdem {
@@ -96,6 +97,30 @@ LawSpec read_law(const TableReader& r) {
     return law;
 }
 
+// An event "bed_height >= <length>" under `key`, seen by the gauge of the same
+// table's bed_gauge = { min, max, max_speed, quantile } (default: every
+// particle, the 99th percentile of their tops). Up is set from gravity later.
+std::optional<BedEvent> read_bed_event(const TableReader& t, const std::string& key) {
+    if (!t.has(key)) return std::nullopt;
+    const std::string when = t.word(key);
+    const std::string prefix = "bed_height >=";
+    if (when.rfind(prefix, 0) != 0)
+        throw InputError(t.where(key) + ": expected \"bed_height >= <length>\", got \"" + when +
+                         "\"");
+    BedEvent e;
+    e.height = parse_quantity(when.substr(prefix.size()), dim::length, t.where(key));
+    if (auto g = t.table("bed_gauge")) {
+        if (g->has("min") || g->has("max")) std::tie(e.gauge.lo, e.gauge.hi) = g->box();
+        e.gauge.max_speed = g->quantity("max_speed", dim::velocity, e.gauge.max_speed);
+        e.gauge.quantile = g->quantity("quantile", dim::none, e.gauge.quantile);
+        if (!(e.gauge.max_speed > 0)) throw InputError(g->where("max_speed") + ": must be > 0");
+        if (!(e.gauge.quantile > 0 && e.gauge.quantile <= 1))
+            throw InputError(g->where("quantile") + ": must be in (0, 1]");
+        g->finish();
+    }
+    return e;
+}
+
 RigidMotionSpec read_motion(const TableReader& m, WallSpec& wall) {
     RigidMotionSpec s;
     s.velocity = m.vector("velocity", dim::velocity, Vec3::Zero());
@@ -106,32 +131,45 @@ RigidMotionSpec read_motion(const TableReader& m, WallSpec& wall) {
     s.stop_time = m.quantity("stop", dim::time, 1e300);
     if (!(s.stop_time > s.start_time))
         throw InputError(m.where("stop") + ": must be later than start");
-    if (m.has("start_when")) {
-        // The one event so far: "bed_height >= 630 mm".
-        const std::string when = m.word("start_when");
-        const std::string prefix = "bed_height >=";
-        if (when.rfind(prefix, 0) != 0)
-            throw InputError(m.where("start_when") +
-                             ": expected \"bed_height >= <length>\", got \"" + when + "\"");
-        wall.start_height =
-            parse_quantity(when.substr(prefix.size()), dim::length, m.path() + ".start_when");
-        wall.start_when = when;
-        s.on_event = true;
-    }
+    wall.start_event = read_bed_event(m, "start_when");
+    s.on_event = wall.start_event.has_value();
     m.finish();
     return s;
+}
+
+// A wall generated from its keys instead of a file: a solid box (min, max;
+// normals outward, for a ventilation bar) or a flat parallelogram (origin, u, v:
+// the points origin + s u + t v for s, t in [0, 1], such as a chute).
+TriangleMesh generated_shape(const TableReader& w, const std::string& type) {
+    TriangleMesh m;
+    if (type == "box") {
+        const auto [lo, hi] = w.box();
+        m = box_mesh(lo, hi, 1, false);
+        flip_orientation(m);
+    } else {
+        const Vec3 origin = w.vector("origin", dim::length);
+        const Vec3 u = w.vector("u", dim::length), v = w.vector("v", dim::length);
+        if (!(u.cross(v).norm() > 1e-12 * u.squaredNorm() + 1e-300))
+            throw InputError(w.where("v") +
+                             ": u and v must span a parallelogram (not parallel, not zero)");
+        m = parallelogram_mesh(origin, u, v, 1, 1);
+    }
+    m.source = w.where("type") + " (" + type + ")";
+    LoadReport report;
+    clean_mesh(m, 1e-9 * std::max(1e-3, m.bounding_diagonal()), report);
+    return m;
 }
 
 WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file) {
     WallSpec p;
     p.name = w.word("name", "wall" + std::to_string(index));
-    p.type = w.choice("type", {"plane", "mesh"});
+    p.type = w.choice("type", {"plane", "mesh", "box", "parallelogram"});
     if (p.type == "plane") {
         p.point = w.vector("point", dim::length);
         p.normal = w.vector("normal", dim::none);
         if (!(p.normal.norm() > 0)) throw InputError(w.where("normal") + ": must not be zero");
         p.velocity = w.vector("velocity", dim::velocity, Vec3::Zero());
-    } else {
+    } else if (p.type == "mesh") {
         const std::string file = w.word("file");
         const std::filesystem::path base = std::filesystem::path(case_file).parent_path();
         // Relative to the case file; kept absolute so the resolved case works from anywhere.
@@ -147,6 +185,10 @@ WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& c
         p.transform.rotation_deg =
             w.vector("rotate", dim::none, Vec3::Zero());  // degrees about x, y, z
         p.transform.translation = w.vector("translate", dim::length, Vec3::Zero());
+    } else {
+        p.shape = generated_shape(w, p.type);
+    }
+    if (p.type != "plane") {
         try {
             p.search = parse_backend(w.word("search", "embree"));
         } catch (const InputError& e) {
@@ -256,6 +298,8 @@ InsertionSpec read_insertion(const Case& c, const TableReader& r, std::size_t in
         r.mark("rate");
     }
     s.start = r.quantity("start", dim::time, 0.0);
+    s.start_event = read_bed_event(r, "start_when");
+    s.stop_event = read_bed_event(r, "stop_when");
     s.every = r.quantity("every", dim::time, s.every);
     if (!(s.every >= 0)) throw InputError(r.where("every") + ": must be >= 0");
     s.seed = c.run.seed * 1000003ULL + index;
@@ -402,6 +446,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     auto sim = std::make_unique<Simulation>();
     World& w = sim->world;
     w.gravity = c.run.gravity;
+    const Vec3 up = c.run.gravity.norm() > 0 ? Vec3(-c.run.gravity.normalized()) : Vec3::UnitZ();
     w.threads = c.run.threads;
     w.set_particle_model(
         std::make_shared<const ContactLaw>(c.contact.effects, c.contact.limit_force));
@@ -413,10 +458,11 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
             continue;
         }
         LoadReport report;
-        TriangleMesh mesh = load_mesh(p.file, p.transform, &report);
+        TriangleMesh mesh = p.shape ? *p.shape : load_mesh(p.file, p.transform, &report);
         std::ostringstream line;
-        line << "wall " << p.name << ": " << p.file << ", " << mesh.triangles.size()
-             << " triangles, " << report.welded_vertices << " vertices welded";
+        line << "wall " << p.name << ": " << (p.shape ? p.type : p.file) << ", "
+             << mesh.triangles.size() << " triangles, " << report.welded_vertices
+             << " vertices welded";
         for (int kind = 0; kind <= MeshIssue::self_intersection; ++kind)
             if (auto n = count(report.issues, static_cast<MeshIssue::Kind>(kind)))
                 line << ", " << n << " " << to_string(static_cast<MeshIssue::Kind>(kind));
@@ -424,19 +470,21 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
         const int index = w.add_wall(std::make_unique<MeshWall>(p.name, std::move(mesh), p.search,
                                                                 p.motion, p.merge_angle_deg),
                                      law);
-        if (!p.start_when.empty()) {
+        if (p.start_event) {
             // The event is checked before each step; once true the motion starts.
-            const double height = p.start_height;
-            w.insert_delete_stage.push_back([index, height](World& world) {
+            BedEvent event = *p.start_event;
+            event.gauge.up = up;
+            w.insert_delete_stage.push_back([index, event](World& world) {
                 auto& mw = static_cast<MeshWall&>(world.wall(index));
-                if (!mw.motion().started() && bed_height(world.particles) >= height)
-                    mw.motion().start();
+                if (!mw.motion().started() && event.reached(world.particles)) mw.motion().start();
             });
         }
     }
     double r_min = 1e300;
     sim->smallest_mass = 1e300;
-    for (const auto& spec : c.insertions) {
+    for (auto spec : c.insertions) {
+        for (auto* e : {&spec.start_event, &spec.stop_event})
+            if (*e) (*e)->gauge.up = up;
         auto ins = std::make_shared<Insertion>(spec);
         sim->smallest_mass = std::min(sim->smallest_mass, ins->smallest_mass());
         for (const auto& s : spec.sizes) r_min = std::min(r_min, s.radius_min);

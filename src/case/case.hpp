@@ -34,15 +34,15 @@ struct MaterialSpec {
 
 struct WallSpec {
     std::string name;
-    std::string type;  // "plane" or "mesh"
+    std::string type;  // "plane", "mesh" (a file), or a generated "box" or "parallelogram"
     // plane
     Vec3 point = Vec3::Zero(), normal = Vec3::UnitZ(), velocity = Vec3::Zero();
     // mesh: the file (relative to the case file's folder), its units and transform
     std::string file;
     MeshTransform transform;
+    std::optional<TriangleMesh> shape;  // a generated wall's mesh
     RigidMotionSpec motion;
-    std::string start_when;   // "" or "bed_height >= <length>": starts the motion on that event
-    double start_height = 0;  // m, for start_when
+    std::optional<BedEvent> start_event;  // motion.start_when = "bed_height >= <length>"
     SearchBackend search = SearchBackend::embree;
     double merge_angle_deg = 20;
     std::optional<LawSpec> law;  // none: the particles' law

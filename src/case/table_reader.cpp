@@ -131,6 +131,19 @@ std::string TableReader::word(const std::string& key, const std::string& fallbac
     return has(key) ? word(key) : (read_.insert(key), fallback);
 }
 
+std::vector<std::string> TableReader::words(const std::string& key) const {
+    const toml::node* n = get(key);
+    std::vector<std::string> out;
+    if (!n) return out;
+    const auto* list = n->as_array();
+    if (!list) fail(key, "must be a list of strings");
+    for (const auto& item : *list) {
+        if (!item.is_string()) fail(key, "must be a list of strings");
+        out.push_back(*item.value<std::string>());
+    }
+    return out;
+}
+
 std::string TableReader::choice(const std::string& key,
                                 const std::vector<std::string>& options) const {
     const std::string w = word(key, options.front());

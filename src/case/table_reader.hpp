@@ -41,6 +41,8 @@ class TableReader {
     std::int64_t integer(const std::string& key, std::int64_t fallback) const;
     std::string word(const std::string& key, const std::string& fallback) const;
     std::string word(const std::string& key) const;
+    std::vector<std::string> words(
+        const std::string& key) const;  // a list of strings; empty if absent
     // A word out of a list; the first is the default.
     std::string choice(const std::string& key, const std::vector<std::string>& options) const;
     // The raw text of a value as the user wrote it (a quantity or a word), for effect parameters.

@@ -1,11 +1,35 @@
 #pragma once
-// Height of a bed of particles: a high quantile (99% by default) of the particle
-// tops z + r, so that the few particles still bouncing on top do not count.
-// Used by the "bed_height >= ..." motion event and by the bed statistics.
+// Height of a bed of particles along "up" (against gravity): a quantile of the
+// particle tops (x . up + r), over the particles that a gauge sees: those in a
+// region (the bed, not the chute above it) moving slower than a speed (the bed,
+// not the stream falling onto it). The default gauge sees every particle and
+// takes the 99th percentile, so the few still bouncing on top do not count.
+// Used by the "bed_height >= ..." events, the bed statistics and the probe.
+#include <limits>
+
 #include "core/particles.hpp"
 
 namespace sinterdem {
 
-double bed_height(const Particles& p, double quantile = 0.99);
+struct BedGauge {
+    Vec3 up = Vec3::UnitZ();
+    Vec3 lo = Vec3::Constant(-std::numeric_limits<double>::infinity());
+    Vec3 hi = Vec3::Constant(std::numeric_limits<double>::infinity());
+    double max_speed = std::numeric_limits<double>::infinity();  // m/s
+    double quantile = 0.99;                                      // in (0, 1]
+};
+
+// 0 when the gauge sees no particle.
+double bed_height(const Particles& p, const BedGauge& gauge);
+inline double bed_height(const Particles& p) {
+    return bed_height(p, BedGauge{});
+}
+
+// "bed_height >= 630 mm": true once the gauge reads at least `height`.
+struct BedEvent {
+    double height = 0;  // m
+    BedGauge gauge;
+    bool reached(const Particles& p) const { return bed_height(p, gauge) >= height; }
+};
 
 }  // namespace sinterdem

@@ -44,7 +44,11 @@ double Insertion::sphere_mass(double r) const {
     return spec_.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
 
-Insertion::Insertion(InsertionSpec spec) : spec_(std::move(spec)), random_(spec_.seed) {
+Insertion::Insertion(InsertionSpec spec)
+    : spec_(std::move(spec)),
+      random_(spec_.seed),
+      start_(spec_.start),
+      on_hold_(spec_.start_event.has_value()) {
     const std::string& n = spec_.name;
     const auto& g = spec_.region;
     require(!spec_.sizes.empty(), "insertion " + n + ": no sizes given");
@@ -101,16 +105,26 @@ double Insertion::smallest_mass() const {
 }
 
 bool Insertion::finished() const {
+    if (stopped_) return true;
     return spec_.count > 0 ? inserted_ >= spec_.count : inserted_mass_ >= spec_.mass;
 }
 
 void Insertion::operator()(World& world) {
-    if (world.time < spec_.start || finished()) return;
+    if (world.time < start_ || finished()) return;
     if (next_event_ >= 0 && world.time < next_event_) return;
-    next_event_ = std::max(world.time, spec_.start) + spec_.every;
+    next_event_ = std::max(world.time, start_) + spec_.every;
+    if (spec_.stop_event && spec_.stop_event->reached(world.particles)) {
+        stopped_ = true;
+        return;
+    }
+    if (on_hold_) {
+        if (!spec_.start_event->reached(world.particles)) return;
+        on_hold_ = false;
+        start_ = world.time;
+    }
     // What is due by now: a count or a mass, at the rate or all at once (the +1
     // puts the first sphere of a counted feed in at its first event).
-    const double elapsed = world.time - spec_.start;
+    const double elapsed = world.time - start_;
     const bool by_count = spec_.count > 0;
     const double total = by_count ? static_cast<double>(spec_.count) : spec_.mass;
     const double due =
@@ -174,6 +188,9 @@ std::string Insertion::save_state() const {
     w.pod(inserted_mass_);
     w.pod(random_.state());
     w.pod(next_event_);
+    w.pod(start_);
+    w.pod(static_cast<std::uint8_t>(on_hold_));
+    w.pod(static_cast<std::uint8_t>(stopped_));
     return w.bytes();
 }
 
@@ -183,6 +200,9 @@ void Insertion::load_state(const std::string& bytes) {
     inserted_mass_ = r.pod<double>();
     random_.set_state(r.pod<std::uint64_t>());
     next_event_ = r.pod<double>();
+    start_ = r.pod<double>();
+    on_hold_ = r.pod<std::uint8_t>() != 0;
+    stopped_ = r.pod<std::uint8_t>() != 0;
     if (!r.done()) r.fail("unexpected bytes");
 }
 

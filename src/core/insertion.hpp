@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "core/bed_height.hpp"
 #include "core/random.hpp"
 #include "core/vec3.hpp"
 
@@ -46,8 +49,11 @@ struct InsertionSpec {
     double mass = 0;          // total mass, kg (when count is 0)
     double rate = 0;          // spheres per second (count) or kg per second (mass); 0: all at once
     double start = 0;         // s
-    double every = 0.005;     // s between insertion events: each event inserts what is due,
-                              // so the neighbour lists are not rebuilt at every step
+    // Events: the feed starts (counting its rate from then) once the bed reaches
+    // a height, and stops for good once it reaches another.
+    std::optional<BedEvent> start_event, stop_event;
+    double every = 0.005;  // s between insertion events: each event inserts what is due,
+                           // so the neighbour lists are not rebuilt at every step
     std::uint64_t seed = 1;
     std::uint16_t material = 0;
 };
@@ -58,7 +64,7 @@ class Insertion {
     void operator()(World& world);
     std::uint64_t inserted() const { return inserted_; }
     double inserted_mass() const { return inserted_mass_; }
-    bool finished() const;
+    bool finished() const;  // all inserted, or stopped by its event
     double smallest_mass() const;
     const InsertionSpec& spec() const { return spec_; }
     std::string save_state() const;
@@ -74,6 +80,9 @@ class Insertion {
     std::uint64_t inserted_ = 0;
     double inserted_mass_ = 0;
     double next_event_ = -1;  // s; < 0: at the start time
+    double start_ = 0;        // s: spec.start, or when the start event came
+    bool on_hold_ = false;    // waiting for the start event
+    bool stopped_ = false;    // the stop event came
 };
 
 }  // namespace sinterdem
