@@ -163,6 +163,7 @@ TriangleMesh generated_shape(const TableReader& w, const std::string& type) {
 WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file) {
     WallSpec p;
     p.name = w.word("name", "wall" + std::to_string(index));
+    p.enabled = w.flag("enabled", true);
     p.type = w.choice("type", {"plane", "mesh", "box", "parallelogram"});
     if (p.type == "plane") {
         p.point = w.vector("point", dim::length);
@@ -451,6 +452,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.set_particle_model(
         std::make_shared<const ContactLaw>(c.contact.effects, c.contact.limit_force));
     for (const auto& p : c.walls) {
+        if (!p.enabled) continue;
         std::shared_ptr<const ContactModel> law;
         if (p.law) law = std::make_shared<const ContactLaw>(p.law->effects, p.law->limit_force);
         if (p.type == "plane") {

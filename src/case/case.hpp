@@ -34,7 +34,8 @@ struct MaterialSpec {
 
 struct WallSpec {
     std::string name;
-    std::string type;  // "plane", "mesh" (a file), or a generated "box" or "parallelogram"
+    bool enabled = true;  // enabled = false leaves the wall out (e.g. the case without a bar)
+    std::string type;     // "plane", "mesh" (a file), or a generated "box" or "parallelogram"
     // plane
     Vec3 point = Vec3::Zero(), normal = Vec3::UnitZ(), velocity = Vec3::Zero();
     // mesh: the file (relative to the case file's folder), its units and transform

@@ -120,6 +120,13 @@ std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback)
     return *n->value<std::int64_t>();
 }
 
+bool TableReader::flag(const std::string& key, bool fallback) const {
+    const toml::node* n = get(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) fail(key, "must be true or false");
+    return *n->value<bool>();
+}
+
 std::string TableReader::word(const std::string& key) const {
     const toml::node* n = get(key);
     if (!n) fail(key, "is missing");

@@ -39,6 +39,7 @@ class TableReader {
     // A box from the keys min and max (m); throws unless max exceeds min in x, y and z.
     std::pair<Vec3, Vec3> box() const;
     std::int64_t integer(const std::string& key, std::int64_t fallback) const;
+    bool flag(const std::string& key, bool fallback) const;  // true or false
     std::string word(const std::string& key, const std::string& fallback) const;
     std::string word(const std::string& key) const;
     std::vector<std::string> words(

@@ -17,9 +17,10 @@ void RigidMotion::advance(Pose& pose, double t, double dt) {
 }
 
 Vec3 RigidMotion::velocity_at(const Vec3& p, double t) const {
-    Vec3 v = spec_.conveyor;
-    if (moving(t)) v += spec_.velocity + spec_.angular_velocity.cross(p - centre_);
-    return v;
+    // A conveyor's surface runs, like the rest of the motion, only while moving
+    // (a pallet that starts on an event stands still until then).
+    if (!moving(t)) return Vec3::Zero();
+    return spec_.conveyor + spec_.velocity + spec_.angular_velocity.cross(p - centre_);
 }
 
 }  // namespace sinterdem
