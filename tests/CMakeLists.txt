@@ -6,6 +6,7 @@ add_executable(sinterdem_tests
   core/insertion_test.cpp
   contact/bad_input_test.cpp
   case/case_test.cpp
+  case/generated_walls_test.cpp
   analysis/angle_of_repose_test.cpp
   analysis/porosity_test.cpp
   mesh/mesh_load_test.cpp
@@ -15,6 +16,7 @@ add_executable(sinterdem_tests
   app/run_test.cpp
   app/resume_test.cpp
   app/aor_case_test.cpp
+  app/charging_case_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp

@@ -10,28 +10,14 @@
 #include <numbers>
 #include <sstream>
 
+#include "../csv.hpp"
 #include "../read_file.hpp"
 
 namespace fs = std::filesystem;
 using sinterdem::testing::read_file;
 
-namespace {
-
-std::vector<std::string> split(const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream s(line);
-    for (std::string f; std::getline(s, f, ',');) out.push_back(f);
-    return out;
-}
-
-std::string last_line(const std::string& text) {
-    const auto end = text.find_last_not_of('\n');
-    const auto start = text.rfind('\n', end);
-    return text.substr(start == std::string::npos ? 0 : start + 1,
-                       end - (start == std::string::npos ? 0 : start + 1) + 1);
-}
-
-}  // namespace
+using sinterdem::testing::last_line;
+using sinterdem::testing::split;
 
 TEST(aor_case, scaled_down_heap_forms_on_the_pipe_and_no_mass_is_lost) {
     const fs::path dir = fs::temp_directory_path() / "sinterdem_aor_small";

@@ -1,0 +1,134 @@
+#!/usr/bin/python3
+"""Porosity maps of a `porosity` probe (the seed's Figures 5 and 6) and a summary.
+
+Reads probe_<name>.csv (time_s, i, j, k, x_m, y_m, z_m, porosity, ...), takes the
+last sample (or --time), and writes
+  <prefix>_maps.png     one heat map per z slice: red low, blue high (Figure 5);
+  <prefix>_values.png   the slices (i), (ii), (iii) with each cell's value (Figure 6);
+  <prefix>_summary.csv  per slice: cells in the bed, mean, min and max porosity,
+                        and the same for the cells of the bar's row (--bar-row).
+A cell counts as in the bed when its porosity is at most --bed-max (default
+0.65): cells cut by the bed's free surface, or above it, are mostly void and are
+left blank. Slices (i), (ii), (iii) are --slices (default k = 1, 2, 3: the
+middle one through the bar's centre, z = 150 mm, and its neighbours).
+
+  /usr/bin/python3 tools/plot_porosity.py cases/charging/results/bar/probe_porosity.csv \
+      --prefix cases/charging/results/bar/porosity --bar -0.3 0.41 0.3 0.43 --bar-row 6
+"""
+import argparse
+import csv
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+
+def read_sample(path, time):
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            rows.append(r)
+    if not rows:
+        raise SystemExit(f"{path}: no samples")
+    times = sorted({float(r["time_s"]) for r in rows})
+    t = times[-1] if time is None else min(times, key=lambda s: abs(s - time))
+    sample = [r for r in rows if abs(float(r["time_s"]) - t) < 1e-9]
+    ni = 1 + max(int(r["i"]) for r in sample)
+    nj = 1 + max(int(r["j"]) for r in sample)
+    nk = 1 + max(int(r["k"]) for r in sample)
+    por = np.full((nk, nj, ni), np.nan)
+    x = np.zeros(ni)
+    y = np.zeros(nj)
+    z = np.zeros(nk)
+    for r in sample:
+        i, j, k = int(r["i"]), int(r["j"]), int(r["k"])
+        p = float(r["porosity"])
+        por[k, j, i] = p if math.isfinite(p) else np.nan
+        x[i], y[j], z[k] = float(r["x_m"]), float(r["y_m"]), float(r["z_m"])
+    return t, por, x, y, z
+
+
+def edges(centres):
+    h = centres[1] - centres[0] if len(centres) > 1 else 0.06
+    return np.append(centres - h / 2, centres[-1] + h / 2)
+
+
+def stats(values):
+    v = values[np.isfinite(values)]
+    if len(v) == 0:
+        return [0, "", "", ""]
+    return [len(v), f"{v.mean():.4f}", f"{v.min():.4f}", f"{v.max():.4f}"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("csv")
+    ap.add_argument("--prefix", required=True)
+    ap.add_argument("--time", type=float)
+    ap.add_argument("--bed-max", type=float, default=0.65)
+    ap.add_argument("--slices", type=int, nargs=3, default=[1, 2, 3])
+    ap.add_argument("--bar", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
+                    help="outline of the bar in x-y (m)")
+    ap.add_argument("--bar-row", type=int, help="row j of cells at the bar's height")
+    ap.add_argument("--title", default="")
+    a = ap.parse_args()
+
+    t, por, x, y, z = read_sample(a.csv, a.time)
+    bed = np.where(por <= a.bed_max, por, np.nan)
+    xe, ye = edges(x), edges(y)
+    cmap = plt.get_cmap("RdYlBu").copy()
+    cmap.set_bad("white")
+
+    nk = por.shape[0]
+    fig, axes = plt.subplots(nk, 1, figsize=(10, 2.3 * nk), sharex=True)
+    axes = np.atleast_1d(axes)
+    for k in range(nk):
+        ax = axes[nk - 1 - k]
+        m = ax.pcolormesh(xe, ye, np.ma.masked_invalid(bed[k]), cmap=cmap, vmin=0.35, vmax=0.65)
+        if a.bar:
+            ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
+                                       a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
+        ax.set_aspect("equal")
+        ax.set_ylabel(f"k={k}, z={z[k] * 1000:.0f} mm\ny (m)")
+    axes[-1].set_xlabel("x (m)")
+    fig.colorbar(m, ax=axes, label="porosity", shrink=0.8)
+    fig.suptitle(a.title or f"sub-cell porosity at t = {t:g} s")
+    fig.savefig(a.prefix + "_maps.png", dpi=130)
+
+    names = ["(i)", "(ii)", "(iii)"]
+    fig, axes = plt.subplots(3, 1, figsize=(12, 8), sharex=True)
+    for ax, name, k in zip(axes, names, a.slices):
+        ax.pcolormesh(xe, ye, np.ma.masked_invalid(bed[k]), cmap=cmap, vmin=0.35, vmax=0.65)
+        for j in range(len(y)):
+            for i in range(len(x)):
+                if np.isfinite(bed[k, j, i]):
+                    ax.text(x[i], y[j], f"{bed[k, j, i]:.2f}", ha="center", va="center",
+                            fontsize=5.5)
+        if a.bar:
+            ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
+                                       a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
+        ax.set_aspect("equal")
+        ax.set_ylabel(f"{name} z = {z[k] * 1000:.0f} mm\ny (m)")
+    axes[-1].set_xlabel("x (m)")
+    fig.suptitle(a.title or f"porosity of each cell at t = {t:g} s")
+    fig.tight_layout()
+    fig.savefig(a.prefix + "_values.png", dpi=150)
+
+    with open(a.prefix + "_summary.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time_s", "slice", "k", "z_m", "region", "cells", "mean", "min", "max"])
+        for k in range(nk):
+            label = names[a.slices.index(k)] if k in a.slices else ""
+            w.writerow([t, label, k, f"{z[k]:.3f}", "bed"] + stats(bed[k]))
+            if a.bar_row is not None:
+                w.writerow([t, label, k, f"{z[k]:.3f}", f"row {a.bar_row}"] +
+                           stats(bed[k, a.bar_row]))
+        w.writerow([t, "all", "", "", "bed"] + stats(bed))
+    print(f"wrote {a.prefix}_maps.png, {a.prefix}_values.png, {a.prefix}_summary.csv (t = {t:g} s)")
+
+
+if __name__ == "__main__":
+    main()
