@@ -17,6 +17,9 @@ class Probe {
     virtual ~Probe() = default;
     virtual std::string header() const = 0;       // CSV columns after time_s
     virtual std::string row(const World& w) = 0;  // values after the time
+    // Checks what the probe refers to in the built world (walls by name), before
+    // the run writes anything; throws InputError.
+    virtual void check(const World& /*w*/) {}
     virtual std::string save_state() const { return {}; }
     virtual void load_state(const std::string& /*bytes*/) {}
 };

@@ -3,6 +3,7 @@
 // 4 an I/O error).
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 
 #include "app/commands.hpp"
@@ -11,6 +12,9 @@
 
 int main(int argc, char** argv) {
     using namespace sinterdem;
+    // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which is
+    // reported as an I/O error naming the file, instead of killing the run.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{
         "sinterdem: DEM of spheres among triangle-mesh equipment, for sinter-bed charging"};
     app.require_subcommand(1);

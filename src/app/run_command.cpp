@@ -160,6 +160,7 @@ int run_command(const RunOptions& o) {
     auto sim = build_simulation(c);
     auto probes = make_probes(c);
     World& w = sim->world;
+    for (auto& p : probes) p.probe->check(w);
     const std::string& dir = c.output.folder;
     const std::string checkpoint_file = dir + "/checkpoint.bin";
     if (!o.resume) {

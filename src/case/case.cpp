@@ -249,6 +249,7 @@ InsertionRegion read_region(const TableReader& r, double max_diameter) {
 InsertionSpec read_insertion(const Case& c, const TableReader& r, std::size_t index) {
     InsertionSpec s;
     s.name = r.word("name", "insertion" + std::to_string(index));
+    s.origin = r.where("region");
     s.by_mass = r.choice("fractions", {"number", "mass"}) == "mass";
     double max_diameter = 0;
     for (const auto& size : r.tables("sizes")) {
@@ -312,11 +313,21 @@ Case read_case(const toml::table& root, const std::string& file) {
     Case c;
     c.file = file;
     TableReader top(root, "", file);
+    // A misspelt table is reported before a missing one ([rnu] before "needs [run]").
+    const std::vector<std::string> tables = {"run",   "materials",  "contact", "walls", "domain",
+                                             "sinks", "insertions", "output",  "probes"};
+    for (const auto& [k, v] : root) {
+        const std::string key(k.str());
+        if (std::find(tables.begin(), tables.end(), key) == tables.end())
+            throw InputError(top.where(key) + ": unknown table \"" + key + "\" (did you mean \"" +
+                             nearest_name(key, tables) + "\"?)");
+    }
 
     auto run = top.table("run");
     if (!run) throw InputError(file + ": the case needs a [run] table (duration, dt, ...)");
     c.run.duration = run->quantity("duration", dim::time);
     if (!(c.run.duration > 0)) throw InputError(run->where("duration") + ": must be positive");
+    c.run.dt_origin = run->where("dt");
     if (run->has("dt") && run->text("dt") == "auto")
         c.run.dt.reset();
     else if (run->has("dt")) {
@@ -387,7 +398,7 @@ Case read_case(const toml::table& root, const std::string& file) {
         for (const auto& ins : c.insertions)
             if (((ins.region.lo - c.sinks[0].lo).array() < 0).any() ||
                 ((c.sinks[0].hi - ins.region.hi).array() < 0).any())
-                throw InputError(file + ": insertion " + ins.name +
+                throw InputError(ins.origin + ": insertion " + ins.name +
                                  ": the region is not inside the [domain]");
 
     if (auto out = top.table("output")) {
@@ -515,9 +526,24 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
                 if (triangle_overlaps_box(mw->pose().to_world(m.corner(t, 0)),
                                           mw->pose().to_world(m.corner(t, 1)),
                                           mw->pose().to_world(m.corner(t, 2)), lo, hi))
-                    throw InputError(c.file + ": insertion " + spec.name +
+                    throw InputError(spec.origin + ": insertion " + spec.name +
                                      ": the region overlaps wall " + mw->name() + " (" + m.source +
                                      ", triangle " + std::to_string(t) + ")");
+        }
+        for (int k = 0; k < w.wall_count(); ++k) {
+            const auto* plane = dynamic_cast<const PlaneWall*>(&w.wall(k));
+            if (!plane) continue;
+            // A box cuts a plane when its corners lie on both sides.
+            double below = 1e300, above = -1e300;
+            for (int m = 0; m < 8; ++m) {
+                const Vec3 corner(m & 1 ? hi.x() : lo.x(), m & 2 ? hi.y() : lo.y(),
+                                  m & 4 ? hi.z() : lo.z());
+                below = std::min(below, plane->distance(corner));
+                above = std::max(above, plane->distance(corner));
+            }
+            if (below < 0 && above > 0)
+                throw InputError(spec.origin + ": insertion " + spec.name +
+                                 ": the region cuts through the plane wall " + plane->name());
         }
     }
     // Default skin: 20% of the smallest radius, a common compromise between
@@ -525,7 +551,11 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.skin = c.run.skin > 0 ? c.run.skin : 0.2 * r_min;
     w.dt = c.run.dt ? *c.run.dt
                     : w.contact_time(sim->smallest_mass).seconds / World::auto_steps_per_contact;
-    w.check_time_step(sim->smallest_mass);
+    try {
+        w.check_time_step(sim->smallest_mass);
+    } catch (const InputError& e) {
+        throw InputError(c.run.dt_origin + ": " + e.what());
+    }
     return sim;
 }
 

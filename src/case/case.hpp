@@ -52,6 +52,7 @@ struct WallSpec {
 struct RunSpec {
     double duration = 0;       // s
     std::optional<double> dt;  // s; none: "auto"
+    std::string dt_origin;     // "case.toml:3: run.dt", for messages
     std::uint64_t seed = 1;
     int threads = 1;
     double skin = 0;  // m; 0: a fifth of the smallest particle radius... set on load

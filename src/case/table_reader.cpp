@@ -33,7 +33,18 @@ std::string TableReader::where(const std::string& key) const {
 }
 
 void TableReader::fail(const std::string& key, const std::string& why) const {
-    throw InputError(where(key) + ": " + why);
+    std::string hint;
+    if (why.starts_with("is missing"))
+        // A key that is missing is often there, misspelt: name it.
+        for (const auto& [k, v] : *table_) {
+            const std::string other(k.str());
+            if (!read_.count(other) && edit_distance(key, other) <= 2) {
+                hint = "; is \"" + other + "\" (line " + std::to_string(v.source().begin.line) +
+                       ") a misspelling of it?";
+                break;
+            }
+        }
+    throw InputError(where(key) + ": " + why + hint);
 }
 
 namespace {

@@ -8,24 +8,27 @@
 
 namespace sinterdem {
 
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j)
+            cur[j] = std::min(
+                {prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
 std::string nearest_name(const std::string& name, const std::vector<std::string>& known) {
     std::string best;
     std::size_t best_d = std::numeric_limits<std::size_t>::max();
-    for (const auto& k : known) {
-        std::vector<std::size_t> prev(k.size() + 1), cur(k.size() + 1);
-        for (std::size_t j = 0; j <= k.size(); ++j) prev[j] = j;
-        for (std::size_t i = 1; i <= name.size(); ++i) {
-            cur[0] = i;
-            for (std::size_t j = 1; j <= k.size(); ++j)
-                cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
-                                   prev[j - 1] + (name[i - 1] == k[j - 1] ? 0u : 1u)});
-            std::swap(prev, cur);
-        }
-        if (prev[k.size()] < best_d) {
-            best_d = prev[k.size()];
+    for (const auto& k : known)
+        if (const auto d = edit_distance(name, k); d < best_d) {
+            best_d = d;
             best = k;
         }
-    }
     return best;
 }
 

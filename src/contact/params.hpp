@@ -78,5 +78,7 @@ class ParamValues {
 
 // The known name closest to `name` (edit distance), for "did you mean" hints.
 std::string nearest_name(const std::string& name, const std::vector<std::string>& known);
+// Levenshtein distance: insertions, deletions and substitutions of characters.
+std::size_t edit_distance(const std::string& a, const std::string& b);
 
 }  // namespace sinterdem

@@ -40,6 +40,8 @@ struct InsertionRegion {
 
 struct InsertionSpec {
     std::string name = "insertion";
+    std::string
+        origin;  // where the region was given ("case.toml:30: insertions[0].region"), for messages
     InsertionRegion region;
     std::vector<SizeClass> sizes;
     bool by_mass = false;   // fractions are mass fractions, else number fractions

@@ -37,6 +37,15 @@ InsideMesh::InsideMesh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>(
             throw InputError(mesh.source + ": not a manifold surface, so it bounds no solid");
     if (mesh.triangles.empty() || !CGAL::is_closed(s))
         throw InputError(mesh.source + ": the mesh is not closed, so it bounds no solid");
+    // Inward normals would swap inside and outside: the enclosed volume, summed
+    // from the triangles' corner order, must be positive.
+    double volume = 0;
+    for (const auto& t : mesh.triangles)
+        volume += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]])) / 6;
+    if (!(volume > 0))
+        throw InputError(mesh.source +
+                         ": the mesh is inside out (its normals point inward, volume " +
+                         std::to_string(volume) + " m^3); flip its triangles");
     impl_->side = std::make_unique<CGAL::Side_of_triangle_mesh<Surface, Kernel>>(s);
 }
 

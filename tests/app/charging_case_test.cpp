@@ -44,7 +44,8 @@ std::map<std::array<int, 3>, double> last_porosity(const fs::path& dir) {
     if (all.empty()) return out;
     const std::string last = all.back()[0];
     for (const auto& r : all)
-        if (r[0] == last) out[{std::stoi(r[1]), std::stoi(r[2]), std::stoi(r[3])}] = std::stod(r[7]);
+        if (r[0] == last)
+            out[{std::stoi(r[1]), std::stoi(r[2]), std::stoi(r[3])}] = std::stod(r[7]);
     return out;
 }
 
@@ -58,7 +59,8 @@ double mean_of_bar_cells(const std::map<std::array<int, 3>, double>& p) {
 
 TEST(charging_case, bed_is_carried_out_and_the_bar_raises_porosity_in_its_cells) {
     const fs::path bar = run_small("bar", "");
-    const fs::path plain = run_small("nobar", "--set walls.5.enabled=false --set probes.0.solids=[]");
+    const fs::path plain =
+        run_small("nobar", "--set walls.5.enabled=false --set probes.0.solids=[]");
 
     for (const auto& dir : {bar, plain}) {
         // The pallet started and carried bed through the plane at 450 mm (a

@@ -133,7 +133,9 @@ TEST(case_file, out_of_range_and_missing_values) {
               std::string::npos);
     EXPECT_NE(error_of(read_pour(), {"insertions[0].material=\"ore\""}).find("no material named"),
               std::string::npos);
-    EXPECT_NE(error_of(pour_with("[run]", "[runs]")).find("[run]"), std::string::npos);
+    EXPECT_NE(error_of(pour_with("[run]", "[runs]"))
+                  .find("unknown table \"runs\" (did you mean \"run\"?)"),
+              std::string::npos);
 }
 
 TEST(case_file, set_overrides_any_value_and_resolved_case_reproduces_it) {

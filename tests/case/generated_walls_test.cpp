@@ -84,7 +84,9 @@ type = "box"
 enabled = "no"
 min = [0, 0, 0]
 max = [1, 1, 1]
-)")).find("enabled: must be true or false"), std::string::npos);
+)"))
+                  .find("enabled: must be true or false"),
+              std::string::npos);
 }
 
 TEST(generated_walls, bad_shapes_name_the_key) {
@@ -130,7 +132,8 @@ type = "parallelogram"
 origin = ["-100 mm", "-100 mm", 0]
 u = ["200 mm", 0, 0]
 v = [0, "200 mm", 0]
-)", events);
+)",
+                                 events);
     const auto at = text.find("count = 3000");
     text.replace(at, 12,
                  "count = 3000\nstop_when = \"bed_height >= 12 mm\"\nbed_gauge = { max_speed = "

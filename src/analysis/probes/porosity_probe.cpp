@@ -51,6 +51,8 @@ class PorosityProbe : public Probe {
         solid_names_ = t.words("solids");
     }
 
+    void check(const World& w) override { resolve_solids(w); }
+
     std::string header() const override {
         return "i,j,k,x_m,y_m,z_m,porosity,solid_subcells,excluded_subcells,subcells";
     }
@@ -107,7 +109,11 @@ class PorosityProbe : public Probe {
                 if (w.wall(k).name() == name) found = dynamic_cast<const MeshWall*>(&w.wall(k));
             if (!found)
                 throw InputError(where_ + ": \"" + name + "\" is not the name of a mesh wall");
-            solids_.push_back({found, InsideMesh(found->mesh())});
+            try {
+                solids_.push_back({found, InsideMesh(found->mesh())});
+            } catch (const InputError& e) {
+                throw InputError(where_ + ": wall " + name + ": " + e.what());
+            }
         }
     }
 
