@@ -18,6 +18,7 @@ add_executable(sinterdem_tests
   app/aor_case_test.cpp
   app/charging_case_test.cpp
   app/bad_input_corpus_test.cpp
+  app/blow_up_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp

@@ -152,6 +152,26 @@ std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, 
     return step;
 }
 
+// Single quotes for a shell, for the replay command.
+std::string quoted(const std::string& s) {
+    std::string q = "'";
+    for (char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+}
+
+std::string replay_command(const RunOptions& o, const std::string& dir, double dt,
+                           bool has_checkpoint) {
+    // From the last checkpoint, or from the start when the run had none yet.
+    std::string cmd = "sinterdem run " + quoted(o.case_file) + " --out " + quoted(dir) +
+                      (has_checkpoint ? " --resume" : " --force");
+    for (const auto& s : o.overrides) cmd += " --set " + quoted(s);
+    char every[64];
+    std::snprintf(every, sizeof every, "%.6g s", dt);
+    cmd += " --set " + quoted(std::string("output.stats_every=\"") + every + "\"");
+    cmd += " --set " + quoted(std::string("output.vtk_every=\"") + every + "\"");
+    return cmd;
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -203,7 +223,7 @@ int run_command(const RunOptions& o) {
             std::max<std::uint64_t>(1, std::llround((p.every > 0 ? p.every : stats_every) / w.dt)));
     }
     std::uint64_t first_step = 1;
-    const std::uint64_t case_hash = fnv1a(c.resolved);
+    const std::uint64_t case_hash = fnv1a(c.identity);
     if (o.resume) {
         first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk, wall_series,
                                      probes, probe_csv) +
@@ -228,7 +248,14 @@ int run_command(const RunOptions& o) {
     };
     std::uint64_t particle_steps = 0;
     for (std::uint64_t s = first_step; s <= total_steps; ++s) {
-        w.step();
+        try {
+            w.step();
+        } catch (const SimulationError& e) {
+            throw SimulationError(std::string(e.what()) +
+                                  "; replay from the last checkpoint with " +
+                                  "output at every step: " +
+                                  replay_command(o, dir, w.dt, fs::exists(checkpoint_file)));
+        }
         particle_steps += w.particles.size();
         if (s % stats_steps == 0 || s == total_steps) {
             stats += stats_row(w, inserted(), mass_out(), clock());

@@ -342,6 +342,11 @@ Case read_case(const toml::table& root, const std::string& file) {
     if (threads < 1 || threads > 1024)
         throw InputError(run->where("threads") + ": must be 1 to 1024");
     c.run.threads = static_cast<int>(threads);
+    c.run.max_overlap = run->quantity("max_overlap", dim::none, c.run.max_overlap);
+    if (!(c.run.max_overlap > 0 && c.run.max_overlap <= 2))
+        throw InputError(run->where("max_overlap") + ": must be in (0, 2] (of the smaller radius)");
+    c.run.max_speed = run->quantity("max_speed", dim::velocity, c.run.max_speed);
+    if (!(c.run.max_speed > 0)) throw InputError(run->where("max_speed") + ": must be > 0");
     c.run.skin = run->quantity("skin", dim::length, 0.0);
     if (!(c.run.skin >= 0)) throw InputError(run->where("skin") + ": must be >= 0");
     c.run.gravity = run->vector("gravity", dim::acceleration, Vec3(0, 0, -9.81));
@@ -442,6 +447,14 @@ Case parse_case(const std::string& text, const std::string& name,
     std::ostringstream resolved;
     resolved << root << "\n";
     c.resolved = resolved.str();
+    // What a checkpoint must match: everything but run.duration and [output], so
+    // that a run can be extended, or replayed with more output, from its checkpoint.
+    toml::table physics = root;
+    physics.erase("output");
+    if (auto* r = physics["run"].as_table()) r->erase("duration");
+    std::ostringstream identity;
+    identity << physics << "\n";
+    c.identity = identity.str();
     c.document = std::make_shared<const toml::table>(std::move(root));
     return c;
 }
@@ -460,6 +473,8 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.gravity = c.run.gravity;
     const Vec3 up = c.run.gravity.norm() > 0 ? Vec3(-c.run.gravity.normalized()) : Vec3::UnitZ();
     w.threads = c.run.threads;
+    w.max_overlap = c.run.max_overlap;
+    w.max_speed = c.run.max_speed;
     w.set_particle_model(
         std::make_shared<const ContactLaw>(c.contact.effects, c.contact.limit_force));
     for (const auto& p : c.walls) {

@@ -57,6 +57,8 @@ struct RunSpec {
     int threads = 1;
     double skin = 0;  // m; 0: a fifth of the smallest particle radius... set on load
     Vec3 gravity = Vec3(0, 0, -9.81);
+    double max_overlap = 0.5;  // blow-up guard: fraction of the smaller radius
+    double max_speed = 100;    // blow-up guard, m/s
 };
 
 struct OutputSpec {
@@ -76,6 +78,8 @@ struct Case {
     std::vector<SinkSpec> sinks;  // the [domain], when given, is the first: everything outside it
     OutputSpec output;
     std::string resolved;  // the case as TOML after the overrides
+    std::string
+        identity;  // the resolved case without run.duration and [output] (checkpoints match it)
     // The parsed document after the overrides, for tables read by upper floors
     // ([[probes]] by analysis/).
     std::shared_ptr<const toml::table> document;

@@ -160,7 +160,68 @@ void World::step() {
     timed(Stage::kick, &World::kick);
     time += dt;
     ++steps;
+    // The deepest wall contact is known from the contact stage; the pair scan
+    // and the speeds cost a pass over the lists, so they run every health_every steps.
+    if (deepest_wall_.fraction > max_overlap ||
+        (health_every > 0 && steps % static_cast<std::uint64_t>(health_every) == 0))
+        check_health();
     timed(Stage::observe, &World::observe);
+}
+
+namespace {
+std::string point_text(const Vec3& x) {
+    std::ostringstream out;
+    out.precision(4);
+    out << "(" << x.x() << ", " << x.y() << ", " << x.z() << ") m";
+    return out.str();
+}
+}  // namespace
+
+void World::check_health() const {
+    const auto& p = particles;
+    const auto& id = p.cold.id;
+    double worst = 0;
+    std::size_t worst_pair = 0;
+    for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
+        if (!pair_touching_[q]) continue;
+        const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
+        const double overlap = p.radius[a] + p.radius[b] - (p.x[a] - p.x[b]).norm();
+        const double fraction = overlap / std::min(p.radius[a], p.radius[b]);
+        if (fraction > worst) {
+            worst = fraction;
+            worst_pair = q;
+        }
+    }
+    std::ostringstream msg;
+    msg.precision(4);
+    if (worst > max_overlap) {
+        const std::uint32_t a = nbr_.i[worst_pair], b = nbr_.j[worst_pair];
+        const Vec3 n = (p.x[a] - p.x[b]).normalized();
+        msg << "step " << steps << ", t = " << time << " s: particles id " << id[a] << " and id "
+            << id[b] << " overlap by " << 100 * worst << "% of the smaller radius (limit "
+            << 100 * max_overlap << "%, run.max_overlap) at " << point_text(p.x[a])
+            << ", closing at " << -(p.v[a] - p.v[b]).dot(n)
+            << " m/s: the contact is too soft for the load or the impact, or dt too large";
+        throw SimulationError(msg.str());
+    }
+    if (deepest_wall_.fraction > max_overlap) {
+        const std::size_t a = deepest_wall_.particle;
+        msg << "step " << steps << ", t = " << time << " s: particle id " << id[a]
+            << " overlaps wall "
+            << walls_[static_cast<std::size_t>(deepest_wall_.wall)].wall->name() << " by "
+            << 100 * deepest_wall_.fraction << "% of its radius (limit " << 100 * max_overlap
+            << "%, run.max_overlap) at " << point_text(p.x[a])
+            << ": the contact is too soft for the load or the impact, or dt too large";
+        throw SimulationError(msg.str());
+    }
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.v[i].squaredNorm() > max_speed * max_speed) {
+            msg << "step " << steps << ", t = " << time << " s: particle id " << id[i]
+                << " moves at " << p.v[i].norm() << " m/s (limit " << max_speed
+                << " m/s, run.max_speed) at " << point_text(p.x[i]) << ", with a force of "
+                << p.force[i].norm() << " N";
+            throw SimulationError(msg.str());
+        }
 }
 
 void World::insert_delete() {
@@ -361,6 +422,7 @@ void World::contacts() {
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     std::vector<std::size_t> pp_count(static_cast<std::size_t>(nt), 0),
         wall_count(static_cast<std::size_t>(nt), 0);
+    std::vector<WallOverlap> deepest(static_cast<std::size_t>(nt));
 
     guarded_ranges(n, nt, [&](Range r, int t) {
         // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
@@ -495,6 +557,8 @@ void World::contacts() {
                 wall_results.emplace_back();
                 c.normal = tw.normal;
                 c.overlap = tw.overlap;
+                if (auto& d = deepest[static_cast<std::size_t>(t)]; tw.overlap > d.fraction * ra)
+                    d = {tw.overlap / ra, a, touch_wall[k]};
                 c.arm_i = ra - tw.overlap;
                 c.arm_j = 0;
                 const Vec3 v_rel =
@@ -542,6 +606,9 @@ void World::contacts() {
         p.force[a] = f;
         p.torque[a] = tq;
     }
+    deepest_wall_ = {};
+    for (const auto& d : deepest)
+        if (d.fraction > deepest_wall_.fraction) deepest_wall_ = d;
     pp_contacts_ = 0;
     wall_touches_ = 0;
     for (int t = 0; t < nt; ++t) {

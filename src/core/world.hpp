@@ -50,6 +50,13 @@ class World {
     std::uint64_t steps = 0;
     double skin = 1e-3;  // m, Verlet skin of pair lists and wall candidates
     int threads = 1;
+    // Blow-up guards, checked every health_every steps: a run stops with a
+    // SimulationError naming the step, the particle and the contact when two
+    // spheres overlap by more than max_overlap of the smaller radius, or a
+    // sphere moves faster than max_speed.
+    double max_overlap = 0.5;  // fraction of the smaller radius
+    double max_speed = 100;    // m/s
+    int health_every = 50;     // steps
     std::vector<Hook> insert_delete_stage;
     std::vector<Hook> observe_stage;
 
@@ -101,6 +108,12 @@ class World {
     static constexpr double history_transfer_cos = 0.866;
 
   private:
+    struct WallOverlap {
+        double fraction = 0;  // of the particle's radius
+        std::size_t particle = 0;
+        int wall = 0;
+    };
+    WallOverlap deepest_wall_;  // of the last contact stage
     struct WallEntry {
         std::unique_ptr<Wall> wall;
         std::shared_ptr<const ContactModel> model;
@@ -127,6 +140,7 @@ class World {
     void restore_pair_history();
     void build_wall_candidates();
     double max_displacement() const;
+    void check_health() const;  // throws SimulationError (see max_overlap)
     [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
     int history_stride() const;
 

@@ -88,3 +88,28 @@ TEST(resume, checkpoint_from_another_case_is_refused) {
     EXPECT_EQ(read_file(dir / "stats.csv"), before);  // nothing written over
     fs::remove_all(dir);
 }
+
+TEST(resume, a_longer_duration_extends_a_finished_run) {
+    // run.duration and [output] are not part of what a checkpoint must match:
+    // the same case resumed with a longer duration goes on from its last
+    // checkpoint to the new end.
+    const fs::path dir = fs::temp_directory_path() / "sinterdem_resume_extend";
+    fs::remove_all(dir);
+    const std::string bin = SINTERDEM_BINARY;
+    const std::string small = std::string(SINTERDEM_SOURCE_DIR) +
+                              "/cases/pour/pour.toml --quiet --set insertions[0].count=100 "
+                              "--set output.checkpoint_every=\"0.005 s\"";
+    ASSERT_EQ(std::system((bin + " run " + small + " --set run.duration=\"0.02 s\" --out " +
+                           dir.string() + " > /dev/null")
+                              .c_str()),
+              0);
+    const int rc = std::system((bin + " run " + small +
+                                " --set run.duration=\"0.03 s\" --resume --out " + dir.string() +
+                                " > " + dir.string() + ".log 2>&1")
+                                   .c_str());
+    ASSERT_EQ(WEXITSTATUS(rc), 0) << read_file(dir.string() + ".log");
+    const std::string stats = read_file(dir / "stats.csv");
+    const auto last = stats.substr(stats.rfind('\n', stats.size() - 2) + 1);
+    EXPECT_NEAR(std::stod(last), 0.03, 1e-4) << last;
+    fs::remove_all(dir);
+}
