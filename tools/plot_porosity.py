@@ -7,6 +7,11 @@ last sample (or --time), and writes
   <prefix>_values.png   the slices (i), (ii), (iii) with each cell's value (Figure 6);
   <prefix>_summary.csv  per slice: cells in the bed, mean, min and max porosity,
                         and the same for the cells of the bar's row (--bar-row).
+With --frame (a particles_*.vtp of the same moment) and --start-time (when the
+pallet started), each cell also gets the mean generation time of its particles;
+the line where it equals the start time divides the bed formed while the pallet
+stood (horizontal layers, the seed's lower right) from the bed formed while it
+ran (the seed's Figure 7), and the summary gives the porosity of each part.
 A cell counts as in the bed when its porosity is at most --bed-max (default
 0.65): cells cut by the bed's free surface, or above it, are mostly void and are
 left blank. Slices (i), (ii), (iii) are --slices (default k = 1, 2, 3: the
@@ -51,6 +56,30 @@ def read_sample(path, time):
     return t, por, x, y, z
 
 
+def generation_map(frame, x, y, z, cell):
+    """Mean generation time of the particles in each cell (NaN where none)."""
+    from vtk.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(frame)
+    reader.Update()
+    data = reader.GetOutput()
+    if data.GetNumberOfPoints() == 0:
+        raise SystemExit(f"{frame}: no particles")
+    pos = vtk_to_numpy(data.GetPoints().GetData())
+    born = vtk_to_numpy(data.GetPointData().GetArray("generation_time"))
+    lo = np.array([x[0], y[0], z[0]]) - cell / 2
+    idx = np.floor((pos - lo) / cell).astype(int)
+    shape = (len(z), len(y), len(x))
+    ok = np.all((idx >= 0) & (idx < np.array([len(x), len(y), len(z)])), axis=1)
+    total = np.zeros(shape)
+    count = np.zeros(shape)
+    np.add.at(total, (idx[ok, 2], idx[ok, 1], idx[ok, 0]), born[ok])
+    np.add.at(count, (idx[ok, 2], idx[ok, 1], idx[ok, 0]), 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / count, np.nan)
+
+
 def edges(centres):
     h = centres[1] - centres[0] if len(centres) > 1 else 0.06
     return np.append(centres - h / 2, centres[-1] + h / 2)
@@ -73,11 +102,21 @@ def main():
     ap.add_argument("--bar", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
                     help="outline of the bar in x-y (m)")
     ap.add_argument("--bar-row", type=int, help="row j of cells at the bar's height")
+    ap.add_argument("--frame", help="particles_*.vtp of the same moment (generation times)")
+    ap.add_argument("--start-time", type=float, help="when the pallet started (s)")
     ap.add_argument("--title", default="")
     a = ap.parse_args()
 
     t, por, x, y, z = read_sample(a.csv, a.time)
     bed = np.where(por <= a.bed_max, por, np.nan)
+    born = None
+    if a.frame and a.start_time is not None:
+        born = generation_map(a.frame, x, y, z, x[1] - x[0])
+
+    def draw_boundary(ax, k):
+        if born is not None and np.isfinite(born[k]).sum() > 3:
+            ax.contour(x, y, np.nan_to_num(born[k], nan=-1.0), levels=[a.start_time],
+                       colors="white", linewidths=2)
     xe, ye = edges(x), edges(y)
     cmap = plt.get_cmap("RdYlBu").copy()
     cmap.set_bad("white")
@@ -91,6 +130,7 @@ def main():
         if a.bar:
             ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
                                        a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
+        draw_boundary(ax, k)
         ax.set_aspect("equal")
         ax.set_ylabel(f"k={k}, z={z[k] * 1000:.0f} mm\ny (m)")
     axes[-1].set_xlabel("x (m)")
@@ -110,6 +150,7 @@ def main():
         if a.bar:
             ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
                                        a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
+        draw_boundary(ax, k)
         ax.set_aspect("equal")
         ax.set_ylabel(f"{name} z = {z[k] * 1000:.0f} mm\ny (m)")
     axes[-1].set_xlabel("x (m)")
@@ -126,6 +167,12 @@ def main():
             if a.bar_row is not None:
                 w.writerow([t, label, k, f"{z[k]:.3f}", f"row {a.bar_row}"] +
                            stats(bed[k, a.bar_row]))
+            if born is not None:
+                still = born[k] < a.start_time
+                w.writerow([t, label, k, f"{z[k]:.3f}", "formed at rest"] +
+                           stats(np.where(still, bed[k], np.nan)))
+                w.writerow([t, label, k, f"{z[k]:.3f}", "formed while moving"] +
+                           stats(np.where(~still & np.isfinite(born[k]), bed[k], np.nan)))
         w.writerow([t, "all", "", "", "bed"] + stats(bed))
     print(f"wrote {a.prefix}_maps.png, {a.prefix}_values.png, {a.prefix}_summary.csv (t = {t:g} s)")
 
