@@ -23,6 +23,8 @@ middle one through the bar's centre, z = 150 mm, and its neighbours).
 import argparse
 import csv
 import math
+import os
+import sys
 
 import matplotlib
 
@@ -58,16 +60,9 @@ def read_sample(path, time):
 
 def generation_map(frame, x, y, z, cell):
     """Mean generation time of the particles in each cell (NaN where none)."""
-    from vtk.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
-    reader = vtkXMLPolyDataReader()
-    reader.SetFileName(frame)
-    reader.Update()
-    data = reader.GetOutput()
-    if data.GetNumberOfPoints() == 0:
-        raise SystemExit(f"{frame}: no particles")
-    pos = vtk_to_numpy(data.GetPoints().GetData())
-    born = vtk_to_numpy(data.GetPointData().GetArray("generation_time"))
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from render_side_view import read_frame
+    pos, _, _, born = read_frame(frame, extra=("generation_time",))
     lo = np.array([x[0], y[0], z[0]]) - cell / 2
     idx = np.floor((pos - lo) / cell).astype(int)
     shape = (len(z), len(y), len(x))
@@ -113,10 +108,16 @@ def main():
     if a.frame and a.start_time is not None:
         born = generation_map(a.frame, x, y, z, x[1] - x[0])
 
-    def draw_boundary(ax, k):
+    def draw_map(ax, k):
+        m = ax.pcolormesh(xe, ye, np.ma.masked_invalid(bed[k]), cmap=cmap, vmin=0.35, vmax=0.65)
+        if a.bar:
+            ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
+                                       a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
         if born is not None and np.isfinite(born[k]).sum() > 3:
             ax.contour(x, y, np.nan_to_num(born[k], nan=-1.0), levels=[a.start_time],
                        colors="white", linewidths=2)
+        ax.set_aspect("equal")
+        return m
     xe, ye = edges(x), edges(y)
     cmap = plt.get_cmap("RdYlBu").copy()
     cmap.set_bad("white")
@@ -126,12 +127,7 @@ def main():
     axes = np.atleast_1d(axes)
     for k in range(nk):
         ax = axes[nk - 1 - k]
-        m = ax.pcolormesh(xe, ye, np.ma.masked_invalid(bed[k]), cmap=cmap, vmin=0.35, vmax=0.65)
-        if a.bar:
-            ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
-                                       a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
-        draw_boundary(ax, k)
-        ax.set_aspect("equal")
+        m = draw_map(ax, k)
         ax.set_ylabel(f"k={k}, z={z[k] * 1000:.0f} mm\ny (m)")
     axes[-1].set_xlabel("x (m)")
     fig.colorbar(m, ax=axes, label="porosity", shrink=0.8)
@@ -141,17 +137,12 @@ def main():
     names = ["(i)", "(ii)", "(iii)"]
     fig, axes = plt.subplots(3, 1, figsize=(12, 8), sharex=True)
     for ax, name, k in zip(axes, names, a.slices):
-        ax.pcolormesh(xe, ye, np.ma.masked_invalid(bed[k]), cmap=cmap, vmin=0.35, vmax=0.65)
+        draw_map(ax, k)
         for j in range(len(y)):
             for i in range(len(x)):
                 if np.isfinite(bed[k, j, i]):
                     ax.text(x[i], y[j], f"{bed[k, j, i]:.2f}", ha="center", va="center",
                             fontsize=5.5)
-        if a.bar:
-            ax.add_patch(plt.Rectangle((a.bar[0], a.bar[1]), a.bar[2] - a.bar[0],
-                                       a.bar[3] - a.bar[1], fill=False, ec="k", lw=1.2))
-        draw_boundary(ax, k)
-        ax.set_aspect("equal")
         ax.set_ylabel(f"{name} z = {z[k] * 1000:.0f} mm\ny (m)")
     axes[-1].set_xlabel("x (m)")
     fig.suptitle(a.title or f"porosity of each cell at t = {t:g} s")

@@ -24,7 +24,8 @@ RGB = np.array([[0.85, 0.1, 0.1], [0.1, 0.65, 0.15], [0.15, 0.25, 0.85]])
 AXES = {"x": 0, "y": 1, "z": 2}
 
 
-def read_frame(path):
+def read_frame(path, extra=()):
+    """Centres, radii and colour indices of a particles .vtp, and the named extra arrays."""
     reader = vtkXMLPolyDataReader()
     reader.SetFileName(path)
     reader.Update()
@@ -35,7 +36,7 @@ def read_frame(path):
     point_data = data.GetPointData()
     radius = vtk_to_numpy(point_data.GetArray("radius"))
     colour = vtk_to_numpy(point_data.GetArray("colour")).astype(int)
-    return x, radius, colour
+    return (x, radius, colour) + tuple(vtk_to_numpy(point_data.GetArray(n)) for n in extra)
 
 
 def main():

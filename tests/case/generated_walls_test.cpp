@@ -24,14 +24,16 @@ std::string pour_case(const std::string& walls, const std::string& extra = "") {
     return t + extra;
 }
 
-const std::string floor_and_bar = R"(
+const std::string floor_wall = R"(
 [[walls]]
 name = "floor"
 type = "parallelogram"
 origin = ["-100 mm", "-100 mm", 0]
 u = ["200 mm", 0, 0]
 v = [0, "200 mm", 0]
+)";
 
+const std::string floor_and_bar = floor_wall + R"(
 [[walls]]
 name = "bar"
 type = "box"
@@ -125,15 +127,7 @@ rate = "200 1/s"
 start_when = "bed_height >= 12 mm"
 bed_gauge = { max = ["100 mm", "100 mm", "100 mm"], min = ["-100 mm", "-100 mm", 0], max_speed = "0.05 m/s" }
 )";
-    std::string text = pour_case(R"(
-[[walls]]
-name = "floor"
-type = "parallelogram"
-origin = ["-100 mm", "-100 mm", 0]
-u = ["200 mm", 0, 0]
-v = [0, "200 mm", 0]
-)",
-                                 events);
+    std::string text = pour_case(floor_wall, events);
     const auto at = text.find("count = 3000");
     text.replace(at, 12,
                  "count = 3000\nstop_when = \"bed_height >= 12 mm\"\nbed_gauge = { max_speed = "
