@@ -18,8 +18,8 @@ namespace {
 
 const std::string args = std::string(SINTERDEM_SOURCE_DIR) +
                          "/cases/pour/pour.toml --quiet --set insertions[0].count=600 "
-                         "--set run.duration=\"0.25 s\" --set output.checkpoint_every=\"0.01 s\" "
-                         "--set output.vtk_every=\"0.25 s\"";
+                         "--set run.duration=\"1 s\" --set output.checkpoint_every=\"0.01 s\" "
+                         "--set output.vtk_every=\"1 s\"";
 
 }  // namespace
 
@@ -39,15 +39,17 @@ set -u
 out=")" + (dir / "killed").string() +
                                R"("
 kills=0
-# Eight tries at a random moment each (a kill may land while a checkpoint is
-# written: write, fsync, rename), then one run to the end.
-for attempt in $(seq 1 8); do
+# 24 tries at a random moment each (a kill may land while a checkpoint is
+# written: write, fsync, rename), then one run to the end. A kill counts only
+# when the run died of it (exit status 137), not when it had finished.
+for attempt in $(seq 1 24); do
   if [ -f "$out/checkpoint.bin" ]; then mode="--resume"; else mode="--force"; fi
   )" + bin + " run " + args + R"( --out "$out" $mode > "$out.log" 2>&1 &
   pid=$!
   sleep 0.$(( (RANDOM % 5) + 1 ))
-  if kill -9 $pid 2>/dev/null; then kills=$((kills + 1)); fi
+  kill -9 $pid 2>/dev/null
   wait $pid 2>/dev/null
+  if [ $? -eq 137 ]; then kills=$((kills + 1)); fi
 done
 if [ -f "$out/checkpoint.bin" ]; then mode="--resume"; else mode="--force"; fi
 )" + bin + " run " + args + R"( --out "$out" $mode > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
@@ -58,7 +60,7 @@ exit 0
     ASSERT_EQ(std::system(("bash " + (dir / "kill.sh").string()).c_str()), 0)
         << read_file(dir / "killed.log");
     const int kills = std::stoi(read_file(dir / "killed.kills"));
-    EXPECT_GE(kills, 1);  // the test did kill the run
+    EXPECT_GE(kills, 20);  // the issue asks for at least 20 kills
     std::printf("killed %d times\n", kills);
     const std::string whole = read_file(dir / "whole" / "particles_0.vtp");
     ASSERT_GT(whole.size(), 10000u);
@@ -103,10 +105,10 @@ TEST(resume, a_longer_duration_extends_a_finished_run) {
                            dir.string() + " > /dev/null")
                               .c_str()),
               0);
-    const int rc = std::system((bin + " run " + small +
-                                " --set run.duration=\"0.03 s\" --resume --out " + dir.string() +
-                                " > " + dir.string() + ".log 2>&1")
-                                   .c_str());
+    const int rc =
+        std::system((bin + " run " + small + " --set run.duration=\"0.03 s\" --resume --out " +
+                     dir.string() + " > " + dir.string() + ".log 2>&1")
+                        .c_str());
     ASSERT_EQ(WEXITSTATUS(rc), 0) << read_file(dir.string() + ".log");
     const std::string stats = read_file(dir / "stats.csv");
     const auto last = stats.substr(stats.rfind('\n', stats.size() - 2) + 1);
