@@ -62,12 +62,13 @@ def run(size, force, seed, extra, sets, threads):
     print(f"{out}: {time.time() - start:.0f} s")
 
 
-def collect():
+def collect(duration):
+    """The last row of every finished run (its probe reached the duration)."""
     rows = []
     for path in sorted(glob.glob(os.path.join(RESULTS, "aor_*mm_*mN*"))):
         m = re.match(r"aor_([\d.]+)mm_([\d.]+)mN(?:_seed(\d+))?(?:_(.+))?$", os.path.basename(path))
         probe = read_rows(os.path.join(path, "probe_aor.csv"))
-        if not m or not probe:
+        if not m or not probe or float(probe[-1]["time_s"]) < duration - 1e-3:
             continue
         last = probe[-1]
         speed = ""
@@ -105,9 +106,9 @@ def plot(rows):
         ax.plot(forces, means, color=c, label=f"model, {size} mm (mean of seeds)")
         meas = [float(m["angle_of_repose_deg"]) for m in measured
                 if m["model_diameter_mm"] == size]
-        if meas:
-            ax.axhspan(min(meas), max(meas), color=c, alpha=0.15,
-                       label=f"measured, {size} mm (Table 1)")
+        for k, value in enumerate(meas):
+            ax.axhline(value, color=c, ls="--", lw=1,
+                       label=f"measured, {size} mm (Table 1, two tests)" if k == 0 else None)
     ax.set_xlabel("adhesion force (mN)")
     ax.set_ylabel("angle of repose (degrees)")
     ax.legend(fontsize=8)
@@ -133,7 +134,7 @@ def main():
                 for seed in a.seeds:
                     if not finished(folder(size, force, seed, a.variant), a.duration):
                         run(size, force, seed, a.variant, a.set, a.threads)
-    rows = collect()
+    rows = collect(a.duration)
     plot(rows)
     print(f"{len(rows)} runs in {os.path.join(RESULTS, 'sweep.csv')}")
 
