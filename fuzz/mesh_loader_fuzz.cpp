@@ -15,10 +15,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size == 0) return 0;
     static const char* extensions[] = {".stl", ".obj", ".ply", ".off"};
-    const std::string path = "/tmp/sinterdem_fuzz_" + std::to_string(getpid()) +
-                             extensions[data[0] % 4];
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data + 1),
-                                                static_cast<std::streamsize>(size - 1));
+    const std::string path =
+        "/tmp/sinterdem_fuzz_" + std::to_string(getpid()) + extensions[data[0] % 4];
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
     try {
         sinterdem::load_mesh(path, {});
     } catch (const sinterdem::InputError&) {
