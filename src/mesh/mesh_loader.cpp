@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <numbers>
@@ -68,6 +69,17 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
     std::vector<std::uint32_t> remap(mesh.vertices.size());
     std::vector<Vec3> kept;
     const double cell = tolerance > 0 ? tolerance : 1.0;
+    // The weld grid counts cells in 64-bit integers, and a mesh far from the
+    // origin for its size has lost its precision anyway (found by fuzzing).
+    double far = 0;
+    for (const auto& p : mesh.vertices) far = std::max(far, p.cwiseAbs().maxCoeff());
+    if (!(far / cell < 1e15)) {
+        char where[64];
+        std::snprintf(where, sizeof where, "%.3g m", far);
+        throw InputError(mesh.source + ": a vertex lies " + where +
+                         " from the origin, too far for a mesh of this size (are the units "
+                         "right?)");
+    }
     auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
         return (x & 0x1fffff) | (y & 0x1fffff) << 21 | (z & 0x1fffff) << 42;
     };
