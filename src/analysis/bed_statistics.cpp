@@ -18,7 +18,7 @@ BedStatistics bed_statistics(const World& w) {
     if (p.size() == 0) return s;
     for (std::size_t i = 0; i < p.size(); ++i) s.max_speed = std::max(s.max_speed, p.v[i].norm());
     BedGauge gauge;
-    if (w.gravity.norm() > 0) gauge.up = -w.gravity.normalized();
+    gauge.up = up_from_gravity(w.gravity);
     s.bed_height = bed_height(p, gauge);
     s.coordination =
         2.0 * static_cast<double>(w.particle_contacts()) / static_cast<double>(p.size());

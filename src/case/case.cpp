@@ -471,7 +471,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     auto sim = std::make_unique<Simulation>();
     World& w = sim->world;
     w.gravity = c.run.gravity;
-    const Vec3 up = c.run.gravity.norm() > 0 ? Vec3(-c.run.gravity.normalized()) : Vec3::UnitZ();
+    const Vec3 up = up_from_gravity(c.run.gravity);
     w.threads = c.run.threads;
     w.max_overlap = c.run.max_overlap;
     w.max_speed = c.run.max_speed;

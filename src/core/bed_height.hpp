@@ -19,6 +19,11 @@ struct BedGauge {
     double quantile = 0.99;                                      // in (0, 1]
 };
 
+// Up, against gravity; +z when there is no gravity.
+inline Vec3 up_from_gravity(const Vec3& gravity) {
+    return gravity.norm() > 0 ? Vec3(-gravity.normalized()) : Vec3::UnitZ();
+}
+
 // 0 when the gauge sees no particle.
 double bed_height(const Particles& p, const BedGauge& gauge);
 inline double bed_height(const Particles& p) {

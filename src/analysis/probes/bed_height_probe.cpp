@@ -26,7 +26,7 @@ class BedHeightProbe : public Probe {
     std::string header() const override { return "bed_height_m,particles"; }
     std::string row(const World& w) override {
         BedGauge g = gauge_;
-        if (w.gravity.norm() > 0) g.up = -w.gravity.normalized();
+        g.up = up_from_gravity(w.gravity);
         std::ostringstream out;
         out.precision(9);
         out << bed_height(w.particles, g) << "," << w.particles.size();
