@@ -22,7 +22,7 @@ add_library(sinterdem_mesh
 target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE assimp::assimp embree CGAL::CGAL)
 
 # case/ reads TOML into a Case and builds the world from it.
-add_library(sinterdem_case case/table_reader.cpp case/case.cpp)
+add_library(sinterdem_case case/table_reader.cpp case/particle_file.cpp case/case.cpp)
 target_link_libraries(sinterdem_case PUBLIC sinterdem_contact sinterdem_mesh PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_repose.cpp analysis/porosity.cpp analysis/probe_registry.cpp

@@ -7,6 +7,7 @@ add_executable(sinterdem_tests
   contact/bad_input_test.cpp
   case/case_test.cpp
   case/generated_walls_test.cpp
+  case/particle_file_test.cpp
   analysis/angle_of_repose_test.cpp
   analysis/porosity_test.cpp
   mesh/mesh_load_test.cpp

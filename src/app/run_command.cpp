@@ -1,7 +1,8 @@
 // `sinterdem run case.toml`: builds the case, runs it for its duration, and
 // writes into the output folder: case.resolved.toml (the case as run, which
 // reproduces it), stats.csv (bed statistics over time), particles_*.vtp and
-// particles.pvd (ParaView), checkpoint.bin (the state at the last checkpoint,
+// particles.pvd (ParaView), particles.csv (the final state, which [initial]
+// reads), checkpoint.bin (the state at the last checkpoint,
 // written atomically), and a summary on stdout. `--resume` continues from the
 // checkpoint and reaches the same final state, bit for bit, as a run that was
 // never stopped (same thread count).
@@ -17,6 +18,7 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "case/case.hpp"
+#include "case/particle_file.hpp"
 #include "core/error.hpp"
 #include "core/serial.hpp"
 #include "io/atomic_file.hpp"
@@ -39,7 +41,8 @@ void prepare_folder(const std::string& folder, bool force) {
         for (const auto& entry : fs::directory_iterator(folder, ec)) {
             const std::string name = entry.path().filename().string();
             const bool ours = name == "case.resolved.toml" || name == "stats.csv" ||
-                              name == "checkpoint.bin" || name.ends_with(".pvd") ||
+                              name == "checkpoint.bin" || name == "particles.csv" ||
+                              name.ends_with(".pvd") ||
                               (name.starts_with("probe_") && name.ends_with(".csv")) ||
                               (name.ends_with(".vtp") &&
                                (name.starts_with("particles_") || name.starts_with("walls_")));
@@ -129,7 +132,12 @@ std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, 
     text << in.rdbuf();
     const std::string bytes = text.str();
     ByteReader r(bytes, path);
-    if (r.str() != checkpoint_magic) r.fail("not a sinterdem checkpoint (or of another version)");
+    // The magic first, as written by ByteWriter::str: any other file is refused whole.
+    ByteWriter magic;
+    magic.str(checkpoint_magic);
+    if (!bytes.starts_with(magic.bytes()))
+        r.fail("not a sinterdem checkpoint (or of another version)");
+    r.str();
     if (r.pod<std::uint64_t>() != case_hash)
         r.fail(
             "written by another case: resume with the same case file and --set values (see "
@@ -277,6 +285,7 @@ int run_command(const RunOptions& o) {
         progress.update(w.time, w.particles.size(), s);
     }
     progress.done();
+    write_particle_file(dir + "/particles.csv", w, material_names(c));
     const double seconds = clock();
     const BedStatistics end = bed_statistics(w);
     std::printf("  simulated %.4g s in %.2f s wall clock: %.3g particle-steps/s\n", w.time, seconds,
@@ -293,7 +302,9 @@ int run_command(const RunOptions& o) {
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
                     w.stage_seconds()[static_cast<std::size_t>(k)]);
     std::printf(
-        "\n  wrote %s/{case.resolved.toml, stats.csv, checkpoint.bin, particles.pvd, %zu "
+        "\n  wrote %s/{case.resolved.toml, stats.csv, checkpoint.bin, particles.csv, "
+        "particles.pvd, "
+        "%zu "
         "particles_*.vtp",
         dir.c_str(), vtk.frames());
     if (wall_series.frames() > 0) std::printf(", walls.pvd, %zu walls_*.vtp", wall_series.frames());

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "case/particle_file.hpp"
 #include "case/table_reader.hpp"
 #include "contact/registry.hpp"
 #include "core/bed_height.hpp"
@@ -160,6 +161,28 @@ TriangleMesh generated_shape(const TableReader& w, const std::string& type) {
     return m;
 }
 
+// Relative to the case file; kept absolute so the resolved case works from anywhere.
+std::string path_beside(const std::string& case_file, const std::string& file) {
+    const std::filesystem::path f(file);
+    const std::filesystem::path base = std::filesystem::path(case_file).parent_path();
+    return std::filesystem::absolute(f.is_absolute() ? f : base / f).lexically_normal().string();
+}
+
+InitialSpec read_initial(const TableReader& t, const std::string& case_file) {
+    InitialSpec s;
+    s.origin = t.where("file");
+    s.file = path_beside(case_file, t.word("file"));
+    if (!t.has("units"))
+        throw InputError(t.where("units") +
+                         ": a particle file carries no units; say units = \"mm\" (or \"m\")");
+    s.scale = unit_scale(t.word("units"), t.where("units"));
+    s.max_overlap = t.quantity("max_overlap", dim::none, s.max_overlap);
+    if (!(s.max_overlap >= 0 && s.max_overlap < 1))
+        throw InputError(t.where("max_overlap") + ": must be in [0, 1) (of the smaller radius)");
+    t.finish();
+    return s;
+}
+
 WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file) {
     WallSpec p;
     p.name = w.word("name", "wall" + std::to_string(index));
@@ -171,14 +194,7 @@ WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& c
         if (!(p.normal.norm() > 0)) throw InputError(w.where("normal") + ": must not be zero");
         p.velocity = w.vector("velocity", dim::velocity, Vec3::Zero());
     } else if (p.type == "mesh") {
-        const std::string file = w.word("file");
-        const std::filesystem::path base = std::filesystem::path(case_file).parent_path();
-        // Relative to the case file; kept absolute so the resolved case works from anywhere.
-        p.file = std::filesystem::absolute(std::filesystem::path(file).is_absolute()
-                                               ? std::filesystem::path(file)
-                                               : base / file)
-                     .lexically_normal()
-                     .string();
+        p.file = path_beside(case_file, w.word("file"));
         if (!w.has("units"))
             throw InputError(w.where("units") +
                              ": a mesh file carries no units; say units = \"mm\" (or \"m\")");
@@ -314,8 +330,8 @@ Case read_case(const toml::table& root, const std::string& file) {
     c.file = file;
     TableReader top(root, "", file);
     // A misspelt table is reported before a missing one ([rnu] before "needs [run]").
-    const std::vector<std::string> tables = {"run",   "materials",  "contact", "walls", "domain",
-                                             "sinks", "insertions", "output",  "probes"};
+    const std::vector<std::string> tables = {"run",   "materials",  "contact", "walls",  "domain",
+                                             "sinks", "insertions", "initial", "output", "probes"};
     for (const auto& [k, v] : root) {
         const std::string key(k.str());
         if (std::find(tables.begin(), tables.end(), key) == tables.end())
@@ -397,8 +413,9 @@ Case read_case(const toml::table& root, const std::string& file) {
     k = 0;
     for (const auto& ins : top.tables("insertions"))
         c.insertions.push_back(read_insertion(c, ins, k++));
-    if (c.insertions.empty())
-        throw InputError(file + ": the case inserts no particles ([[insertions]])");
+    if (auto init = top.table("initial")) c.initial = read_initial(*init, file);
+    if (c.insertions.empty() && !c.initial)
+        throw InputError(file + ": the case has no particles ([[insertions]] or [initial])");
     if (!c.sinks.empty() && c.sinks[0].shape == SinkSpec::outside_box)
         for (const auto& ins : c.insertions)
             if (((ins.region.lo - c.sinks[0].lo).array() < 0).any() ||
@@ -439,11 +456,13 @@ Case parse_case(const std::string& text, const std::string& name,
     }
     for (const auto& o : overrides) apply_override(root, o, name);
     Case c = read_case(root, name);
-    // The resolved case names mesh files by their absolute paths.
+    // The resolved case names mesh and particle files by their absolute paths.
     if (auto* walls = root["walls"].as_array())
         for (std::size_t k = 0; k < walls->size() && k < c.walls.size(); ++k)
             if (auto* t = walls->get(k)->as_table(); t && c.walls[k].type == "mesh")
                 t->insert_or_assign("file", c.walls[k].file);
+    if (auto* t = root["initial"].as_table(); t && c.initial)
+        t->insert_or_assign("file", c.initial->file);
     std::ostringstream resolved;
     resolved << root << "\n";
     c.resolved = resolved.str();
@@ -466,6 +485,36 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     text << in.rdbuf();
     return parse_case(text.str(), path, overrides);
 }
+
+std::vector<std::string> material_names(const Case& c) {
+    std::vector<std::string> names;
+    for (const auto& m : c.materials) names.push_back(m.name);
+    return names;
+}
+
+namespace {
+
+// The particles of [initial], checked against each other, the walls and the domain.
+void add_file_particles(const Case& c, World& w, double& r_min, double& smallest_mass) {
+    const InitialSpec& s = *c.initial;
+    const auto particles = read_particle_file(s.file, s.scale, material_names(c));
+    check_particle_overlaps(particles, s.max_overlap, s.file);
+    check_particles_against_walls(particles, w, s.max_overlap, s.file);
+    const bool domain = !c.sinks.empty() && c.sinks[0].shape == SinkSpec::outside_box;
+    for (const auto& p : particles) {
+        if (domain && (((p.x - c.sinks[0].lo).array() < 0).any() ||
+                       ((c.sinks[0].hi - p.x).array() < 0).any()))
+            throw InputError(s.file + ":" + std::to_string(p.line) +
+                             ": the sphere lies outside the [domain]");
+        const double density = c.materials[p.material].density;
+        w.particles.add(p.x, p.v, p.radius, density, 0.0, p.material);
+        r_min = std::min(r_min, p.radius);
+        smallest_mass =
+            std::min(smallest_mass, density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3));
+    }
+}
+
+}  // namespace
 
 std::unique_ptr<Simulation> build_simulation(const Case& c) {
     auto sim = std::make_unique<Simulation>();
@@ -510,6 +559,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     }
     double r_min = 1e300;
     sim->smallest_mass = 1e300;
+    if (c.initial) add_file_particles(c, w, r_min, sim->smallest_mass);
     for (auto spec : c.insertions) {
         for (auto* e : {&spec.start_event, &spec.stop_event})
             if (*e) (*e)->gauge.up = up;

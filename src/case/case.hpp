@@ -61,6 +61,14 @@ struct RunSpec {
     double max_speed = 100;    // blow-up guard, m/s
 };
 
+// Particles read from a file at the start (see case/particle_file.hpp).
+struct InitialSpec {
+    std::string file;           // absolute
+    double scale = 1;           // the file's length unit, m
+    double max_overlap = 0.05;  // of the smaller radius, between spheres or with a wall
+    std::string origin;         // "case.toml:40: initial.file", for messages
+};
+
 struct OutputSpec {
     std::string folder = "out";
     double vtk_every = 0;         // s; 0: only the final state
@@ -75,6 +83,7 @@ struct Case {
     LawSpec contact;
     std::vector<WallSpec> walls;
     std::vector<InsertionSpec> insertions;
+    std::optional<InitialSpec> initial;
     std::vector<SinkSpec> sinks;  // the [domain], when given, is the first: everything outside it
     OutputSpec output;
     std::string resolved;  // the case as TOML after the overrides
@@ -99,6 +108,9 @@ struct Simulation {
     std::vector<std::shared_ptr<Sink>> sinks;
     double smallest_mass = 0;  // kg, of any particle the case inserts
 };
+
+// The case's material names, in order (material indices refer to them).
+std::vector<std::string> material_names(const Case& c);
 
 // Builds the world; resolves dt = "auto" and checks the time step.
 std::unique_ptr<Simulation> build_simulation(const Case& c);

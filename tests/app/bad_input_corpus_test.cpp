@@ -6,9 +6,10 @@
 //   # expect: <text the one-line error must contain>
 //   # args: <more arguments>        # out: <output folder>
 //   # ulimit_kb: <file-size limit>  # exit: <code, default 2>
+//   # checkpoint: <file copied into the output folder as checkpoint.bin first>
 // Every run must exit with that code and one line on stderr that names the file
-// (the case, the mesh, the --set or the folder), and must leave the earlier
-// outputs of its output folder as they were.
+// (the case, the mesh, the particle file, the --set, the folder or the checkpoint), and must leave
+// the earlier outputs of its output folder as they were.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -85,6 +86,8 @@ TEST(bad_input_corpus, every_bad_input_gives_one_line_naming_the_file_and_loses_
             std::ofstream(out / "probe_h.csv") << earlier;
         }
         if (h.count("out")) out = h["out"];
+        if (h.count("checkpoint"))
+            fs::copy_file(file.parent_path() / h["checkpoint"], out / "checkpoint.bin");
         const auto r = run(file, out, h["args"], h["ulimit_kb"]);
         const int expected = h.count("exit") ? std::stoi(h["exit"]) : 2;
         const std::string& msg = r.stderr_text;
@@ -92,10 +95,10 @@ TEST(bad_input_corpus, every_bad_input_gives_one_line_naming_the_file_and_loses_
         EXPECT_TRUE(msg.starts_with("sinterdem: ")) << name << ": " << msg;
         EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << name << ": " << msg;
         EXPECT_NE(msg.find(h["expect"]), std::string::npos) << name << ": " << msg;
-        const bool names_file = msg.find(file.filename().string()) != std::string::npos ||
-                                msg.find(".stl") != std::string::npos ||
-                                msg.find("--set") != std::string::npos ||
-                                msg.find(out.string()) != std::string::npos;
+        const bool names_file =
+            msg.find(file.filename().string()) != std::string::npos ||
+            msg.find(".stl") != std::string::npos || msg.find(".csv:") != std::string::npos ||
+            msg.find("--set") != std::string::npos || msg.find(out.string()) != std::string::npos;
         EXPECT_TRUE(names_file) << name << ": " << msg;
         if (!limited && !h.count("out")) {
             EXPECT_EQ(read_file(out / "stats.csv"), earlier) << name;
