@@ -13,6 +13,7 @@ add_executable(sinterdem_tests
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
   mesh/geometry_test.cpp
+  mesh/bar_section_test.cpp
   io/vtk_test.cpp
   app/run_test.cpp
   app/resume_test.cpp

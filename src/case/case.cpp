@@ -15,6 +15,8 @@
 #include "core/bed_height.hpp"
 #include "core/error.hpp"
 #include "core/plane_wall.hpp"
+#include "mesh/bar_section.hpp"
+#include "mesh/mesh_intersection.hpp"
 #include "mesh/mesh_wall.hpp"
 #include "mesh/shapes.hpp"
 #include "mesh/triangle_box.hpp"
@@ -141,9 +143,54 @@ RigidMotionSpec read_motion(const TableReader& m, WallSpec& wall) {
 // A wall generated from its keys instead of a file: a solid box (min, max;
 // normals outward, for a ventilation bar) or a flat parallelogram (origin, u, v:
 // the points origin + s u + t v for s, t in [0, 1], such as a chute).
-TriangleMesh generated_shape(const TableReader& w, const std::string& type) {
+// A ventilation bar: a cross-section (mesh/bar_section.hpp) swept from `from` to
+// `to`, with its t axis along `up` (default: against gravity).
+TriangleMesh bar_shape(const TableReader& w, const Vec3& up_default) {
+    BarShape b;
+    b.kind = w.choice("shape",
+                      {"rectangle", "rounded_rectangle", "circle", "ellipse", "wedge", "polygon"});
+    std::string key;  // the key a bad value most likely came from, for the message
+    if (b.kind == "circle") {
+        b.diameter = w.quantity("diameter", dim::length);
+        key = "diameter";
+    } else if (b.kind == "polygon") {
+        for (const auto& [ps, pt] : w.points("points", dim::length)) b.points.emplace_back(ps, pt);
+        key = "points";
+    } else {
+        b.width = w.quantity("width", dim::length);
+        b.height = w.quantity("height", dim::length);
+        key = !(b.width > 0) ? "width" : "height";
+    }
+    if (b.kind == "rounded_rectangle") {
+        b.radius = w.quantity("radius", dim::length);
+        if (b.width > 0 && b.height > 0) key = "radius";
+    }
+    if (b.kind == "wedge") b.apex = w.choice("apex", {"up", "down", "downstream", "upstream"});
+    const std::int64_t segments = w.integer("segments", b.segments);
+    if (segments < 8 || segments > 100000)
+        throw InputError(w.where("segments") + ": must be 8 to 100000");
+    b.segments = static_cast<int>(segments);
+    b.rotate_deg = w.quantity("rotate", dim::none, 0.0);
+    std::vector<Vec2> section;
+    try {
+        section = bar_section(b);
+    } catch (const InputError& e) {
+        throw InputError(w.where(key) + ": bar " + w.word("name", "?") + ": " + e.what());
+    }
+    const Vec3 from = w.vector("from", dim::length), to = w.vector("to", dim::length);
+    const Vec3 up = w.vector("up", dim::none, up_default);
+    try {
+        return extrude_section(section, from, to, up);
+    } catch (const InputError& e) {
+        throw InputError(w.where("to") + ": bar " + w.word("name", "?") + ": " + e.what());
+    }
+}
+
+TriangleMesh generated_shape(const TableReader& w, const std::string& type, const Vec3& up) {
     TriangleMesh m;
-    if (type == "box") {
+    if (type == "bar") {
+        m = bar_shape(w, up);
+    } else if (type == "box") {
         const auto [lo, hi] = w.box();
         m = box_mesh(lo, hi, 1, false);
         flip_orientation(m);
@@ -183,11 +230,12 @@ InitialSpec read_initial(const TableReader& t, const std::string& case_file) {
     return s;
 }
 
-WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file) {
+WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& case_file,
+                   const Vec3& up) {
     WallSpec p;
     p.name = w.word("name", "wall" + std::to_string(index));
     p.enabled = w.flag("enabled", true);
-    p.type = w.choice("type", {"plane", "mesh", "box", "parallelogram"});
+    p.type = w.choice("type", {"plane", "mesh", "box", "parallelogram", "bar"});
     if (p.type == "plane") {
         p.point = w.vector("point", dim::length);
         p.normal = w.vector("normal", dim::none);
@@ -203,7 +251,7 @@ WallSpec read_wall(const TableReader& w, std::size_t index, const std::string& c
             w.vector("rotate", dim::none, Vec3::Zero());  // degrees about x, y, z
         p.transform.translation = w.vector("translate", dim::length, Vec3::Zero());
     } else {
-        p.shape = generated_shape(w, p.type);
+        p.shape = generated_shape(w, p.type, up);
     }
     if (p.type != "plane") {
         try {
@@ -381,7 +429,8 @@ Case read_case(const toml::table& root, const std::string& file) {
     c.contact = read_law(*contact);
 
     std::size_t k = 0;
-    for (const auto& w : top.tables("walls")) c.walls.push_back(read_wall(w, k++, file));
+    for (const auto& w : top.tables("walls"))
+        c.walls.push_back(read_wall(w, k++, file, up_from_gravity(c.run.gravity)));
 
     if (auto d = top.table("domain")) {
         SinkSpec s;
@@ -514,6 +563,40 @@ void add_file_particles(const Case& c, World& w, double& r_min, double& smallest
     }
 }
 
+// No bar may cross another wall (touching is allowed: a bar may end at the back
+// plate or rest on a support). The bar is shrunk by 1e-6 of its size for the test.
+void check_bars(const Case& c, const World& w) {
+    std::vector<std::pair<const WallSpec*, int>> enabled;  // spec and world index
+    for (const auto& spec : c.walls)
+        if (spec.enabled) enabled.emplace_back(&spec, static_cast<int>(enabled.size()));
+    for (const auto& [bar, bi] : enabled) {
+        if (bar->type != "bar") continue;
+        const TriangleMesh inner = shrunk(*bar->shape, 1e-6);
+        for (const auto& [other, oi] : enabled) {
+            if (other == bar) continue;
+            if (const auto* plane = dynamic_cast<const PlaneWall*>(&w.wall(oi))) {
+                double lo = 1e300, hi = -1e300;
+                for (const auto& v : inner.vertices) {
+                    lo = std::min(lo, plane->distance(v));
+                    hi = std::max(hi, plane->distance(v));
+                }
+                if (lo < 0 && hi > 0)
+                    throw InputError(bar->shape->source + ": bar " + bar->name +
+                                     " crosses the plane wall " + other->name);
+                continue;
+            }
+            const auto& mw = static_cast<const MeshWall&>(w.wall(oi));
+            TriangleMesh placed = mw.mesh();
+            for (auto& v : placed.vertices) v = mw.pose().to_world(v);
+            if (auto hit = first_crossing(inner, placed))
+                throw InputError(bar->shape->source + ": bar " + bar->name + " crosses wall " +
+                                 other->name + " (bar triangle " + std::to_string(hit->first) +
+                                 ", " + mw.mesh().source + " triangle " +
+                                 std::to_string(hit->second) + ")");
+        }
+    }
+}
+
 }  // namespace
 
 std::unique_ptr<Simulation> build_simulation(const Case& c) {
@@ -557,6 +640,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
             });
         }
     }
+    check_bars(c, w);
     double r_min = 1e300;
     sim->smallest_mass = 1e300;
     if (c.initial) add_file_particles(c, w, r_min, sim->smallest_mass);

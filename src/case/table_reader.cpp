@@ -118,6 +118,35 @@ Vec3 TableReader::vector(const std::string& key, const Dimension& d, const Vec3&
     return has(key) ? vector(key, d) : (read_.insert(key), fallback);
 }
 
+std::vector<std::array<double, 2>> TableReader::points(const std::string& key,
+                                                       const Dimension& d) const {
+    const toml::node* n = get(key);
+    if (!n) fail(key, "is missing (a list of points [s, t] in " + to_string(d) + ")");
+    const toml::array* a = n->as_array();
+    if (!a)
+        fail(key,
+             "must be a list of points, e.g. [[\"-30 mm\", 0], [\"30 mm\", 0], [0, \"40 mm\"]]");
+    std::vector<std::array<double, 2>> out;
+    for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::array* pt = a->get(k)->as_array();
+        if (!pt || pt->size() != 2)
+            fail(key, "point " + std::to_string(k) + " must be two values [s, t]");
+        std::array<double, 2> v{};
+        for (std::size_t c = 0; c < 2; ++c) {
+            auto t = scalar_text(*pt->get(c));
+            if (!t) fail(key, "point " + std::to_string(k) + " is not two numbers or quantities");
+            try {
+                v[c] = parse_quantity(*t, d, full(key));
+            } catch (const InputError& e) {
+                fail(key, "point " + std::to_string(k) + ": " +
+                              std::string(e.what()).substr(full(key).size() + 2));
+            }
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
 std::pair<Vec3, Vec3> TableReader::box() const {
     const Vec3 lo = vector("min", dim::length), hi = vector("max", dim::length);
     if (!((hi - lo).array() > 0).all()) fail("max", "must exceed min in x, y and z");

@@ -3,6 +3,7 @@
 // units and dimension, range, type. Every key read is remembered, so finish()
 // can report the keys nobody read (misspelt or unknown) with the file, the line
 // and the nearest known key, as pbrt does with its parameter dictionaries.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -36,6 +37,8 @@ class TableReader {
     // A vector of three quantities: [0, 0, "-9.81 m/s^2"].
     Vec3 vector(const std::string& key, const Dimension& d) const;
     Vec3 vector(const std::string& key, const Dimension& d, const Vec3& fallback) const;
+    // A list of 2-D points: [["-30 mm", 0], ["30 mm", 0], [0, "40 mm"]].
+    std::vector<std::array<double, 2>> points(const std::string& key, const Dimension& d) const;
     // A box from the keys min and max (m); throws unless max exceeds min in x, y and z.
     std::pair<Vec3, Vec3> box() const;
     std::int64_t integer(const std::string& key, std::int64_t fallback) const;
