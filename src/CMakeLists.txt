@@ -30,9 +30,12 @@ add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_rep
   analysis/probes/angle_of_repose_probe.cpp analysis/probes/porosity_probe.cpp)
 target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusplus::tomlplusplus)
 
+# study/ compares runs of a case with measurements and with each other.
+add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp)
+target_link_libraries(sinterdem_study PUBLIC sinterdem_analysis PRIVATE tomlplusplus::tomlplusplus)
 
-add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp)
-target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_io CLI11::CLI11)
+add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp app/study_command.cpp)
+target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_study sinterdem_io CLI11::CLI11)
 set_target_properties(sinterdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 add_executable(make_geometry ${PROJECT_SOURCE_DIR}/tools/make_geometry.cpp)

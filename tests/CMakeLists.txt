@@ -10,6 +10,9 @@ add_executable(sinterdem_tests
   case/particle_file_test.cpp
   analysis/angle_of_repose_test.cpp
   analysis/porosity_test.cpp
+  study/ergun_test.cpp
+  study/porosity_map_test.cpp
+  app/bar_study_test.cpp
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
   mesh/geometry_test.cpp
@@ -27,7 +30,7 @@ add_executable(sinterdem_tests
   physics/adhesion_test.cpp
   physics/energy_test.cpp
   physics/mesh_contact_test.cpp)
-target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sinterdem_io sinterdem_analysis
+target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sinterdem_io sinterdem_analysis sinterdem_study
                       GTest::gtest_main)
 target_compile_definitions(sinterdem_tests PRIVATE
   SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -14,7 +14,13 @@ struct RunOptions {
     bool resume = false;
 };
 
+struct StudyOptions {
+    std::string study_file;
+    bool force = false;  // run every variant again
+};
+
 int run_command(const RunOptions& options);
+int study_command(const StudyOptions& options);
 int effects_command();
 
 }  // namespace sinterdem

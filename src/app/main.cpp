@@ -29,6 +29,12 @@ int main(int argc, char** argv) {
     run_cmd->add_flag("--quiet", run.quiet, "no progress line");
     run_cmd->add_flag("--resume", run.resume, "continue from the output folder's checkpoint.bin");
 
+    StudyOptions study;
+    auto* study_cmd = app.add_subcommand(
+        "study", "run a case over ventilation-bar variants and seeds, and compare them");
+    study_cmd->add_option("study", study.study_file, "the study file (TOML)")->required();
+    study_cmd->add_flag("--force", study.force, "run every variant again");
+
     auto* effects_cmd =
         app.add_subcommand("effects", "list the contact effects and their parameters");
 
@@ -40,6 +46,7 @@ int main(int argc, char** argv) {
     try {
         if (*run_cmd) return run_command(run);
         if (*effects_cmd) return effects_command();
+        if (*study_cmd) return study_command(study);
     } catch (const InputError& e) {
         std::fprintf(stderr, "sinterdem: %s\n", e.what());
         return 2;

@@ -1,0 +1,101 @@
+// `sinterdem study` end to end on the scaled-down charging case, cut to 0.2 s
+// (no bed yet, so the table's porosities are empty: the physics of the study is
+// in cases/bar_study/; this tests the machinery): every variant's case holds its
+// bars and the porosity probe excludes them, the table has a row per variant,
+// finished runs are not run again, and bad studies are refused by name.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "../read_file.hpp"
+
+namespace fs = std::filesystem;
+using sinterdem::testing::read_file;
+
+namespace {
+
+const fs::path dir = fs::temp_directory_path() / "sinterdem_bar_study_test";
+
+std::string study_text(const std::string& variants) {
+    return "case = \"" + std::string(SINTERDEM_SOURCE_DIR) +
+           "/cases/charging/charging_small.toml\"\n"
+           "out = \"results\"\nset = [\"run.duration=\\\"0.2 s\\\"\"]\nseeds = [3]\njobs = 2\n" +
+           variants;
+}
+
+int study(const std::string& text, std::string& out) {
+    std::ofstream(dir / "study.toml") << text;
+    const std::string cmd = std::string(SINTERDEM_BINARY) + " study " +
+                            (dir / "study.toml").string() + " > " + (dir / "out.txt").string() +
+                            " 2>&1";
+    const int status = std::system(cmd.c_str());
+    out = read_file(dir / "out.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const char* two_variants = R"(
+[[variants]]
+name = "none"
+[[variants]]
+name = "pair"
+bars = [{ shape = "circle", diameter = "20 mm" },
+        { shape = "circle", diameter = "20 mm", from = ["-150 mm", "160 mm", "40 mm"], to = ["150 mm", "160 mm", "40 mm"] }]
+)";
+
+}  // namespace
+
+TEST(bar_study, runs_every_variant_once_and_tabulates_them) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::string out;
+    ASSERT_EQ(study(study_text(two_variants), out), 0) << out;
+    EXPECT_NE(out.find("2 runs to do, 0 done before"), std::string::npos) << out;
+    const std::string pair = read_file(dir / "results/pair/seed3/case.toml");
+    EXPECT_NE(pair.find("seed = 3"), std::string::npos);
+    EXPECT_NE(pair.find("name = 'bar_2'"), std::string::npos) << pair;
+    EXPECT_NE(pair.find("solids = [ 'bar', 'bar_2' ]"), std::string::npos) << pair;
+    EXPECT_EQ(read_file(dir / "results/none/seed3/case.toml").find("type = 'bar'"),
+              std::string::npos);
+    const std::string table = read_file(dir / "results/study.csv");
+    EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3) << table;
+    EXPECT_NE(table.find("\npair,2,"), std::string::npos) << table;
+    // Run again: nothing to do.
+    ASSERT_EQ(study(study_text(two_variants), out), 0) << out;
+    EXPECT_NE(out.find("0 runs to do, 2 done before"), std::string::npos) << out;
+}
+
+TEST(bar_study, bad_studies_name_the_study_and_the_variant) {
+    fs::create_directories(dir);
+    std::string out;
+    const char* bowtie = R"(
+[[variants]]
+name = "none"
+[[variants]]
+name = "bowtie"
+bars = [{ shape = "polygon", points = [[0, 0], ["20 mm", "20 mm"], ["20 mm", 0], [0, "20 mm"]] }]
+)";
+    EXPECT_EQ(study(study_text(bowtie), out), 2) << out;
+    EXPECT_NE(out.find("study.toml: variant bowtie:"), std::string::npos) << out;
+    EXPECT_NE(out.find("crosses itself"), std::string::npos) << out;
+    const char* no_reference = R"(
+[[variants]]
+name = "circle"
+bars = [{ shape = "circle", diameter = "20 mm" }]
+)";
+    EXPECT_EQ(study(study_text(no_reference), out), 2) << out;
+    EXPECT_NE(out.find("needs a variant without bars"), std::string::npos) << out;
+    const char* through_the_pallet = R"(
+[[variants]]
+name = "none"
+[[variants]]
+name = "low"
+bars = [{ shape = "circle", diameter = "20 mm", from = ["-150 mm", 0, "90 mm"], to = ["150 mm", 0, "90 mm"] }]
+)";
+    EXPECT_EQ(study(study_text(through_the_pallet), out), 2) << out;
+    EXPECT_NE(out.find("variant low:"), std::string::npos) << out;
+    EXPECT_NE(out.find("crosses wall pallet"), std::string::npos) << out;
+    fs::remove_all(dir);
+}
