@@ -50,5 +50,6 @@ ProbeInfo flow_through_plane_info();
 ProbeInfo bed_height_probe_info();
 ProbeInfo angle_of_repose_probe_info();
 ProbeInfo porosity_probe_info();
+ProbeInfo centroid_info();
 
 }  // namespace sinterdem

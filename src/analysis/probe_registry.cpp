@@ -16,6 +16,7 @@ const std::vector<ProbeInfo>& probe_registry() {
         bed_height_probe_info(),
         angle_of_repose_probe_info(),
         porosity_probe_info(),
+        centroid_info(),
     };
     return registry;
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <tuple>
@@ -119,6 +120,8 @@ std::optional<BedEvent> read_bed_event(const TableReader& t, const std::string& 
         if (!(e.gauge.max_speed > 0)) throw InputError(g->where("max_speed") + ": must be > 0");
         if (!(e.gauge.quantile > 0 && e.gauge.quantile <= 1))
             throw InputError(g->where("quantile") + ": must be in (0, 1]");
+        e.ignore_walls = g->words("ignore");
+        e.origin = g->where("ignore");
         g->finish();
     }
     return e;
@@ -535,6 +538,38 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     return parse_case(text.str(), path, overrides);
 }
 
+namespace {
+
+// The gauge's up, and the footprints of the walls it ignores: each wall's
+// bounding box, unbounded along the axis closest to up.
+// A wall of the case left out (enabled = false) is ignored as nothing.
+void resolve_gauge(BedEvent& e, const Vec3& up, const World& w, const Case& c) {
+    e.gauge.up = up;
+    int axis = 0;
+    up.cwiseAbs().maxCoeff(&axis);
+    for (const auto& name : e.ignore_walls) {
+        if (std::any_of(c.walls.begin(), c.walls.end(),
+                        [&](const WallSpec& s) { return s.name == name && !s.enabled; }))
+            continue;
+        const MeshWall* found = nullptr;
+        for (int k = 0; k < w.wall_count(); ++k)
+            if (w.wall(k).name() == name) found = dynamic_cast<const MeshWall*>(&w.wall(k));
+        if (!found)
+            throw InputError(e.origin + ": \"" + name +
+                             "\" is not the name of a mesh wall (of this case, enabled)");
+        Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+        for (const auto& v : found->mesh().vertices) {
+            lo = lo.cwiseMin(found->pose().to_world(v));
+            hi = hi.cwiseMax(found->pose().to_world(v));
+        }
+        lo[axis] = -std::numeric_limits<double>::infinity();
+        hi[axis] = std::numeric_limits<double>::infinity();
+        e.gauge.ignore.push_back({lo, hi});
+    }
+}
+
+}  // namespace
+
 std::vector<std::string> material_names(const Case& c) {
     std::vector<std::string> names;
     for (const auto& m : c.materials) names.push_back(m.name);
@@ -609,6 +644,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.max_speed = c.run.max_speed;
     w.set_particle_model(
         std::make_shared<const ContactLaw>(c.contact.effects, c.contact.limit_force));
+    std::vector<std::pair<int, BedEvent>> wall_events;
     for (const auto& p : c.walls) {
         if (!p.enabled) continue;
         std::shared_ptr<const ContactModel> law;
@@ -630,15 +666,16 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
         const int index = w.add_wall(std::make_unique<MeshWall>(p.name, std::move(mesh), p.search,
                                                                 p.motion, p.merge_angle_deg),
                                      law);
-        if (p.start_event) {
-            // The event is checked before each step; once true the motion starts.
-            BedEvent event = *p.start_event;
-            event.gauge.up = up;
-            w.insert_delete_stage.push_back([index, event](World& world) {
-                auto& mw = static_cast<MeshWall&>(world.wall(index));
-                if (!mw.motion().started() && event.reached(world.particles)) mw.motion().start();
-            });
-        }
+        if (p.start_event) wall_events.emplace_back(index, *p.start_event);
+    }
+    // Wall events once every wall is known (a gauge may ignore a wall given later).
+    for (auto& [index, event] : wall_events) {
+        resolve_gauge(event, up, w, c);
+        // The event is checked before each step; once true the motion starts.
+        w.insert_delete_stage.push_back([index, event](World& world) {
+            auto& mw = static_cast<MeshWall&>(world.wall(index));
+            if (!mw.motion().started() && event.reached(world.particles)) mw.motion().start();
+        });
     }
     check_bars(c, w);
     double r_min = 1e300;
@@ -646,7 +683,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     if (c.initial) add_file_particles(c, w, r_min, sim->smallest_mass);
     for (auto spec : c.insertions) {
         for (auto* e : {&spec.start_event, &spec.stop_event})
-            if (*e) (*e)->gauge.up = up;
+            if (*e) resolve_gauge(**e, up, w, c);
         auto ins = std::make_shared<Insertion>(spec);
         sim->smallest_mass = std::min(sim->smallest_mass, ins->smallest_mass());
         for (const auto& s : spec.sizes) r_min = std::min(r_min, s.radius_min);

@@ -11,7 +11,9 @@ double bed_height(const Particles& p, const BedGauge& g) {
     tops.reserve(p.size());
     const double v2 = g.max_speed * g.max_speed;
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2)
+        if (inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2 &&
+            std::none_of(g.ignore.begin(), g.ignore.end(),
+                         [&](const auto& box) { return inside_box(p.x[i], box[0], box[1]); }))
             tops.push_back(p.x[i].dot(g.up) + p.radius[i]);
     if (tops.empty()) return 0;
     const auto k =

@@ -5,7 +5,10 @@
 // not the stream falling onto it). The default gauge sees every particle and
 // takes the 99th percentile, so the few still bouncing on top do not count.
 // Used by the "bed_height >= ..." events, the bed statistics and the probe.
+#include <array>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "core/particles.hpp"
 
@@ -17,6 +20,10 @@ struct BedGauge {
     Vec3 hi = Vec3::Constant(std::numeric_limits<double>::infinity());
     double max_speed = std::numeric_limits<double>::infinity();  // m/s
     double quantile = 0.99;                                      // in (0, 1]
+    // Columns the gauge does not see: a particle whose centre lies in one of
+    // these boxes (equipment footprints, unbounded along up) is not bed, such as
+    // the spheres resting on a ventilation bar.
+    std::vector<std::array<Vec3, 2>> ignore;
 };
 
 // Up, against gravity; +z when there is no gravity.
@@ -34,6 +41,8 @@ inline double bed_height(const Particles& p) {
 struct BedEvent {
     double height = 0;  // m
     BedGauge gauge;
+    std::vector<std::string> ignore_walls;  // names, resolved into gauge.ignore by the case
+    std::string origin;                     // where the event was given, for messages
     bool reached(const Particles& p) const { return bed_height(p, gauge) >= height; }
 };
 

@@ -19,11 +19,27 @@ inline Range thread_range(std::size_t n, int thread, int threads) {
 // Calls fn(Range, thread) once per thread of an OpenMP team of `threads`.
 template <class Fn>
 void for_each_range(std::size_t n, int threads, Fn&& fn) {
+    if (threads <= 1) {  // no team: an OpenMP region costs microseconds, a small case's step
+        fn(Range{0, n}, 0);
+        return;
+    }
 #pragma omp parallel num_threads(threads)
     {
         const int t = omp_get_thread_num();
         fn(thread_range(n, t, omp_get_num_threads()), t);
     }
+}
+
+// Calls fn(i) for every i in [0, n), split as by thread_range; serially, with
+// no OpenMP region at all, for one thread.
+template <class Fn>
+void for_each_index(std::size_t n, int threads, Fn&& fn) {
+    if (threads <= 1) {
+        for (std::size_t i = 0; i < n; ++i) fn(i);
+        return;
+    }
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) fn(i);
 }
 
 }  // namespace sinterdem

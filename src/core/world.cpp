@@ -137,10 +137,16 @@ void World::resize_per_particle() {
 }
 
 void World::timed(Stage s, void (World::*stage)()) {
+    // Every timing_every-th step is timed and counts for that many: reading the
+    // clock twice per stage and step costs more than a small case's step.
+    if (steps % timing_every != 0) {
+        (this->*stage)();
+        return;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     (this->*stage)();
     stage_seconds_[static_cast<int>(s)] +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        timing_every * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void World::step() {
@@ -239,32 +245,35 @@ void World::observe() {
 void World::kick_drift() {
     auto& p = particles;
     const double h = 0.5 * dt;
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    for_each_index(p.size(), team(p.size()), [&](std::size_t i) {
         p.v[i] += h * p.inv_mass[i] * p.force[i];
         p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
         p.x[i] += dt * p.v[i];
-    }
+    });
 }
 
 void World::kick() {
     auto& p = particles;
     const double h = 0.5 * dt;
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    for_each_index(p.size(), team(p.size()), [&](std::size_t i) {
         p.v[i] += h * p.inv_mass[i] * p.force[i];
         p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
-    }
+    });
 }
 
 double World::max_displacement() const {
     const auto& p = particles;
-    double worst = 0;
-#pragma omp parallel for num_threads(threads) reduction(max : worst) schedule(static)
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
-        worst = std::max(worst, std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity());
-    }
+    const int nt = team(p.size());
+    std::vector<double> worst_of(static_cast<std::size_t>(nt), 0.0);
+    for_each_range(p.size(), nt, [&](Range r, int t) {
+        double w = 0;
+        for (std::size_t i = r.begin; i < r.end; ++i) {
+            const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
+            w = std::max(w, std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity());
+        }
+        worst_of[static_cast<std::size_t>(t)] = w;
+    });
+    const double worst = *std::max_element(worst_of.begin(), worst_of.end());
     if (std::isinf(worst)) {
         for (std::size_t i = 0; i < p.size(); ++i)
             if (!p.x[i].allFinite() || !p.v[i].allFinite()) {
@@ -374,7 +383,7 @@ void World::rebuild() {
 
 void World::build_wall_candidates() {
     const std::size_t n = particles.size();
-    const int nt = std::max(threads, 1);
+    const int nt = team(n);
     std::vector<std::vector<std::uint32_t>> part_wall(static_cast<std::size_t>(nt)),
         part_feature(static_cast<std::size_t>(nt));
     std::vector<std::uint32_t> count(n, 0);
@@ -416,7 +425,7 @@ void World::build_wall_candidates() {
 void World::contacts() {
     auto& p = particles;
     const std::size_t n = p.size();
-    const int nt = std::max(threads, 1);
+    const int nt = team(n);
     const StepContext ctx{dt};
     const std::size_t hp = static_cast<std::size_t>(models_[0]->history_size());
     const std::size_t hw = static_cast<std::size_t>(history_stride());
@@ -424,13 +433,21 @@ void World::contacts() {
         wall_count(static_cast<std::size_t>(nt), 0);
     std::vector<WallOverlap> deepest(static_cast<std::size_t>(nt));
 
+    if (scratch_.size() < static_cast<std::size_t>(nt))
+        scratch_.resize(static_cast<std::size_t>(nt));
     guarded_ranges(n, nt, [&](Range r, int t) {
+        // Per-thread buffers, kept between steps (no allocation in a step).
+        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
         // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
-        std::vector<ContactBatch> batches(1 + models_.size());
-        std::vector<WallTouch> touches;
-        std::vector<int> touch_wall;
-        std::vector<PairResult> wall_results;  // one per wall contact, in order of detection
-        std::vector<std::uint32_t> wall_first(r.end - r.begin + 1, 0);
+        auto& batches = sc.batches;
+        batches.resize(1 + models_.size());
+        for (auto& b : batches) b.size = 0;
+        auto& touches = sc.touches;
+        auto& touch_wall = sc.touch_wall;
+        auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
+        wall_results.clear();
+        auto& wall_first = sc.wall_first;
+        wall_first.assign(r.end - r.begin + 1, 0);
 
         auto flush = [&](std::size_t k) {
             ContactBatch& b = batches[k];
@@ -588,8 +605,7 @@ void World::contacts() {
     });
 
     // Sum per particle in a fixed order: gravity, walls, pairs as i, pairs as j.
-#pragma omp parallel for num_threads(nt) schedule(static)
-    for (std::size_t a = 0; a < n; ++a) {
+    for_each_index(n, nt, [&](std::size_t a) {
         Vec3 f = gravity / p.inv_mass[a] + wall_force_[a];
         Vec3 tq = wall_torque_[a];
         for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
@@ -605,7 +621,7 @@ void World::contacts() {
         }
         p.force[a] = f;
         p.torque[a] = tq;
-    }
+    });
     deepest_wall_ = {};
     for (const auto& d : deepest)
         if (d.fraction > deepest_wall_.fraction) deepest_wall_ = d;

@@ -15,6 +15,7 @@
 //   7. observe        user stages that read the state (probes, writers)
 // DESIGN.md names a single Integrate stage after Contacts; velocity Verlet needs its
 // first half before the forces are evaluated at the new positions, hence 3 and 6.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contact.hpp"
 #include "core/contact_model.hpp"
 #include "core/neighbour_list.hpp"
 #include "core/particles.hpp"
@@ -96,7 +98,9 @@ class World {
     std::size_t particle_contacts() const { return pp_contacts_; }  // touching pairs, last step
     std::size_t wall_contacts() const { return wall_touches_; }
     const NeighbourList& neighbour_list() const { return nbr_; }
+    // Seconds per stage, estimated from every timing_every-th step.
     const std::array<double, stage_count>& stage_seconds() const { return stage_seconds_; }
+    static constexpr int timing_every = 8;
     // Force the walls exert on particle i in the last step.
     const Vec3& wall_force(std::size_t i) const { return wall_force_[i]; }
     double kinetic_energy() const;  // translational + rotational, J
@@ -151,6 +155,19 @@ class World {
     struct PairResult {
         Vec3 force, torque_i, torque_j;
     };
+    struct ContactScratch {
+        std::vector<ContactBatch> batches;
+        std::vector<WallTouch> touches;
+        std::vector<int> touch_wall;
+        std::vector<PairResult> wall_results;
+        std::vector<std::uint32_t> wall_first;
+    };
+    std::vector<ContactScratch> scratch_;  // one per thread of the contact stage
+    // Threads for a pass over n particles: one for small passes (a team costs
+    // microseconds, a small case's whole step); results never depend on it.
+    int team(std::size_t n) const {
+        return n < 1024 * static_cast<std::size_t>(std::max(threads, 1)) ? 1 : std::max(threads, 1);
+    }
     std::vector<PairResult> pair_result_;      // written for touching pairs only
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     std::vector<SavedHistory> saved_;

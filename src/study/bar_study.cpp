@@ -37,6 +37,27 @@ toml::table* find_named(toml::array& a, const std::string& name) {
     return nullptr;
 }
 
+// Every bed_gauge's ignore list names the variant's bars in place of the template's.
+void replace_in_gauges(toml::node& node, const std::string& bar, const toml::array& names) {
+    if (auto* t = node.as_table()) {
+        for (auto&& [key, value] : *t) {
+            if (key.str() == "bed_gauge" && value.as_table())
+                if (auto* ignore = value.as_table()->get_as<toml::array>("ignore")) {
+                    toml::array out;
+                    for (const auto& n : *ignore)
+                        if (n.value<std::string>() && *n.value<std::string>() != bar)
+                            out.push_back(n);
+                    for (const auto& n : names) out.push_back(n);
+                    *ignore = out;
+                    continue;
+                }
+            replace_in_gauges(value, bar, names);
+        }
+    } else if (auto* a = node.as_array()) {
+        for (auto& v : *a) replace_in_gauges(v, bar, names);
+    }
+}
+
 RegionValue over_seeds(const std::vector<double>& v) {
     RegionValue r;
     std::vector<double> ok;
@@ -159,7 +180,8 @@ BarStudy read_bar_study(const std::string& path) {
                              ": velocity, viscosity and diameter must be positive");
         air->finish();
     }
-    const Case c = load_case(s.case_file, top.words("set"));
+    s.overrides = top.words("set");
+    const Case c = load_case(s.case_file, s.overrides);
     auto doc = std::make_shared<toml::table>(toml::parse(c.resolved, s.case_file));
     s.template_case = doc;
     auto* walls = (*doc)["walls"].as_array();
@@ -248,6 +270,7 @@ std::string variant_case(const BarStudy& s, std::size_t variant, std::uint64_t s
             if (n.value<std::string>() && *n.value<std::string>() != s.bar) solids.push_back(n);
     for (const auto& n : names) solids.push_back(n);
     probe->insert_or_assign("solids", solids);
+    replace_in_gauges(doc, s.bar, names);
     doc["run"].as_table()->insert_or_assign("seed", static_cast<std::int64_t>(seed));
     doc["run"].as_table()->insert_or_assign("threads", static_cast<std::int64_t>(s.threads));
     if (auto* out = doc["output"].as_table()) out->erase("folder");
@@ -260,7 +283,8 @@ std::string variant_case(const BarStudy& s, std::size_t variant, std::uint64_t s
 
 std::vector<VariantRow> analyse_bar_study(const BarStudy& s) {
     std::vector<VariantRow> rows;
-    const Case tmpl = parse_case(variant_case(s, s.reference, s.seeds.front()), s.case_file);
+    // The reference is read over the cells of the template's own bar.
+    const Case tmpl = load_case(s.case_file, s.overrides);
     int up = 0;
     tmpl.run.gravity.cwiseAbs().maxCoeff(&up);
     const BarGeometry template_bars = bar_geometry(tmpl, up);

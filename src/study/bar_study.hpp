@@ -39,6 +39,7 @@ struct BarVariant {
 struct BarStudy {
     std::string file;       // the study file
     std::string case_file;  // absolute
+    std::vector<std::string> overrides;  // set = [...], applied to the template
     std::string out;        // absolute
     std::vector<std::uint64_t> seeds;
     int threads = 1, jobs = 1;
