@@ -31,12 +31,23 @@ add_library(sinterdem_analysis analysis/bed_statistics.cpp analysis/angle_of_rep
 target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusplus::tomlplusplus)
 
 # study/ compares runs of a case with measurements and with each other.
-add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp)
+add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp
+  study/measurements.cpp study/model_study.cpp)
 target_link_libraries(sinterdem_study PUBLIC sinterdem_analysis PRIVATE tomlplusplus::tomlplusplus)
+# The commit the ledger records: the tree's HEAD when cmake configured it.
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE SINTERDEM_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SINTERDEM_COMMIT)
+  set(SINTERDEM_COMMIT unknown)
+endif()
+set_source_files_properties(study/model_study.cpp PROPERTIES COMPILE_DEFINITIONS SINTERDEM_COMMIT="${SINTERDEM_COMMIT}")
 
-add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp app/study_command.cpp)
+add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp app/study_command.cpp
+  app/run_pool.cpp app/model_commands.cpp)
 target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_study sinterdem_io CLI11::CLI11)
 set_target_properties(sinterdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The plots of the study commands are drawn by the tools/ of this tree.
+target_compile_definitions(sinterdem PRIVATE SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(make_geometry ${PROJECT_SOURCE_DIR}/tools/make_geometry.cpp)
 target_link_libraries(make_geometry PRIVATE sinterdem_mesh)

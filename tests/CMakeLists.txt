@@ -13,6 +13,7 @@ add_executable(sinterdem_tests
   study/ergun_test.cpp
   study/porosity_map_test.cpp
   app/bar_study_test.cpp
+  app/model_study_test.cpp
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
   mesh/geometry_test.cpp

@@ -1,5 +1,6 @@
 #pragma once
 // The subcommands of `sinterdem`, each in its own file.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,24 @@ struct StudyOptions {
     bool force = false;  // run every variant again
 };
 
+struct ModelOptions {
+    std::string study_file;
+    std::vector<std::string> model;  // name=value: parameters or candidates switched on
+    std::vector<std::string> with;   // calibrate: candidates added as parameters
+};
+
+struct SynthOptions {
+    std::string study_file, out;
+    std::vector<std::string> hidden;  // key=value overrides: the effect the model lacks
+    double noise = 0;
+    std::uint64_t seed = 1;
+};
+
 int run_command(const RunOptions& options);
+int compare_command(const ModelOptions& options);
+int diagnose_command(const ModelOptions& options);
+int calibrate_command(const ModelOptions& options);
+int synth_command(const SynthOptions& options);
 int study_command(const StudyOptions& options);
 int effects_command();
 

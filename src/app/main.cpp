@@ -35,6 +35,27 @@ int main(int argc, char** argv) {
     study_cmd->add_option("study", study.study_file, "the study file (TOML)")->required();
     study_cmd->add_flag("--force", study.force, "run every variant again");
 
+    ModelOptions model;
+    auto* compare_cmd =
+        app.add_subcommand("compare", "run the model at every measurement and compare");
+    auto* diagnose_cmd = app.add_subcommand(
+        "diagnose", "rank candidate effects by how much of the residual each explains");
+    auto* calibrate_cmd = app.add_subcommand("calibrate", "fit the parameters (and added effects)");
+    for (auto* c : {compare_cmd, diagnose_cmd, calibrate_cmd})
+        c->add_option("study", model.study_file, "the model study file (TOML)")->required();
+    for (auto* c : {compare_cmd, diagnose_cmd})
+        c->add_option("--model", model.model, "name=value: a parameter or a candidate switched on");
+    calibrate_cmd->add_option("--with", model.with, "a candidate effect to add and fit");
+    SynthOptions synth;
+    auto* synth_cmd =
+        app.add_subcommand("synth", "make synthetic measurements with a hidden effect");
+    synth_cmd->add_option("study", synth.study_file, "the model study file (TOML)")->required();
+    synth_cmd->add_option("--hidden", synth.hidden, "key=value: the effect the model lacks")
+        ->required();
+    synth_cmd->add_option("--noise", synth.noise, "standard deviation of the added noise");
+    synth_cmd->add_option("--seed", synth.seed, "seed of the noise");
+    synth_cmd->add_option("--out", synth.out, "the measurements file to write")->required();
+
     auto* effects_cmd =
         app.add_subcommand("effects", "list the contact effects and their parameters");
 
@@ -47,6 +68,10 @@ int main(int argc, char** argv) {
         if (*run_cmd) return run_command(run);
         if (*effects_cmd) return effects_command();
         if (*study_cmd) return study_command(study);
+        if (*compare_cmd) return compare_command(model);
+        if (*diagnose_cmd) return diagnose_command(model);
+        if (*calibrate_cmd) return calibrate_command(model);
+        if (*synth_cmd) return synth_command(synth);
     } catch (const InputError& e) {
         std::fprintf(stderr, "sinterdem: %s\n", e.what());
         return 2;

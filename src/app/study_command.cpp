@@ -8,25 +8,18 @@
 // cells, the gain over the run without a bar (seed by seed), the Ergun pressure
 // drop along the bars and the air flow at the reference's pressure drop, each
 // with its standard error over the seeds.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
+#include <algorithm>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include "app/commands.hpp"
+#include "app/run_pool.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "study/bar_study.hpp"
-
-extern char** environ;
 
 namespace sinterdem {
 namespace {
@@ -38,33 +31,6 @@ std::string read_text(const std::string& path) {
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
-}
-
-struct Job {
-    std::size_t variant;
-    std::uint64_t seed;
-    std::string dir;
-};
-
-pid_t start(const Job& job) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    const std::string log = job.dir + "/run.log";
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const std::string self = fs::read_symlink("/proc/self/exe").string();
-    const std::string case_file = job.dir + "/case.toml";
-    std::vector<std::string> args = {self,    "run",     case_file, "--out",
-                                     job.dir, "--force", "--quiet"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    // /proc/self/exe, not its target: the same binary even if a rebuild replaced the file.
-    const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error(job.dir + ": cannot start sinterdem run");
-    return pid;
 }
 
 std::string cell(const RegionValue& r, int digits) {
@@ -81,52 +47,33 @@ std::string cell(const RegionValue& r, int digits) {
 
 int study_command(const StudyOptions& o) {
     const BarStudy s = read_bar_study(o.study_file);
-    std::deque<Job> todo;
+    std::vector<PoolJob> todo;
     int skipped = 0;
     for (std::size_t v = 0; v < s.variants.size(); ++v)
         for (std::uint64_t seed : s.seeds) {
-            Job job{v, seed, run_folder(s, v, seed)};
+            const std::string dir = run_folder(s, v, seed);
             const std::string text = variant_case(s, v, seed);
-            const std::string case_file = job.dir + "/case.toml";
-            if (!o.force && fs::exists(job.dir + "/particles.csv") &&
-                read_text(case_file) == text) {
+            const std::string case_file = dir + "/case.toml";
+            if (!o.force && fs::exists(dir + "/particles.csv") && read_text(case_file) == text) {
                 ++skipped;
                 continue;
             }
             std::error_code ec;
-            fs::create_directories(job.dir, ec);
-            if (ec) throw InputError(job.dir + ": cannot create the folder (" + ec.message() + ")");
-            fs::remove(job.dir + "/particles.csv", ec);
+            fs::create_directories(dir, ec);
+            if (ec) throw InputError(dir + ": cannot create the folder (" + ec.message() + ")");
+            fs::remove(dir + "/particles.csv", ec);
             write_file_atomically(case_file, text);
-            todo.push_back(job);
+            todo.push_back({dir,
+                            {"run", case_file, "--out", dir, "--force", "--quiet"},
+                            s.variants[v].name + " seed " + std::to_string(seed)});
         }
     std::printf(
         "sinterdem study %s\n  %zu variants x %zu seeds: %zu runs to do, %d done before, "
         "%d at once\n",
         o.study_file.c_str(), s.variants.size(), s.seeds.size(), todo.size(), skipped, s.jobs);
     std::fflush(stdout);
-    const auto t0 = std::chrono::steady_clock::now();
-    std::map<pid_t, Job> running;
-    int failed = 0;
-    while (!todo.empty() || !running.empty()) {
-        while (!todo.empty() && static_cast<int>(running.size()) < s.jobs) {
-            running[start(todo.front())] = todo.front();
-            todo.pop_front();
-        }
-        int status = 0;
-        const pid_t pid = wait(&status);
-        if (pid < 0) break;
-        const Job job = running.at(pid);
-        running.erase(pid);
-        const double t =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        if (!ok) ++failed;
-        std::printf("  %-20s seed %-3llu %s after %.0f s%s\n", s.variants[job.variant].name.c_str(),
-                    static_cast<unsigned long long>(job.seed), ok ? "done" : "FAILED", t,
-                    ok ? "" : (" (see " + job.dir + "/run.log)").c_str());
-        std::fflush(stdout);
-    }
+    const auto ok = run_pool(todo, s.jobs, false);
+    const int failed = static_cast<int>(std::count(ok.begin(), ok.end(), false));
     const auto rows = analyse_bar_study(s);
     write_file_atomically(s.out + "/study.csv", study_table_csv(rows));
     std::printf("\n  %-18s %5s %9s %13s %13s %13s %13s %13s %9s\n", "variant", "bars", "area mm2",

@@ -37,10 +37,10 @@ struct BarVariant {
 };
 
 struct BarStudy {
-    std::string file;       // the study file
-    std::string case_file;  // absolute
+    std::string file;                    // the study file
+    std::string case_file;               // absolute
     std::vector<std::string> overrides;  // set = [...], applied to the template
-    std::string out;        // absolute
+    std::string out;                     // absolute
     std::vector<std::uint64_t> seeds;
     int threads = 1, jobs = 1;
     std::string bar, probe;

@@ -1,0 +1,605 @@
+#include "study/model_study.hpp"
+
+#include <toml++/toml.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "case/case.hpp"
+#include "case/table_reader.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+#ifndef SINTERDEM_COMMIT
+#define SINTERDEM_COMMIT "unknown"
+#endif
+
+namespace sinterdem {
+namespace fs = std::filesystem;
+namespace {
+
+std::string beside(const std::string& file, const std::string& relative) {
+    const fs::path p(relative);
+    return fs::absolute(p.is_absolute() ? p : fs::path(file).parent_path() / p)
+        .lexically_normal()
+        .string();
+}
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string hex_hash(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+std::string quantity_text(double v, const std::string& unit) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    if (unit.empty()) return buf;
+    std::string q = "\"";
+    q.append(buf).append(" ").append(unit).append("\"");
+    return q;
+}
+
+// key and unit of a model entry, a parameter's or a candidate's.
+std::pair<std::string, std::string> key_of(const ModelStudy& s, const std::string& name) {
+    for (const auto& p : s.parameters)
+        if (p.name == name) return {p.key, p.unit};
+    for (const auto& c : s.candidates)
+        if (c.name == name) return {c.key, c.unit};
+    throw InputError(s.file + ": no parameter or candidate named \"" + name + "\"");
+}
+
+// The value of one run: the last row's column of the observable's probe.
+double run_value(const std::string& dir, const ObservableSpec& o) {
+    if (!fs::exists(dir + "/particles.csv")) return NAN;
+    std::ifstream in(dir + "/probe_" + o.probe + ".csv");
+    std::string header, line, last;
+    if (!std::getline(in, header)) return NAN;
+    while (std::getline(in, line))
+        if (!line.empty()) last = line;
+    std::vector<std::string> names, cells;
+    for (auto* v : {&names, &cells}) {
+        std::stringstream ss(v == &names ? header : last);
+        for (std::string c; std::getline(ss, c, ',');) v->push_back(c);
+    }
+    for (std::size_t k = 0; k < names.size() && k < cells.size(); ++k)
+        if (names[k] == o.column) {
+            try {
+                return std::stod(cells[k]) * o.scale;
+            } catch (const std::exception&) {
+                return NAN;
+            }
+        }
+    return NAN;
+}
+
+std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& row, const Model& m,
+                                       std::uint64_t seed) {
+    std::vector<std::string> o = s.set;
+    for (const auto& c : s.conditions)
+        for (const auto& key : c.keys) {
+            const std::string& v = row.conditions.at(c.column);
+            std::string value = v;
+            if (!c.unit.empty())
+                value = std::string("\"").append(v).append(" ").append(c.unit).append("\"");
+            o.push_back(key + "=" + value);
+        }
+    for (const auto& [name, value] : m) {
+        const auto [key, unit] = key_of(s, name);
+        o.push_back(key + "=" + quantity_text(value, unit));
+    }
+    o.push_back("run.seed=" + std::to_string(seed));
+    o.push_back("run.threads=" + std::to_string(s.threads));
+    return o;
+}
+
+const ObservableSpec& observable(const ModelStudy& s, const Measurement& row) {
+    for (const auto& o : s.observables)
+        if (o.name == row.observable) return o;
+    throw InputError(s.measurements.file + ":" + std::to_string(row.line) +
+                     ": unknown observable \"" + row.observable + "\"");
+}
+
+double sigma_of(const Measurement& m, const RowResult& r) {
+    const double sim = r.runs > 1 ? r.sd * r.sd / r.runs : 0;
+    return std::sqrt(m.uncertainty * m.uncertainty + sim);
+}
+
+// Log-log slope of |y| against the first condition, when all y share a sign.
+double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
+                    const std::vector<double>& y) {
+    if (s.conditions.empty() || rows.size() < 2) return NAN;
+    std::vector<double> lx, ly;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        double x = 0;
+        try {
+            x = std::stod(s.measurements.rows[static_cast<std::size_t>(rows[k])].conditions.at(
+                s.conditions.front().column));
+        } catch (const std::exception&) {
+            return NAN;
+        }
+        if (!(x > 0) || y[k] == 0 || (y[k] > 0) != (y[0] > 0)) return NAN;
+        lx.push_back(std::log(x));
+        ly.push_back(std::log(std::abs(y[k])));
+    }
+    double mx = 0, my = 0;
+    const auto count = static_cast<double>(lx.size());
+    for (std::size_t k = 0; k < lx.size(); ++k) mx += lx[k] / count, my += ly[k] / count;
+    double sxy = 0, sxx = 0;
+    for (std::size_t k = 0; k < lx.size(); ++k)
+        sxy += (lx[k] - mx) * (ly[k] - my), sxx += (lx[k] - mx) * (lx[k] - mx);
+    return sxx > 0 ? sxy / sxx : NAN;
+}
+
+}  // namespace
+
+ModelStudy read_model_study(const std::string& path, const std::string& measurements) {
+    toml::table root;
+    try {
+        root = toml::parse_file(path);
+    } catch (const toml::parse_error& err) {
+        throw InputError(path + ":" + std::to_string(err.source().begin.line) + ": " +
+                         std::string(err.description()));
+    }
+    ModelStudy s;
+    s.file = path;
+    const TableReader top(root, "", path);
+    s.case_file = beside(path, top.word("case"));
+    s.out = beside(path, top.word("out", "study"));
+    const std::string mfile =
+        measurements.empty() ? beside(path, top.word("measurements")) : measurements;
+    if (!measurements.empty()) top.mark("measurements");
+    s.jobs = static_cast<int>(top.integer("jobs", 1));
+    s.threads = static_cast<int>(top.integer("threads", 1));
+    if (s.jobs < 1 || s.threads < 1) throw InputError(top.where("jobs") + ": must be >= 1");
+    s.set = top.words("set");
+    for (const char* list : {"seeds", "hold_out"}) {
+        if (const auto* a = root[list].as_array()) {
+            for (const auto& n : *a) {
+                if (!n.is_integer() || *n.value<std::int64_t>() < 0)
+                    throw InputError(top.where(list) + ": whole numbers >= 0");
+                if (std::string(list) == "seeds")
+                    s.seeds.push_back(static_cast<std::uint64_t>(*n.value<std::int64_t>()));
+                else
+                    s.hold_out.push_back(static_cast<int>(*n.value<std::int64_t>()));
+            }
+        }
+        top.mark(list);
+    }
+    if (s.seeds.empty()) s.seeds = {1};
+    if (auto conditions = top.table("conditions"))
+        for (const auto& column : conditions->keys()) {
+            const auto c = conditions->table(column);
+            if (!c) throw InputError(conditions->where(column) + ": a table { keys, unit }");
+            ConditionSpec spec{column, c->words("keys"), c->word("unit", "")};
+            if (spec.keys.empty())
+                throw InputError(c->where("keys") + ": condition " + column +
+                                 " needs the case keys it sets");
+            c->finish();
+            s.conditions.push_back(spec);
+        }
+    if (auto observables = top.table("observables"))
+        for (const auto& name : observables->keys()) {
+            const auto o = observables->table(name);
+            if (!o) throw InputError(observables->where(name) + ": a table { probe, column }");
+            ObservableSpec spec{name, o->word("probe"), o->word("column"),
+                                o->quantity("scale", dim::none, 1.0)};
+            o->finish();
+            s.observables.push_back(spec);
+        }
+    for (const auto& p : top.tables("parameters")) {
+        ParameterSpec spec{p.word("name"), p.word("key"), p.word("unit", ""), 0, 0, 0, 0};
+        spec.value = p.quantity("value", dim::none);
+        spec.min = p.quantity("min", dim::none);
+        spec.max = p.quantity("max", dim::none);
+        spec.step = p.quantity("step", dim::none, 0.05 * (spec.max - spec.min));
+        if (!(spec.min <= spec.value && spec.value <= spec.max && spec.step > 0))
+            throw InputError(p.where("value") + ": parameter " + spec.name +
+                             ": needs min <= value <= max and a positive step");
+        p.finish();
+        s.parameters.push_back(spec);
+    }
+    for (const auto& c : top.tables("candidates")) {
+        CandidateSpec spec{c.word("name"), c.word("key"), c.word("unit", ""), {}};
+        if (const auto* a = root["candidates"][s.candidates.size()]["strengths"].as_array())
+            for (const auto& n : *a)
+                if (auto v = n.value<double>()) spec.strengths.push_back(*v);
+        c.mark("strengths");
+        if (spec.strengths.empty())
+            throw InputError(c.where("strengths") + ": candidate " + spec.name +
+                             ": strengths = [..], the values to try it at");
+        c.finish();
+        s.candidates.push_back(spec);
+    }
+    top.finish();
+
+    s.measurements = read_measurements(mfile);
+    for (const auto& col : s.measurements.condition_columns)
+        if (std::none_of(s.conditions.begin(), s.conditions.end(),
+                         [&](const ConditionSpec& c) { return c.column == col; }))
+            throw InputError(mfile + ": the condition column \"" + col +
+                             "\" has no case key: add [conditions." + col + "] keys = [...] to " +
+                             path);
+    for (const auto& c : s.conditions)
+        if (std::find(s.measurements.condition_columns.begin(),
+                      s.measurements.condition_columns.end(),
+                      c.column) == s.measurements.condition_columns.end())
+            throw InputError(path + ": [conditions." + c.column + "] is not a column of " + mfile);
+    for (const auto& row : s.measurements.rows) {
+        std::vector<std::string> known;
+        for (const auto& o : s.observables) known.push_back(o.name);
+        if (std::find(known.begin(), known.end(), row.observable) == known.end())
+            throw InputError(mfile + ":" + std::to_string(row.line) + ": unknown observable \"" +
+                             row.observable + "\" (the study defines: " +
+                             (known.empty() ? std::string("none") : known.front()) +
+                             (known.size() > 1 ? ", ..." : "") + ")");
+    }
+    // The template with every row's conditions must be a valid case.
+    for (const auto& row : s.measurements.rows) {
+        try {
+            load_case(s.case_file, run_overrides(s, row, working_model(s), s.seeds.front()));
+        } catch (const InputError& e) {
+            throw InputError(mfile + ":" + std::to_string(row.line) + ": " + e.what());
+        }
+    }
+    return s;
+}
+
+Model working_model(const ModelStudy& s) {
+    Model m;
+    for (const auto& p : s.parameters) m[p.name] = p.value;
+    return m;
+}
+
+std::string model_text(const ModelStudy& s, const Model& m) {
+    std::ostringstream out;
+    bool first = true;
+    for (const auto& [name, value] : m) {
+        out << (first ? "" : "; ") << name << " = " << value;
+        const auto unit = key_of(s, name).second;
+        if (!unit.empty()) out << " " << unit;
+        first = false;
+    }
+    return first ? "the template as it is" : out.str();
+}
+
+std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Executor& run) {
+    std::vector<RunRequest> todo;
+    std::vector<std::vector<std::string>> dirs(s.measurements.rows.size());
+    for (std::size_t r = 0; r < s.measurements.rows.size(); ++r)
+        for (std::uint64_t seed : s.seeds) {
+            RunRequest q;
+            q.overrides = run_overrides(s, s.measurements.rows[r], m, seed);
+            std::string joined;
+            for (const auto& o : q.overrides) joined += o + "\n";
+            q.dir = s.out + "/runs/" + hex_hash(s.case_file + "\n" + joined);
+            dirs[r].push_back(q.dir);
+            const bool done = fs::exists(q.dir + "/particles.csv") &&
+                              read_text(q.dir + "/overrides.txt") == joined;
+            const bool failed_before =
+                fs::exists(q.dir + "/failed") && read_text(q.dir + "/overrides.txt") == joined;
+            if (!done && !failed_before) todo.push_back(q);
+        }
+    // The same run may serve several rows (equal conditions): run it once.
+    std::sort(todo.begin(), todo.end(),
+              [](const RunRequest& a, const RunRequest& b) { return a.dir < b.dir; });
+    todo.erase(std::unique(todo.begin(), todo.end(),
+                           [](const RunRequest& a, const RunRequest& b) { return a.dir == b.dir; }),
+               todo.end());
+    if (!todo.empty()) run(todo);
+    std::vector<RowResult> out;
+    for (std::size_t r = 0; r < s.measurements.rows.size(); ++r) {
+        const ObservableSpec& o = observable(s, s.measurements.rows[r]);
+        std::vector<double> v;
+        RowResult res;
+        for (const auto& d : dirs[r]) {
+            const double x = run_value(d, o);
+            if (std::isfinite(x))
+                v.push_back(x);
+            else
+                ++res.failed;
+        }
+        res.runs = static_cast<int>(v.size());
+        if (!v.empty()) {
+            for (double x : v) res.mean += x / static_cast<double>(v.size());
+            double ss = 0;
+            for (double x : v) ss += (x - res.mean) * (x - res.mean);
+            res.sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0;
+        } else {
+            res.mean = NAN;
+        }
+        out.push_back(res);
+    }
+    return out;
+}
+
+Comparison compare(const ModelStudy& s, const std::vector<RowResult>& model) {
+    Comparison c;
+    c.model = model;
+    for (std::size_t r = 0; r < model.size(); ++r) {
+        const Measurement& m = s.measurements.rows[r];
+        const double res = m.value - model[r].mean;
+        const double z = res / sigma_of(m, model[r]);
+        const bool held =
+            std::find(s.hold_out.begin(), s.hold_out.end(), m.line) != s.hold_out.end();
+        c.residual.push_back(res);
+        c.z.push_back(z);
+        c.fitted.push_back(!held && model[r].runs > 0 && std::isfinite(z));
+        if (c.fitted.back()) {
+            c.chi2 += z * z;
+            ++c.rows;
+        }
+    }
+    return c;
+}
+
+Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) {
+    if (s.candidates.empty()) throw InputError(s.file + ": no [[candidates]] to diagnose");
+    const auto y0 = evaluate(s, base, run);
+    const Comparison c0 = compare(s, y0);
+    std::vector<int> rows;
+    for (std::size_t r = 0; r < y0.size(); ++r)
+        if (c0.fitted[r]) rows.push_back(static_cast<int>(r));
+    const auto n = static_cast<Eigen::Index>(rows.size());
+    if (n == 0) throw InputError(s.file + ": no measurement row has a model value to diagnose");
+    Eigen::VectorXd z(n), sigma(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
+        z[k] = c0.z[r];
+        sigma[k] = sigma_of(s.measurements.rows[r], y0[r]);
+    }
+    // The calibrated parameters may absorb part of the residual: project their
+    // directions (forward differences) out of the residual and the fingerprints.
+    Eigen::MatrixXd jp(n, static_cast<Eigen::Index>(s.parameters.size()));
+    for (std::size_t p = 0; p < s.parameters.size(); ++p) {
+        Model m = base;
+        const auto& spec = s.parameters[p];
+        const double h = m[spec.name] + spec.step <= spec.max ? spec.step : -spec.step;
+        m[spec.name] += h;
+        const auto y = evaluate(s, m, run);
+        for (Eigen::Index k = 0; k < n; ++k) {
+            const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
+            jp(k, static_cast<Eigen::Index>(p)) = (y[r].mean - y0[r].mean) / h / sigma[k];
+        }
+    }
+    auto project = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+        if (jp.cols() == 0) return v;
+        return v - jp * (jp.transpose() * jp).ldlt().solve(jp.transpose() * v);
+    };
+    const Eigen::VectorXd r_perp = project(z);
+    Diagnosis d;
+    d.chi2 = c0.chi2;
+    {
+        std::vector<double> res;
+        for (int r : rows) res.push_back(c0.residual[static_cast<std::size_t>(r)]);
+        d.residual_slope = loglog_slope(s, rows, res);
+    }
+    for (const auto& cand : s.candidates) {
+        Diagnosis::Candidate out;
+        out.name = cand.name;
+        out.zero = true;
+        double best = 0;
+        for (double strength : cand.strengths) {
+            Model m = base;
+            m[cand.name] = strength;
+            const auto y = evaluate(s, m, run);
+            out.runs += static_cast<int>(s.measurements.rows.size() * s.seeds.size());
+            std::vector<double> fp(y.size(), NAN), raw;
+            Eigen::VectorXd f(n);
+            for (Eigen::Index k = 0; k < n; ++k) {
+                const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
+                fp[r] = y[r].mean - y0[r].mean;
+                raw.push_back(fp[r]);
+                f[k] = std::isfinite(fp[r]) ? fp[r] / sigma[k] : 0.0;
+            }
+            out.fingerprint.push_back(fp);
+            // Below one standard uncertainty everywhere: this strength changes nothing.
+            if (f.cwiseAbs().maxCoeff() < 1) continue;
+            out.zero = false;
+            const Eigen::VectorXd f_perp = project(f);
+            const double ff = f_perp.squaredNorm();
+            if (!(ff > 0)) continue;
+            const double a = std::max(0.0, f_perp.dot(r_perp) / ff);  // an effect adds, not removes
+            const double drop = a * f_perp.dot(r_perp) * 2 - a * a * ff;
+            if (drop > best) {
+                best = drop;
+                out.strength = a * strength;
+                out.slope = loglog_slope(s, rows, raw);
+            }
+        }
+        out.chi2_drop = best;
+        out.fraction = d.chi2 > 0 ? best / d.chi2 : 0;
+        d.ranked.push_back(out);
+    }
+    std::stable_sort(d.ranked.begin(), d.ranked.end(),
+                     [](const auto& a, const auto& b) { return a.chi2_drop > b.chi2_drop; });
+    std::ostringstream text;
+    text.precision(3);
+    const auto& top = d.ranked.front();
+    if (top.chi2_drop <= 0) {
+        text << "No candidate explains the residual (chi2 = " << d.chi2 << " over " << n
+             << " rows): the missing effect is none of those tried.";
+    } else {
+        text << top.name << " is most likely missing: switched on at about " << top.strength;
+        const auto unit = key_of(s, top.name).second;
+        if (!unit.empty()) text << " " << unit;
+        text << " it explains " << 100 * top.fraction << "% of the misfit (chi2 " << d.chi2
+             << " -> " << d.chi2 - top.chi2_drop << " over " << n << " rows)";
+        if (d.ranked.size() > 1)
+            text << "; next is " << d.ranked[1].name << " (" << 100 * d.ranked[1].fraction << "%)";
+        text << ".";
+        if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) && !s.conditions.empty())
+            text << " The residual grows as " << s.conditions.front().column << "^"
+                 << d.residual_slope << ", and " << top.name << "'s effect as "
+                 << s.conditions.front().column << "^" << top.slope << ".";
+    }
+    for (const auto& c : d.ranked)
+        if (c.zero)
+            text << " " << c.name << " changes nothing measurable here (its fingerprint is below "
+                 << "the uncertainty at every row): try larger strengths, or drop it.";
+    d.sentence = text.str();
+    return d;
+}
+
+Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
+                      const Executor& run, const std::function<void(const std::string&)>& print) {
+    std::vector<ParameterSpec> ps = s.parameters;
+    for (const auto& name : with) {
+        const auto it = std::find_if(s.candidates.begin(), s.candidates.end(),
+                                     [&](const CandidateSpec& c) { return c.name == name; });
+        if (it == s.candidates.end())
+            throw InputError(s.file + ": --with " + name + ": no candidate of that name");
+        const double top = *std::max_element(it->strengths.begin(), it->strengths.end());
+        ParameterSpec p{it->name, it->key, it->unit, 0, 0, 0, 0};
+        p.value = 0.5 * top;
+        p.min = 0;
+        p.max = 2 * top;
+        p.step = 0.1 * top;
+        ps.push_back(p);
+    }
+    if (ps.empty())
+        throw InputError(s.file + ": nothing to calibrate (no [[parameters]], no --with)");
+    Calibration out;
+    for (const auto& p : ps) out.names.push_back(p.name);
+    const auto np = static_cast<Eigen::Index>(ps.size());
+    Eigen::VectorXd theta(np);
+    for (Eigen::Index i = 0; i < np; ++i) theta[i] = ps[static_cast<std::size_t>(i)].value;
+    auto model_at = [&](const Eigen::VectorXd& t) {
+        Model m = working_model(s);
+        for (Eigen::Index i = 0; i < np; ++i) m[ps[static_cast<std::size_t>(i)].name] = t[i];
+        return m;
+    };
+    auto residuals = [&](const Eigen::VectorXd& t, Comparison& c) {
+        c = compare(s, evaluate(s, model_at(t), run));
+        out.runs += static_cast<int>(s.measurements.rows.size() * s.seeds.size());
+        std::vector<double> z;
+        for (std::size_t r = 0; r < c.z.size(); ++r)
+            if (c.fitted[r]) z.push_back(c.z[r]);
+        return Eigen::Map<Eigen::VectorXd>(z.data(), static_cast<Eigen::Index>(z.size())).eval();
+    };
+    Comparison c;
+    Eigen::VectorXd z = residuals(theta, c);
+    out.dof = c.rows - static_cast<int>(np);
+    if (out.dof <= 0)
+        throw InputError(s.measurements.file + ": " + std::to_string(c.rows) +
+                         " measurements in the fit for " + std::to_string(np) +
+                         " parameters: the fit needs more measurements than parameters");
+    double chi2 = z.squaredNorm();
+    // Before: the working model, without the effects added to it.
+    out.chi2_dof_before = compare(s, evaluate(s, working_model(s), run)).chi2 / out.dof;
+    double lambda = 1e-2;
+    Eigen::MatrixXd jac(z.size(), np);
+    auto log_line = [&](int it) {
+        std::ostringstream l;
+        l.precision(4);
+        l << "iteration " << it << ":";
+        for (Eigen::Index i = 0; i < np; ++i)
+            l << " " << ps[static_cast<std::size_t>(i)].name << " = " << theta[i];
+        l << ", chi2/dof = " << chi2 / out.dof;
+        out.log.push_back(l.str());
+        out.path.emplace_back(theta.data(), theta.data() + np);
+        out.chi2_path.push_back(chi2);
+        print(l.str());
+    };
+    log_line(0);
+    auto jacobian = [&] {
+        for (Eigen::Index i = 0; i < np; ++i) {
+            const auto& p = ps[static_cast<std::size_t>(i)];
+            Eigen::VectorXd t = theta;
+            const double h = t[i] + p.step <= p.max ? p.step : -p.step;
+            t[i] += h;
+            Comparison ci;
+            const Eigen::VectorXd zi = residuals(t, ci);
+            if (zi.size() != z.size())
+                throw InputError(s.file + ": runs failed during the fit (see out/runs/*/run.log)");
+            jac.col(i) = -(zi - z) / h;  // d(model)/d(theta) in units of sigma
+        }
+    };
+    for (int it = 1; it <= 8; ++it) {
+        jacobian();
+        const Eigen::MatrixXd a = jac.transpose() * jac;
+        const Eigen::VectorXd g = jac.transpose() * z;
+        bool accepted = false;
+        Eigen::VectorXd delta;
+        for (int tries = 0; tries < 6 && !accepted; ++tries) {
+            Eigen::MatrixXd damped = a;
+            damped.diagonal() += lambda * a.diagonal().cwiseMax(1e-12);
+            delta = damped.ldlt().solve(g);
+            Eigen::VectorXd t = theta + delta;
+            for (Eigen::Index i = 0; i < np; ++i)
+                t[i] = std::clamp(t[i], ps[static_cast<std::size_t>(i)].min,
+                                  ps[static_cast<std::size_t>(i)].max);
+            Comparison ct;
+            const Eigen::VectorXd zt = residuals(t, ct);
+            if (zt.size() == z.size() && zt.squaredNorm() < chi2) {
+                delta = t - theta;
+                theta = t;
+                z = zt;
+                chi2 = zt.squaredNorm();
+                lambda = std::max(1e-4, lambda / 3);
+                accepted = true;
+            } else {
+                lambda *= 4;
+            }
+        }
+        if (!accepted) break;
+        log_line(it);
+        bool small = true;
+        for (Eigen::Index i = 0; i < np; ++i)
+            small = small && std::abs(delta[i]) < 0.1 * ps[static_cast<std::size_t>(i)].step;
+        if (small) break;
+    }
+    jacobian();
+    const Eigen::MatrixXd cov = (jac.transpose() * jac).inverse();
+    for (Eigen::Index i = 0; i < np; ++i) {
+        out.value.push_back(theta[i]);
+        out.sigma.push_back(std::sqrt(std::max(0.0, cov(i, i))));
+    }
+    out.chi2_dof_after = chi2 / out.dof;
+    // The rows held out of the fit, at the fitted values.
+    const Comparison final = compare(s, evaluate(s, model_at(theta), run));
+    double held = 0;
+    for (std::size_t r = 0; r < final.z.size(); ++r) {
+        const int line = s.measurements.rows[r].line;
+        if (std::find(s.hold_out.begin(), s.hold_out.end(), line) == s.hold_out.end()) continue;
+        if (!std::isfinite(final.z[r])) continue;
+        held += final.z[r] * final.z[r];
+        ++out.held_out_rows;
+    }
+    if (out.held_out_rows > 0) out.held_out_chi2_per_row = held / out.held_out_rows;
+    return out;
+}
+
+void append_ledger(const ModelStudy& s, const std::string& command, const Model& m, double chi2,
+                   int dof) {
+    const std::string path = s.out + "/ledger.csv";
+    std::string text =
+        fs::exists(path) ? read_text(path) : "time,command,model,chi2_dof,rows,commit\n";
+    const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    std::string model = model_text(s, m);
+    std::replace(model.begin(), model.end(), ',', ';');
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%d,%s\n", when, command.c_str(), model.c_str(),
+                  dof > 0 ? chi2 / dof : NAN, dof, SINTERDEM_COMMIT);
+    fs::create_directories(s.out);
+    write_file_atomically(path, text + line);
+}
+
+}  // namespace sinterdem

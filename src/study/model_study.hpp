@@ -1,0 +1,132 @@
+#pragma once
+// The model held against measurements (DESIGN.md section 8): a case template,
+// measurements at conditions, the observables that answer them, the parameters
+// that may be calibrated and the candidate effects that may be missing.
+//
+// The study file (TOML), paths relative to it:
+//   case = "../rolling/rolling.toml"     measurements = "measured.csv"
+//   out = "study"   seeds = [1, 2]   jobs = 2   threads = 1
+//   set = ["run.duration=\"2 s\""]    overrides of the template for every run
+//   hold_out = [7]                     measurement lines kept out of the fit
+//   [conditions.diameter_mm]  keys = ["insertions.0.sizes.0.diameter"], unit = "mm"
+//   [observables.runout_m]    probe = "runout", column = "x_m", scale = 1
+//   [[parameters]]  name, key, unit, value, min, max, step (calibrated)
+//   [[candidates]]  name, key, unit, strengths = [..] (diagnosed; off: the key
+//                   as the template has it, or absent)
+// Every run is the template with --set overrides (the conditions of a row, the
+// parameters, the effects switched on, the seed), kept in out/runs/<hash>/, so
+// a run is done once and every command after reuses it.
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "study/measurements.hpp"
+
+namespace sinterdem {
+
+struct ConditionSpec {
+    std::string column;
+    std::vector<std::string> keys;
+    std::string unit;  // appended to the value ("4" -> "4 mm"); empty: as written
+};
+
+struct ObservableSpec {
+    std::string name, probe, column;
+    double scale = 1;  // probe value x scale = the measurement's units
+};
+
+struct ParameterSpec {
+    std::string name, key, unit;
+    double value = 0, min = 0, max = 0, step = 0;
+};
+
+struct CandidateSpec {
+    std::string name, key, unit;
+    std::vector<double> strengths;
+};
+
+struct ModelStudy {
+    std::string file, case_file, out;
+    std::vector<std::uint64_t> seeds;
+    int jobs = 1, threads = 1;
+    std::vector<std::string> set;
+    MeasurementTable measurements;
+    std::vector<int> hold_out;  // measurement lines
+    std::vector<ConditionSpec> conditions;
+    std::vector<ObservableSpec> observables;
+    std::vector<ParameterSpec> parameters;
+    std::vector<CandidateSpec> candidates;
+};
+
+// Throws InputError with the file, line and key; `measurements` replaces the
+// study's file when not empty.
+ModelStudy read_model_study(const std::string& path, const std::string& measurements = "");
+
+// A model: parameter values and the strengths of effects switched on, by name
+// (a parameter's or a candidate's); what is not named is as the template has it.
+using Model = std::map<std::string, double>;
+Model working_model(const ModelStudy& s);  // the parameters at their values
+
+struct RunRequest {
+    std::string dir;
+    std::vector<std::string> overrides;  // --set values
+};
+// Runs what is not done yet (`sinterdem run` for each; see app/run_pool).
+using Executor = std::function<void(const std::vector<RunRequest>&)>;
+
+struct RowResult {
+    double mean = 0, sd = 0;  // over the seeds that gave a number
+    int runs = 0, failed = 0;
+};
+// The model's answer to every measurement row, running what is missing.
+std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Executor& run);
+std::string model_text(const ModelStudy& s, const Model& m);  // "adhesion = 0.7 mN, ..."
+
+struct Comparison {
+    std::vector<RowResult> model;
+    std::vector<double> residual, z;  // measured - model; z with both uncertainties
+    std::vector<bool> fitted;         // false for held-out and failed rows
+    double chi2 = 0;
+    int rows = 0;  // rows in chi2
+};
+Comparison compare(const ModelStudy& s, const std::vector<RowResult>& model);
+
+struct Diagnosis {
+    struct Candidate {
+        std::string name;
+        double strength = 0;  // that explains most, along its fingerprint
+        double chi2_drop = 0, fraction = 0;
+        double slope = NAN;  // log-log slope of its fingerprint over the first condition
+        bool zero = false;   // its fingerprint is below the noise everywhere
+        std::vector<std::vector<double>> fingerprint;  // per strength, per row
+        int runs = 0;
+    };
+    std::vector<Candidate> ranked;  // most explaining first
+    double chi2 = 0, residual_slope = NAN;
+    std::string sentence;
+};
+Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run);
+
+struct Calibration {
+    std::vector<std::string> names;
+    std::vector<std::vector<double>> path;  // values at each accepted iteration
+    std::vector<double> chi2_path;
+    std::vector<double> value, sigma;
+    double chi2_dof_before = 0, chi2_dof_after = 0, held_out_chi2_per_row = NAN;
+    int dof = 0, held_out_rows = 0, runs = 0;
+    std::vector<std::string> log;  // one line per iteration
+};
+// Levenberg-Marquardt on forward differences with common random numbers (the
+// same seeds at every point), within the parameters' bounds. `with` names
+// candidates to add as parameters (start: their middle strength).
+Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
+                      const Executor& run, const std::function<void(const std::string&)>& print);
+
+// Appends a row to out/ledger.csv: time, command, model, chi2/dof, rows, commit.
+void append_ledger(const ModelStudy& s, const std::string& command, const Model& m, double chi2,
+                   int dof);
+
+}  // namespace sinterdem
