@@ -24,6 +24,7 @@ struct ModelOptions {
     std::string study_file;
     std::vector<std::string> model;  // name=value: parameters or candidates switched on
     std::vector<std::string> with;   // calibrate: candidates added as parameters
+    int iterations = 8;              // calibrate: Levenberg-Marquardt iterations at most
 };
 
 struct SynthOptions {

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     for (auto* c : {compare_cmd, diagnose_cmd})
         c->add_option("--model", model.model, "name=value: a parameter or a candidate switched on");
     calibrate_cmd->add_option("--with", model.with, "a candidate effect to add and fit");
+    calibrate_cmd->add_option("--iterations", model.iterations, "at most this many (default 8)");
     SynthOptions synth;
     auto* synth_cmd =
         app.add_subcommand("synth", "make synthetic measurements with a hidden effect");

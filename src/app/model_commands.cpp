@@ -199,10 +199,11 @@ int calibrate_command(const ModelOptions& o) {
     const ModelStudy s = read_model_study(o.study_file);
     std::printf("sinterdem calibrate %s: %zu measurements, %zu seeds\n", o.study_file.c_str(),
                 s.measurements.rows.size(), s.seeds.size());
-    const Calibration cal = calibrate(s, o.with, pool_executor(s), [](const std::string& line) {
-        std::printf("  %s\n", line.c_str());
-        std::fflush(stdout);
-    });
+    const Calibration cal =
+        calibrate(s, o.with, o.iterations, pool_executor(s), [](const std::string& line) {
+            std::printf("  %s\n", line.c_str());
+            std::fflush(stdout);
+        });
     Model m = working_model(s);
     std::ostringstream csv;
     csv << "parameter,value,sigma\n";

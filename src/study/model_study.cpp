@@ -456,7 +456,7 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
     return d;
 }
 
-Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
+Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
                       const Executor& run, const std::function<void(const std::string&)>& print) {
     std::vector<ParameterSpec> ps = s.parameters;
     for (const auto& name : with) {
@@ -530,7 +530,7 @@ Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
             jac.col(i) = -(zi - z) / h;  // d(model)/d(theta) in units of sigma
         }
     };
-    for (int it = 1; it <= 8; ++it) {
+    for (int it = 1; it <= iterations; ++it) {
         jacobian();
         const Eigen::MatrixXd a = jac.transpose() * jac;
         const Eigen::VectorXd g = jac.transpose() * z;

@@ -122,7 +122,7 @@ struct Calibration {
 // Levenberg-Marquardt on forward differences with common random numbers (the
 // same seeds at every point), within the parameters' bounds. `with` names
 // candidates to add as parameters (start: their middle strength).
-Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
+Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
                       const Executor& run, const std::function<void(const std::string&)>& print);
 
 // Appends a row to out/ledger.csv: time, command, model, chi2/dof, rows, commit.
