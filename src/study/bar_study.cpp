@@ -13,6 +13,7 @@
 #include "case/table_reader.hpp"
 #include "core/error.hpp"
 #include "study/porosity_map.hpp"
+#include "study/study_file.hpp"
 
 namespace sinterdem {
 namespace fs = std::filesystem;
@@ -21,13 +22,6 @@ namespace {
 // The keys that say a bar's cross-section; a variant's bar replaces them all.
 const std::vector<std::string> shape_keys = {"shape", "width",  "height",   "radius", "diameter",
                                              "apex",  "points", "segments", "rotate"};
-
-std::string absolute_beside(const std::string& file, const std::string& relative) {
-    const fs::path p(relative);
-    return fs::absolute(p.is_absolute() ? p : fs::path(file).parent_path() / p)
-        .lexically_normal()
-        .string();
-}
 
 toml::table* find_named(toml::array& a, const std::string& name) {
     for (auto& node : a)
@@ -140,18 +134,12 @@ std::vector<std::vector<double>> columns(const PorosityMap& m, const std::vector
 }  // namespace
 
 BarStudy read_bar_study(const std::string& path) {
-    toml::table root;
-    try {
-        root = toml::parse_file(path);
-    } catch (const toml::parse_error& err) {
-        throw InputError(path + ":" + std::to_string(err.source().begin.line) + ": " +
-                         std::string(err.description()));
-    }
+    const toml::table root = parse_study_file(path);
     BarStudy s;
     s.file = path;
     const TableReader top(root, "", path);
-    s.case_file = absolute_beside(path, top.word("case"));
-    s.out = absolute_beside(path, top.word("out", "results"));
+    s.case_file = path_beside(path, top.word("case"));
+    s.out = path_beside(path, top.word("out", "results"));
     if (const auto* seeds = root["seeds"].as_array()) {
         for (const auto& n : *seeds) {
             if (!n.is_integer() || *n.value<std::int64_t>() < 0)

@@ -15,6 +15,7 @@
 #include "case/table_reader.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "study/study_file.hpp"
 
 #ifndef SINTERDEM_COMMIT
 #define SINTERDEM_COMMIT "unknown"
@@ -23,13 +24,6 @@
 namespace sinterdem {
 namespace fs = std::filesystem;
 namespace {
-
-std::string beside(const std::string& file, const std::string& relative) {
-    const fs::path p(relative);
-    return fs::absolute(p.is_absolute() ? p : fs::path(file).parent_path() / p)
-        .lexically_normal()
-        .string();
-}
 
 std::string read_text(const std::string& path) {
     std::ifstream in(path);
@@ -149,20 +143,14 @@ double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
 }  // namespace
 
 ModelStudy read_model_study(const std::string& path, const std::string& measurements) {
-    toml::table root;
-    try {
-        root = toml::parse_file(path);
-    } catch (const toml::parse_error& err) {
-        throw InputError(path + ":" + std::to_string(err.source().begin.line) + ": " +
-                         std::string(err.description()));
-    }
+    const toml::table root = parse_study_file(path);
     ModelStudy s;
     s.file = path;
     const TableReader top(root, "", path);
-    s.case_file = beside(path, top.word("case"));
-    s.out = beside(path, top.word("out", "study"));
+    s.case_file = path_beside(path, top.word("case"));
+    s.out = path_beside(path, top.word("out", "study"));
     const std::string mfile =
-        measurements.empty() ? beside(path, top.word("measurements")) : measurements;
+        measurements.empty() ? path_beside(path, top.word("measurements")) : measurements;
     if (!measurements.empty()) top.mark("measurements");
     s.jobs = static_cast<int>(top.integer("jobs", 1));
     s.threads = static_cast<int>(top.integer("threads", 1));
