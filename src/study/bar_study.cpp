@@ -75,21 +75,20 @@ struct BarGeometry {
     int along = 0;
 };
 
-BarGeometry bar_geometry(const Case& c, int up) {
+BarGeometry bar_geometry(const Case& c, int up, const std::string& bar) {
     BarGeometry g;
     for (const auto& w : c.walls) {
-        if (!w.enabled || w.type != "bar") continue;
+        if (!w.enabled || !(w.name == bar || w.name.starts_with(bar + "_"))) continue;
         Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-        for (const auto& v : w.shape->vertices) {
+        const TriangleMesh mesh = w.shape ? *w.shape : load_mesh(w.file, w.transform);
+        for (const auto& v : mesh.vertices) {
             lo = lo.cwiseMin(v);
             hi = hi.cwiseMax(v);
         }
         g.boxes.push_back({lo, hi});
         double volume = 0;
-        for (const auto& t : w.shape->triangles)
-            volume += w.shape->vertices[t[0]].dot(
-                          w.shape->vertices[t[1]].cross(w.shape->vertices[t[2]])) /
-                      6;
+        for (const auto& t : mesh.triangles)
+            volume += mesh.vertices[t[0]].dot(mesh.vertices[t[1]].cross(mesh.vertices[t[2]])) / 6;
         Vec3 extent = hi - lo;
         extent[up] = 0;
         extent.maxCoeff(&g.along);
@@ -244,8 +243,12 @@ std::string variant_case(const BarStudy& s, std::size_t variant, std::uint64_t s
     toml::array names;
     const auto& bars = s.variants[variant].bars;
     for (std::size_t k = 0; k < bars.size(); ++k) {
-        toml::table b = base;
+        // A bar of another type (a mesh file, a box) is taken as the variant gives it.
+        const auto* type = bars[k]->get_as<std::string>("type");
+        toml::table b = type && type->get() != "bar" ? toml::table{} : base;
         for (const auto& [key, value] : *bars[k]) b.insert_or_assign(key, value);
+        if (auto* file = b.get_as<std::string>("file"))  // relative to the study file
+            b.insert_or_assign("file", path_beside(s.file, file->get()));
         const std::string name = k == 0 ? s.bar : s.bar + "_" + std::to_string(k + 1);
         b.insert_or_assign("name", name);
         names.push_back(name);
@@ -275,7 +278,7 @@ std::vector<VariantRow> analyse_bar_study(const BarStudy& s) {
     const Case tmpl = load_case(s.case_file, s.overrides);
     int up = 0;
     tmpl.run.gravity.cwiseAbs().maxCoeff(&up);
-    const BarGeometry template_bars = bar_geometry(tmpl, up);
+    const BarGeometry template_bars = bar_geometry(tmpl, up, s.bar);
     auto map_of = [&](std::size_t v, std::uint64_t seed) -> std::optional<PorosityMap> {
         const std::string dir = run_folder(s, v, seed);
         if (!fs::exists(dir + "/particles.csv")) return {};
@@ -292,7 +295,8 @@ std::vector<VariantRow> analyse_bar_study(const BarStudy& s) {
         const BarGeometry g =
             v == s.reference
                 ? template_bars
-                : bar_geometry(parse_case(variant_case(s, v, s.seeds.front()), "variant"), up);
+                : bar_geometry(parse_case(variant_case(s, v, s.seeds.front()), "variant"), up,
+                               s.bar);
         row.area = v == s.reference ? 0 : g.area;
         std::map<std::string, std::vector<double>> per_seed;
         for (std::uint64_t seed : s.seeds) {

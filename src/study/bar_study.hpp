@@ -14,6 +14,7 @@
 //   bed_max = 0.65     cells looser than this in the run without bars are not bed
 //   [air]  velocity, viscosity (Pa s), density, diameter (of the particles): Ergun
 //   [[variants]]  name, bars = [{ shape = "circle", diameter = "39 mm" }, ...]
+//                 (a bar with type = "mesh", file, units ... is a mesh file, as given)
 //                 (no bars: the reference without a bar, which the study needs)
 #include <cmath>
 #include <cstdint>

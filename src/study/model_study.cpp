@@ -14,6 +14,7 @@
 #include "case/case.hpp"
 #include "case/table_reader.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "io/atomic_file.hpp"
 #include "study/study_file.hpp"
 
@@ -140,6 +141,31 @@ double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
     return sxx > 0 ? sxy / sxx : NAN;
 }
 
+// The value a key has in the template (with the study's set), in `unit`; 0
+// when the template does not have it (an effect that is off).
+double template_value(const ModelStudy& s, const std::string& key, const std::string& unit) {
+    const Case c = load_case(s.case_file, s.set);
+    const toml::node* node = c.document.get();
+    std::stringstream path(key);
+    for (std::string part; node && std::getline(path, part, '.');) {
+        if (const auto* t = node->as_table())
+            node = t->get(part);
+        else if (const auto* a = node->as_array())
+            node = part.find_first_not_of("0123456789") == std::string::npos
+                       ? a->get(std::stoul(part))
+                       : nullptr;
+        else
+            node = nullptr;
+    }
+    if (!node) return 0;
+    if (auto v = node->value<double>()) return *v;
+    if (auto text = node->value<std::string>()) {
+        const double si = parse_quantity(*text).value;
+        return unit.empty() ? si : si / parse_quantity("1 " + unit).value;
+    }
+    return 0;
+}
+
 }  // namespace
 
 ModelStudy read_model_study(const std::string& path, const std::string& measurements) {
@@ -149,6 +175,7 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
     const TableReader top(root, "", path);
     s.case_file = path_beside(path, top.word("case"));
     s.out = path_beside(path, top.word("out", "study"));
+    while (s.out.size() > 1 && s.out.back() == '/') s.out.pop_back();
     const std::string mfile =
         measurements.empty() ? path_beside(path, top.word("measurements")) : measurements;
     if (!measurements.empty()) top.mark("measurements");
@@ -381,6 +408,7 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         Diagnosis::Candidate out;
         out.name = cand.name;
         out.zero = true;
+        const double off = template_value(s, cand.key, cand.unit);
         double best = 0;
         for (double strength : cand.strengths) {
             Model m = base;
@@ -406,7 +434,8 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
             const double drop = a * f_perp.dot(r_perp) * 2 - a * a * ff;
             if (drop > best) {
                 best = drop;
-                out.strength = a * strength;
+                // Along the secant from the template's value to this strength.
+                out.strength = off + a * (strength - off);
                 out.slope = loglog_slope(s, rows, raw);
             }
         }

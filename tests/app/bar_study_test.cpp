@@ -36,14 +36,21 @@ int study(const std::string& text, std::string& out) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-const char* two_variants = R"(
+std::string three_variants() {
+    return R"(
 [[variants]]
 name = "none"
 [[variants]]
 name = "pair"
 bars = [{ shape = "circle", diameter = "20 mm" },
         { shape = "circle", diameter = "20 mm", from = ["-150 mm", "160 mm", "40 mm"], to = ["150 mm", "160 mm", "40 mm"] }]
+[[variants]]
+name = "mesh"
+bars = [{ type = "mesh", file = ")" +
+           std::string(SINTERDEM_SOURCE_DIR) +
+           R"(/geometry/charging/bar_70x20.stl", units = "mm", translate = [0, "-0.3 m", 0] }]
 )";
+}
 
 }  // namespace
 
@@ -51,8 +58,8 @@ TEST(bar_study, runs_every_variant_once_and_tabulates_them) {
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::string out;
-    ASSERT_EQ(study(study_text(two_variants), out), 0) << out;
-    EXPECT_NE(out.find("2 runs to do, 0 done before"), std::string::npos) << out;
+    ASSERT_EQ(study(study_text(three_variants()), out), 0) << out;
+    EXPECT_NE(out.find("3 runs to do, 0 done before"), std::string::npos) << out;
     const std::string pair = read_file(dir / "results/pair/seed3/case.toml");
     EXPECT_NE(pair.find("seed = 3"), std::string::npos);
     EXPECT_NE(pair.find("name = 'bar_2'"), std::string::npos) << pair;
@@ -60,11 +67,15 @@ TEST(bar_study, runs_every_variant_once_and_tabulates_them) {
     EXPECT_EQ(read_file(dir / "results/none/seed3/case.toml").find("type = 'bar'"),
               std::string::npos);
     const std::string table = read_file(dir / "results/study.csv");
-    EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3) << table;
+    EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 4) << table;
+    // A bar from a mesh file keeps its own keys, its file made absolute.
+    const std::string mesh = read_file(dir / "results/mesh/seed3/case.toml");
+    EXPECT_NE(mesh.find("geometry/charging/bar_70x20.stl"), std::string::npos) << mesh;
+    EXPECT_EQ(mesh.find("shape = 'rectangle'"), std::string::npos) << mesh;
     EXPECT_NE(table.find("\npair,2,"), std::string::npos) << table;
     // Run again: nothing to do.
-    ASSERT_EQ(study(study_text(two_variants), out), 0) << out;
-    EXPECT_NE(out.find("0 runs to do, 2 done before"), std::string::npos) << out;
+    ASSERT_EQ(study(study_text(three_variants()), out), 0) << out;
+    EXPECT_NE(out.find("0 runs to do, 3 done before"), std::string::npos) << out;
 }
 
 TEST(bar_study, bad_studies_name_the_study_and_the_variant) {
