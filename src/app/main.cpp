@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
         c->add_option("study", model.study_file, "the model study file (TOML)")->required();
     for (auto* c : {compare_cmd, diagnose_cmd})
         c->add_option("--model", model.model, "name=value: a parameter or a candidate switched on");
-    calibrate_cmd->add_option("--with", model.with, "a candidate effect to add and fit");
+    calibrate_cmd->add_option("--with", model.with,
+                              "a candidate effect to add and fit (name, or name=start)");
     calibrate_cmd->add_option("--iterations", model.iterations, "at most this many (default 8)");
     SynthOptions synth;
     auto* synth_cmd =

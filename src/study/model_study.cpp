@@ -476,17 +476,28 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
 Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
                       const Executor& run, const std::function<void(const std::string&)>& print) {
     std::vector<ParameterSpec> ps = s.parameters;
-    for (const auto& name : with) {
+    for (const auto& entry : with) {
+        // "name" or "name=start"
+        const std::string name = entry.substr(0, entry.find('='));
         const auto it = std::find_if(s.candidates.begin(), s.candidates.end(),
                                      [&](const CandidateSpec& c) { return c.name == name; });
         if (it == s.candidates.end())
-            throw InputError(s.file + ": --with " + name + ": no candidate of that name");
+            throw InputError(s.file + ": --with " + entry + ": no candidate of that name");
         const double top = *std::max_element(it->strengths.begin(), it->strengths.end());
         ParameterSpec p{it->name, it->key, it->unit, 0, 0, 0, 0};
         p.value = 0.5 * top;
         p.min = 0;
         p.max = 2 * top;
         p.step = 0.1 * top;
+        if (entry.find('=') != std::string::npos) {
+            try {
+                p.value = std::stod(entry.substr(entry.find('=') + 1));
+            } catch (const std::exception&) {
+                throw InputError("--with " + entry + ": the start is not a number");
+            }
+            p.max = std::max(p.max, 2 * p.value);
+            if (!(p.value >= 0)) throw InputError("--with " + entry + ": the start must be >= 0");
+        }
         ps.push_back(p);
     }
     if (ps.empty())
