@@ -11,8 +11,9 @@
 //    right one fits every size;
 //  - calibrate with it added must recover the hidden strength within three of
 //    its reported standard errors and 10%, and bring chi2/dof to about 1 (below
-//    2.5: with 5 degrees of freedom chi2/dof exceeds 2.5 with probability 3%;
-//    the noise is seeded, so the test does not flicker).
+//    2.5: with 4 degrees of freedom chi2/dof exceeds 2.5 with probability 4%;
+//    the noise is seeded, so the test does not flicker), and predict the row
+//    held out of the fit within three standard uncertainties.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -53,7 +54,7 @@ fs::path make_study(const std::string& name) {
         "case = \"" + std::string(SINTERDEM_SOURCE_DIR) +
         "/cases/rolling/rolling.toml\"\n"
         "measurements = \"measured.csv\"\nout = \"study\"\nseeds = [1, 2]\n"
-        "jobs = 2\n"
+        "jobs = 2\nhold_out = [7]\n"
         "[conditions.diameter_mm]\nkeys = [\"insertions.0.sizes.0.diameter\"]\n"
         "unit = \"mm\"\n"
         "[observables.runout_m]\nprobe = \"runout\"\ncolumn = \"x_m\"\n"
@@ -108,6 +109,10 @@ void hidden_effect_is_found_and_recovered(const std::string& name, const std::st
     EXPECT_NEAR(value, strength, 0.1 * strength) << fit;
     const double after = std::stod(fit.substr(fit.find("# chi2_dof_after,") + 17));
     EXPECT_LT(after, 2.5) << fit;
+    // Line 7 (the 8 mm row) was held out of the fit: the fitted model predicts
+    // it within 3 standard uncertainties.
+    const double held = std::stod(fit.substr(fit.find("# held_out_chi2_per_row,") + 24));
+    EXPECT_LT(held, 9.0) << fit;
     // The ledger holds the compare and the calibrate, the error falling.
     const std::string ledger = read_file(dir / "study/ledger.csv");
     EXPECT_NE(ledger.find(",compare,"), std::string::npos) << ledger;
@@ -149,12 +154,23 @@ TEST(model_study, bad_studies_are_refused_with_the_file_and_line) {
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.out.find("1 measurements in the fit for 2 parameters"), std::string::npos) << r.out;
 
-    // A run that fails is kept as failed, not dropped: a 0 mm sphere.
     std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
                                            "runout_m,4,0.1,0.003\nrunout_m,6,nan,0.003\n";
     r = sinterdem_cmd(dir, "compare study.toml");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.out.find("measured.csv:3: value \"nan\" is not a finite number"), std::string::npos)
         << r.out;
+
+    // Runs that give no number (here: a probe column that does not exist) stay
+    // in the table as failed, and chi2 is over the rows that have a value.
+    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
+                                           "runout_m,4,0.1,0.003\n";
+    std::string text = read_file(dir / "study.toml");
+    text.replace(text.find("column = \"x_m\""), 14, "column = \"x_mm\"");
+    std::ofstream(dir / "study.toml") << text;
+    r = sinterdem_cmd(dir, "compare study.toml");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("failed (2 runs)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("chi2/dof = 0 / 0"), std::string::npos) << r.out;
     fs::remove_all(dir);
 }
