@@ -488,7 +488,10 @@ Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
         p.value = 0.5 * top;
         p.min = 0;
         p.max = 2 * top;
-        p.step = 0.1 * top;
+        // A quarter of the tried range: a smaller secant drowns in the seed
+        // noise of a run (cases/aor/study: 1.2 mN moved a heap by less than its
+        // seed spread, and with the wrong sign).
+        p.step = 0.25 * top;
         if (entry.find('=') != std::string::npos) {
             try {
                 p.value = std::stod(entry.substr(entry.find('=') + 1));

@@ -121,7 +121,8 @@ struct Calibration {
 };
 // Levenberg-Marquardt on forward differences with common random numbers (the
 // same seeds at every point), within the parameters' bounds. `with` names
-// candidates to add as parameters (start: their middle strength).
+// candidates to add as parameters (start: half their largest strength, or
+// name=start; bounds 0 to twice that; finite-difference step a quarter of it).
 Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
                       const Executor& run, const std::function<void(const std::string&)>& print);
 
