@@ -12,6 +12,20 @@ endif()
 option(SINTERDEM_WERROR "Treat warnings as errors" ON)
 option(SINTERDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SINTERDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+option(SINTERDEM_NATIVE "Compile for this machine's CPU (-march=native): wider SIMD in the contact loops" ON)
+
+# Floating point: no fused multiply-add contraction, so that a contact gives the
+# same bits in a SIMD lane as in the scalar remainder of a batch loop (runs stay
+# bitwise repeatable for any thread count, and agree between machines); no errno
+# from sqrt and no floating-point traps (neither is used), so that the contact
+# loops, which compute both sides of a select, vectorise. None of the three
+# changes the value of any IEEE operation.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
+if(SINTERDEM_NATIVE)
+  # AVX-512 off: GCC 12 warns falsely inside Eigen's AVX-512 code, and on the
+  # CPUs at hand 512-bit lanes gain little over AVX2's 256.
+  add_compile_options(-march=native $<$<STREQUAL:${CMAKE_SYSTEM_PROCESSOR},x86_64>:-mno-avx512f>)
+endif()
 
 # The chosen dependencies, all from Debian's packages.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

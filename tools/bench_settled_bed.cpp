@@ -94,6 +94,8 @@ Result run_sinterdem(const Options& o) {
     std::printf("    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu\n",
                 b.bed_height, b.coordination, b.kinetic_energy,
                 static_cast<unsigned long long>(w.rebuilds()));
+    std::printf("    pairs listed %zu, touching %zu, wall contacts %zu\n",
+                w.neighbour_list().pairs(), w.particle_contacts(), w.wall_contacts());
     std::printf("    stages (s):");
     for (int k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),

@@ -16,10 +16,12 @@ class Adhesion : public Effect {
     explicit Adhesion(const ParamValues& p) : f0_(p.number("force")) {}
 
     void apply(ContactBatch& batch, const EffectContext&) const override {
-        for (int k = 0; k < batch.size; ++k) {
-            Contact& c = batch.contact[static_cast<std::size_t>(k)];
-            c.fn_adhesion += f0_;
-            c.force -= f0_ * c.normal;
+        ContactBatch& b = batch;
+        for (int k = 0; k < b.size; ++k) {
+            b.fn_adhesion[k] += f0_;
+            b.force.x[k] -= f0_ * b.normal.x[k];
+            b.force.y[k] -= f0_ * b.normal.y[k];
+            b.force.z[k] -= f0_ * b.normal.z[k];
         }
     }
 

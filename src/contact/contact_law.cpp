@@ -29,6 +29,10 @@ ContactLaw::ContactLaw(const std::vector<EffectConfig>& effects, LimitForce limi
         e.history_offset = history_size_;
         history_size_ += e.effect->history_size();
     }
+    require(history_size_ <= ContactBatch::max_history,
+            "the chosen contact effects keep " + std::to_string(history_size_) +
+                " doubles of history per contact; at most " +
+                std::to_string(ContactBatch::max_history) + " are supported");
 }
 
 void ContactLaw::apply(ContactBatch& batch, const StepContext& step) const {

@@ -22,22 +22,32 @@ namespace sinterdem {
 // steeper) while "net" leaves friction to the external load alone.
 enum class LimitForce { repulsive, net };
 
-inline double limit_normal_force(const Contact& c, LimitForce which) {
-    const double fn =
-        which == LimitForce::repulsive ? c.fn_repulsive : c.fn_repulsive - c.fn_adhesion;
+// In a batch loop: `adhesion_weight` is adhesion_weight(which), taken out of the
+// loop so that the loop has no branch.
+inline double adhesion_weight(LimitForce which) {
+    return which == LimitForce::net ? 1.0 : 0.0;
+}
+inline double limit_normal_force(double fn_repulsive, double fn_adhesion, double adhesion_weight) {
+    const double fn = fn_repulsive - adhesion_weight * fn_adhesion;
     return fn > 0 ? fn : 0.0;
 }
 
-// Turns a history vector (a tangential or rolling displacement) into the current
-// tangent plane of normal n, keeping its length; skipped, to round-off, when the
-// normal has not turned (a resting bed), which saves a square root per contact.
-inline void rotate_into_tangent_plane(Vec3& v, const Vec3& n) {
-    const double length2 = v.squaredNorm(), along = v.dot(n);
-    if (along * along > 1e-24 * length2) {
-        v -= along * n;
-        const double l2 = v.squaredNorm();
-        v = l2 > 0 ? Vec3(v * std::sqrt(length2 / l2)) : Vec3::Zero();
-    }
+// Turns a history vector v (a tangential or rolling displacement) into the current
+// tangent plane of normal n, keeping its length. It is left as it is, to
+// round-off, when the normal has not turned (a resting bed). Branch-free, so
+// that a batch loop that calls it vectorises.
+inline void rotate_into_tangent_plane(double& x, double& y, double& z, double nx, double ny,
+                                      double nz) {
+    const double length2 = x * x + y * y + z * z, along = x * nx + y * ny + z * nz;
+    const double rx = x - along * nx, ry = y - along * ny, rz = z - along * nz;
+    const double l2 = rx * rx + ry * ry + rz * rz;
+    const double l2_safe = l2 > 0 ? l2 : 1.0;
+    const double stretch = std::sqrt(length2 / l2_safe);
+    const double scale = l2 > 0 ? stretch : 0.0;
+    const bool turned = along * along > 1e-24 * length2;
+    x = turned ? rx * scale : x;
+    y = turned ? ry * scale : y;
+    z = turned ? rz * scale : z;
 }
 
 struct EffectContext {

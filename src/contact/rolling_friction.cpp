@@ -41,40 +41,90 @@ class RollingFriction : public Effect {
 
     int history_size() const override { return 3; }
 
-    void apply(ContactBatch& batch, const EffectContext& ctx) const override {
-        const double dt = ctx.step.dt;
-        for (int k = 0; k < batch.size; ++k) {
-            Contact& c = batch.contact[static_cast<std::size_t>(k)];
-            double* h = c.history + ctx.history_offset;
-            const Vec3 w = c.omega_relative - c.omega_relative.dot(c.normal) * c.normal;
-            Vec3 phi(h[0], h[1], h[2]);
-            rotate_into_tangent_plane(phi, c.normal);
-            phi += w * dt;
-            const double kr = stiffness_ratio_ * c.kn * c.r_eff * c.r_eff;
-            const double eta = 2 * damping_ratio_ * std::sqrt(kr / c.inv_inertia_sum);
-            Vec3 m = -kr * phi - eta * w;
-            const double b = contact_lever_ ? std::sqrt(c.r_eff * c.overlap) : c.r_eff;
-            const double m_max = mu_r_ * b * limit_normal_force(c, ctx.limit_force);
-            const double mn2 = m.squaredNorm();
-            if (mn2 > m_max * m_max) {
-                const double mn = std::sqrt(mn2);
-                const double wn = w.norm();
-                const double m_stop = wn / (dt * c.inv_inertia_sum);
-                if (wn > 0 && m_stop < m_max) {
-                    // The contact stops rolling within this step: it stops with
-                    // no torque stored in the spring, which would reverse w.
-                    m = -(m_stop / wn) * w;
-                    phi.setZero();
-                } else {
-                    m = wn > 0 ? Vec3(-(m_max / wn) * w) : Vec3(m * (m_max / mn));
-                    phi = kr > 0 ? Vec3(-m / kr) : Vec3::Zero();
-                }
-            }
-            h[0] = phi.x();
-            h[1] = phi.y();
-            h[2] = phi.z();
-            c.torque_i += m;
-            c.torque_j -= m;
+    void apply(ContactBatch& b, const EffectContext& ctx) const override {
+        // Locals and restrict pointers, as in tangential_spring: the loop vectorises.
+        const double dt = ctx.step.dt, mu_r = mu_r_, ratio = stiffness_ratio_,
+                     damping = damping_ratio_;
+        const double w_adh = adhesion_weight(ctx.limit_force);
+        // A double, not a bool: a loop-invariant bool select does not vectorise.
+        const double contact_lever = contact_lever_ ? 1.0 : 0.0;
+        const std::size_t o = static_cast<std::size_t>(ctx.history_offset);
+        double* __restrict hx = b.history[o].data();
+        double* __restrict hy = b.history[o + 1].data();
+        double* __restrict hz = b.history[o + 2].data();
+        const double* __restrict nx = b.normal.x.data();
+        const double* __restrict ny = b.normal.y.data();
+        const double* __restrict nz = b.normal.z.data();
+        const double* __restrict om_x = b.omega_relative.x.data();
+        const double* __restrict om_y = b.omega_relative.y.data();
+        const double* __restrict om_z = b.omega_relative.z.data();
+        const double* __restrict r_eff = b.r_eff.data();
+        const double* __restrict overlap = b.overlap.data();
+        const double* __restrict kn = b.kn.data();
+        const double* __restrict inv_inertia = b.inv_inertia_sum.data();
+        const double* __restrict fn_rep = b.fn_repulsive.data();
+        const double* __restrict fn_adh = b.fn_adhesion.data();
+        double* __restrict ti_x = b.torque_i.x.data();
+        double* __restrict ti_y = b.torque_i.y.data();
+        double* __restrict ti_z = b.torque_i.z.data();
+        double* __restrict tj_x = b.torque_j.x.data();
+        double* __restrict tj_y = b.torque_j.y.data();
+        double* __restrict tj_z = b.torque_j.z.data();
+        const int n = b.size;
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            const double ox = om_x[k], oy = om_y[k], oz = om_z[k];
+            const double twist = ox * nx[k] + oy * ny[k] + oz * nz[k];
+            const double wx = ox - twist * nx[k], wy = oy - twist * ny[k], wz = oz - twist * nz[k];
+            double px = hx[k], py = hy[k], pz = hz[k];
+            rotate_into_tangent_plane(px, py, pz, nx[k], ny[k], nz[k]);
+            px += wx * dt;
+            py += wy * dt;
+            pz += wz * dt;
+            const double r = r_eff[k], inv_i = inv_inertia[k];
+            const double kr = ratio * kn[k] * r * r;
+            const double eta = 2 * damping * std::sqrt(kr / inv_i);
+            double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
+            const double contact_radius = std::sqrt(r * overlap[k]);
+            const double lever = contact_lever > 0 ? contact_radius : r;
+            const double m_max = mu_r * lever * limit_normal_force(fn_rep[k], fn_adh[k], w_adh);
+            const double mn2 = mx * mx + my * my + mz * mz;
+            const bool rolls = mn2 > m_max * m_max;
+            const double mn = std::sqrt(mn2), wn = std::sqrt(wx * wx + wy * wy + wz * wz);
+            const double safe_wn = wn > 0 ? wn : 1.0, safe_mn = mn > 0 ? mn : 1.0;
+            const double m_stop = wn / (dt * inv_i);
+            // Rolling, the contact either stops within this step (it stops with no
+            // torque stored in the spring, which would reverse w) or rolls on at
+            // the cap, Eq. (5), with the spring reset to hold it. Every select
+            // below tests one comparison of doubles: that is what vectorises.
+            const double m_stop_if_moving = wn > 0 ? m_stop : HUGE_VAL;
+            const double to_stop = -(m_stop / safe_wn), to_cap = -(m_max / safe_wn);
+            const double keep = m_max / safe_mn;
+            const double cap_x = wn > 0 ? to_cap * wx : mx * keep;
+            const double cap_y = wn > 0 ? to_cap * wy : my * keep;
+            const double cap_z = wn > 0 ? to_cap * wz : mz * keep;
+            const double roll_x = m_stop_if_moving < m_max ? to_stop * wx : cap_x;
+            const double roll_y = m_stop_if_moving < m_max ? to_stop * wy : cap_y;
+            const double roll_z = m_stop_if_moving < m_max ? to_stop * wz : cap_z;
+            const double safe_kr = kr > 0 ? kr : 1.0;
+            const double hold_x = kr > 0 ? -roll_x / safe_kr : 0.0;
+            const double hold_y = kr > 0 ? -roll_y / safe_kr : 0.0;
+            const double hold_z = kr > 0 ? -roll_z / safe_kr : 0.0;
+            const double roll_hx = m_stop_if_moving < m_max ? 0.0 : hold_x;
+            const double roll_hy = m_stop_if_moving < m_max ? 0.0 : hold_y;
+            const double roll_hz = m_stop_if_moving < m_max ? 0.0 : hold_z;
+            mx = rolls ? roll_x : mx;
+            my = rolls ? roll_y : my;
+            mz = rolls ? roll_z : mz;
+            hx[k] = rolls ? roll_hx : px;
+            hy[k] = rolls ? roll_hy : py;
+            hz[k] = rolls ? roll_hz : pz;
+            ti_x[k] += mx;
+            ti_y[k] += my;
+            ti_z[k] += mz;
+            tj_x[k] -= mx;
+            tj_y[k] -= my;
+            tj_z[k] -= mz;
         }
     }
 

@@ -25,29 +25,69 @@ class TangentialSpring : public Effect {
 
     int history_size() const override { return 3; }
 
-    void apply(ContactBatch& batch, const EffectContext& ctx) const override {
-        const double dt = ctx.step.dt;
-        for (int k = 0; k < batch.size; ++k) {
-            Contact& c = batch.contact[static_cast<std::size_t>(k)];
-            double* h = c.history + ctx.history_offset;
-            Vec3 xi(h[0], h[1], h[2]);
-            rotate_into_tangent_plane(xi, c.normal);
-            xi += c.v_tangential * dt;
-            Vec3 ft = -k_ * xi - eta_ * c.v_tangential;
-            const double cap = mu_ * limit_normal_force(c, ctx.limit_force);
-            const double f2 = ft.squaredNorm();
-            if (f2 > cap * cap) {
-                const double f = std::sqrt(f2);
-                ft *= f > 0 ? cap / f : 0.0;
-                xi = -ft / k_;
-            }
-            h[0] = xi.x();
-            h[1] = xi.y();
-            h[2] = xi.z();
-            c.force += ft;
-            const Vec3 n_x_ft = c.normal.cross(ft);
-            c.torque_i -= c.arm_i * n_x_ft;
-            c.torque_j -= c.arm_j * n_x_ft;
+    void apply(ContactBatch& b, const EffectContext& ctx) const override {
+        // Locals and restrict pointers: the compiler may then assume that no
+        // store in the loop changes a parameter or another lane, and vectorises it.
+        const double dt = ctx.step.dt, kt = k_, eta = eta_, mu = mu_;
+        const double w_adh = adhesion_weight(ctx.limit_force);
+        const std::size_t o = static_cast<std::size_t>(ctx.history_offset);
+        double* __restrict hx = b.history[o].data();
+        double* __restrict hy = b.history[o + 1].data();
+        double* __restrict hz = b.history[o + 2].data();
+        const double* __restrict nx = b.normal.x.data();
+        const double* __restrict ny = b.normal.y.data();
+        const double* __restrict nz = b.normal.z.data();
+        const double* __restrict vx = b.v_tangential.x.data();
+        const double* __restrict vy = b.v_tangential.y.data();
+        const double* __restrict vz = b.v_tangential.z.data();
+        const double* __restrict fn_rep = b.fn_repulsive.data();
+        const double* __restrict fn_adh = b.fn_adhesion.data();
+        const double* __restrict arm_i = b.arm_i.data();
+        const double* __restrict arm_j = b.arm_j.data();
+        double* __restrict fx_out = b.force.x.data();
+        double* __restrict fy_out = b.force.y.data();
+        double* __restrict fz_out = b.force.z.data();
+        double* __restrict ti_x = b.torque_i.x.data();
+        double* __restrict ti_y = b.torque_i.y.data();
+        double* __restrict ti_z = b.torque_i.z.data();
+        double* __restrict tj_x = b.torque_j.x.data();
+        double* __restrict tj_y = b.torque_j.y.data();
+        double* __restrict tj_z = b.torque_j.z.data();
+        const int n = b.size;
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            double xx = hx[k], xy = hy[k], xz = hz[k];
+            rotate_into_tangent_plane(xx, xy, xz, nx[k], ny[k], nz[k]);
+            xx += vx[k] * dt;
+            xy += vy[k] * dt;
+            xz += vz[k] * dt;
+            double fx = -kt * xx - eta * vx[k], fy = -kt * xy - eta * vy[k],
+                   fz = -kt * xz - eta * vz[k];
+            const double cap = mu * limit_normal_force(fn_rep[k], fn_adh[k], w_adh);
+            const double f2 = fx * fx + fy * fy + fz * fz;
+            // Sliding: the force is scaled to the cap and the spring reset to hold it.
+            const bool slides = f2 > cap * cap;
+            const double f2_safe = f2 > 0 ? f2 : 1.0;
+            const double to_cap = cap / std::sqrt(f2_safe);
+            const double scale = slides ? to_cap : 1.0;
+            fx *= scale;
+            fy *= scale;
+            fz *= scale;
+            const double hold_x = -fx / kt, hold_y = -fy / kt, hold_z = -fz / kt;
+            hx[k] = slides ? hold_x : xx;
+            hy[k] = slides ? hold_y : xy;
+            hz[k] = slides ? hold_z : xz;
+            fx_out[k] += fx;
+            fy_out[k] += fy;
+            fz_out[k] += fz;
+            const double cx = ny[k] * fz - nz[k] * fy, cy = nz[k] * fx - nx[k] * fz,
+                         cz = nx[k] * fy - ny[k] * fx;
+            ti_x[k] -= arm_i[k] * cx;
+            ti_y[k] -= arm_i[k] * cy;
+            ti_z[k] -= arm_i[k] * cz;
+            tj_x[k] -= arm_j[k] * cx;
+            tj_y[k] -= arm_j[k] * cy;
+            tj_z[k] -= arm_j[k] * cz;
         }
     }
 

@@ -36,13 +36,15 @@ class VoigtNormal : public Effect {
     }
 
     void apply(ContactBatch& batch, const EffectContext&) const override {
-        for (int k = 0; k < batch.size; ++k) {
-            Contact& c = batch.contact[static_cast<std::size_t>(k)];
-            const double eta = eta_ + eta_per_sqrt_mk_ * std::sqrt(c.m_eff * k_);
-            const double fn = k_ * c.overlap + eta * c.overlap_rate;
-            c.fn_repulsive = fn;
-            c.kn = k_;
-            c.force += fn * c.normal;
+        ContactBatch& b = batch;
+        for (int k = 0; k < b.size; ++k) {
+            const double eta = eta_ + eta_per_sqrt_mk_ * std::sqrt(b.m_eff[k] * k_);
+            const double fn = k_ * b.overlap[k] + eta * b.overlap_rate[k];
+            b.fn_repulsive[k] = fn;
+            b.kn[k] = k_;
+            b.force.x[k] += fn * b.normal.x[k];
+            b.force.y[k] += fn * b.normal.y[k];
+            b.force.z[k] += fn * b.normal.z[k];
         }
     }
 

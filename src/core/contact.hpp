@@ -1,59 +1,96 @@
 #pragma once
-// One contact between a particle i and a partner j (another particle or a wall
-// feature), as the detector fills it and the effects of the contact law read and
-// complete it. Particle-particle and particle-wall contacts use the same record.
+// The contacts between particles i and partners j (other particles or wall
+// features), in batches, as the detector fills them and the effects of the
+// contact law read and complete them. Particle-particle and particle-wall
+// contacts use the same batch.
 //
 // Conventions: `normal` is the unit vector from j to i, so a repulsive force on i
 // is along +normal. `overlap` d > 0. The contact point lies at arm_i from the
 // centre of i along -normal and at arm_j from the centre of j along +normal.
+//
+// A batch is laid out by field (one lane per contact), so that an effect's loop
+// over the contacts of a batch runs several contacts at once in SIMD registers.
+// An effect must compute each lane from that lane alone, with no branch that
+// another lane could change: the compiler then vectorises it, and the result of
+// a contact does not depend on its place in the batch (see -ffp-contract=off in
+// CMakeLists.txt), which keeps runs bitwise repeatable for any thread count.
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include "core/vec3.hpp"
 
 namespace sinterdem {
 
-struct Contact {
-    // Filled by the detector.
-    Vec3 normal;             // unit, from j to i
-    double overlap;          // d, m
-    double overlap_rate;     // dd/dt, m/s (> 0 while approaching)
-    Vec3 v_tangential;       // velocity of i relative to j at the contact point, tangential part
-    Vec3 omega_relative;     // omega_i - omega_j
-    double r_eff;            // R* = Ri Rj/(Ri+Rj); Ri for a wall
-    double m_eff;            // m* = mi mj/(mi+mj); mi for a wall
-    double arm_i, arm_j;     // lever arms from the centres to the contact point, m
-    double inv_inertia_sum;  // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)
-    double* history;         // the law's history for this contact (zero at first touch)
+inline constexpr int batch_capacity = 64;
+using Lane = std::array<double, batch_capacity>;
 
-    // Results, accumulated by the effects in stage order.
-    double fn_repulsive = 0;    // normal force of the normal effect (spring + dashpot), N
-    double fn_adhesion = 0;     // magnitude of the attractive normal force, N
-    double kn = 0;              // normal stiffness of this contact (set by the normal effect), N/m
-    Vec3 force = Vec3::Zero();  // on i; the force on j is -force
-    Vec3 torque_i = Vec3::Zero();  // on i, about its centre
-    Vec3 torque_j = Vec3::Zero();  // on j, about its centre
+// Three lanes: the x, y and z of one vector per contact.
+struct Lane3 {
+    alignas(64) Lane x;
+    alignas(64) Lane y;
+    alignas(64) Lane z;
+    Vec3 at(int k) const { return {x[k], y[k], z[k]}; }
+    void set(int k, const Vec3& v) {
+        x[k] = v.x();
+        y[k] = v.y();
+        z[k] = v.z();
+    }
 };
 
-// Contacts are processed in small batches so that each effect runs a tight loop
-// over records that stay in cache.
 struct ContactBatch {
-    static constexpr int capacity = 64;
+    static constexpr int capacity = batch_capacity;
+    // Doubles of history a law may keep per contact (the sum over its effects).
+    static constexpr int max_history = 12;
     int size = 0;
-    std::array<Contact, capacity> contact;
+
+    // Filled by the detector.
+    Lane3 normal;                      // unit, from j to i
+    alignas(64) Lane overlap;          // d, m
+    alignas(64) Lane overlap_rate;     // dd/dt, m/s (> 0 while approaching)
+    Lane3 v_tangential;                // velocity of i relative to j at the contact point,
+                                       // tangential part
+    Lane3 omega_relative;              // omega_i - omega_j
+    alignas(64) Lane r_eff;            // R* = Ri Rj/(Ri+Rj); Ri for a wall
+    alignas(64) Lane m_eff;            // m* = mi mj/(mi+mj); mi for a wall
+    alignas(64) Lane arm_i;            // lever arm from the centre of i to the contact point, m
+    alignas(64) Lane arm_j;            // the same for j (0 for a wall)
+    alignas(64) Lane inv_inertia_sum;  // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)
+    // The law's history of each contact (zero at first touch), copied in by
+    // add() and back by store_history(); effects read and write it here.
+    std::array<Lane, max_history> history;
+
+    // Results, accumulated by the effects in stage order.
+    alignas(64) Lane fn_repulsive;  // normal force of the normal effect (spring + dashpot), N
+    alignas(64) Lane fn_adhesion;   // magnitude of the attractive normal force, N
+    alignas(64) Lane kn;  // normal stiffness of this contact (set by the normal effect), N/m
+    Lane3 force;          // on i; the force on j is -force
+    Lane3 torque_i;       // on i, about its centre
+    Lane3 torque_j;       // on j, about its centre
+
     std::array<std::uint32_t, capacity> slot;  // where the result goes (pair or particle index)
+    std::array<double*, capacity> history_home;
+    int history_size = 0;  // doubles of history per contact, set by the detector
 
     bool full() const { return size == capacity; }
-    Contact& add(std::uint32_t where) {
-        slot[size] = where;
-        Contact& c = contact[size++];  // the detector fills the inputs; clear the results
-        c.fn_repulsive = 0;
-        c.fn_adhesion = 0;
-        c.kn = 0;
-        c.force.setZero();
-        c.torque_i.setZero();
-        c.torque_j.setZero();
-        return c;
+    // Adds a contact whose history (history_size doubles) lives at `home`; the
+    // detector then fills the inputs of lane size - 1. Returns the lane.
+    int add(std::uint32_t where, double* home) {
+        const int k = size++;
+        slot[k] = where;
+        history_home[k] = home;
+        for (int e = 0; e < history_size; ++e) history[e][k] = home[e];
+        fn_repulsive[k] = 0;
+        fn_adhesion[k] = 0;
+        kn[k] = 0;
+        force.set(k, Vec3::Zero());
+        torque_i.set(k, Vec3::Zero());
+        torque_j.set(k, Vec3::Zero());
+        return k;
+    }
+    void store_history() {
+        for (int k = 0; k < size; ++k)
+            for (int e = 0; e < history_size; ++e) history_home[k][e] = history[e][k];
     }
 };
 

@@ -435,13 +435,20 @@ void World::contacts() {
 
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
+    pair_force_.assign(n, Vec3::Zero());
+    pair_torque_.assign(n, Vec3::Zero());
+    const std::size_t n_pairs = nbr_.pairs();
+    constexpr std::size_t prefetch_pairs = 16;
     guarded_ranges(n, nt, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
         // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
         auto& batches = sc.batches;
         batches.resize(1 + models_.size());
-        for (auto& b : batches) b.size = 0;
+        for (std::size_t k = 0; k < batches.size(); ++k) {
+            batches[k].size = 0;
+            batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
+        }
         auto& touches = sc.touches;
         auto& touch_wall = sc.touch_wall;
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
@@ -453,11 +460,25 @@ void World::contacts() {
             ContactBatch& b = batches[k];
             if (b.size == 0) return;
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
-            for (int c = 0; c < b.size; ++c) {
-                const Contact& ct = b.contact[static_cast<std::size_t>(c)];
-                PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
-                                         : wall_results[b.slot[static_cast<std::size_t>(c)]];
-                out = {ct.force, ct.torque_i, ct.torque_j};
+            b.store_history();
+            if (k == 0 && nt == 1) {
+                // One thread: add each pair's force to both particles now, in pair
+                // order, which is the order the gather below uses for any thread count.
+                for (int c = 0; c < b.size; ++c) {
+                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
+                    const Vec3 f = b.force.at(c);
+                    pair_force_[i] += f;
+                    pair_torque_[i] += b.torque_i.at(c);
+                    pair_force_[j] -= f;
+                    pair_torque_[j] += b.torque_j.at(c);
+                }
+            } else {
+                for (int c = 0; c < b.size; ++c) {
+                    PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
+                                             : wall_results[b.slot[static_cast<std::size_t>(c)]];
+                    out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
+                }
             }
             (k == 0 ? pp_count : wall_count)[static_cast<std::size_t>(t)] +=
                 static_cast<std::size_t>(b.size);
@@ -473,6 +494,8 @@ void World::contacts() {
                 const double reach = ra + p.radius[b];
                 const double d2 = dx.squaredNorm();
                 double* h = pair_history_.data() + q * hp;
+                // The history of the pairs ahead: the hardware does not fetch it in time.
+                if (q + prefetch_pairs < n_pairs) __builtin_prefetch(h + prefetch_pairs * hp, 1);
                 if (d2 >= reach * reach) {
                     // Apart: clear the history once, when the contact ends.
                     if (pair_touching_[q]) {
@@ -483,22 +506,25 @@ void World::contacts() {
                 }
                 pair_touching_[q] = 1;
                 const double dist = std::sqrt(d2);
-                Contact& c = batches[0].add(q);
-                c.normal = dx * (1.0 / dist);
-                c.overlap = reach - dist;
-                c.arm_i = ra - 0.5 * c.overlap;
-                c.arm_j = p.radius[b] - 0.5 * c.overlap;
-                const Vec3 v_rel = (va - c.arm_i * wa.cross(c.normal)) -
-                                   (p.v[b] + c.arm_j * p.omega[b].cross(c.normal));
-                const double vn = v_rel.dot(c.normal);
-                c.overlap_rate = -vn;
-                c.v_tangential = v_rel - vn * c.normal;
-                c.omega_relative = wa - p.omega[b];
-                c.r_eff = ra * p.radius[b] / reach;
-                c.m_eff = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
-                c.inv_inertia_sum = p.inv_inertia[a] + p.inv_inertia[b];
-                c.history = h;
-                if (batches[0].full()) flush(0);
+                ContactBatch& bt = batches[0];
+                const int c = bt.add(q, h);
+                const Vec3 normal = dx * (1.0 / dist);
+                const double overlap = reach - dist;
+                const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
+                const Vec3 v_rel =
+                    (va - arm_i * wa.cross(normal)) - (p.v[b] + arm_j * p.omega[b].cross(normal));
+                const double vn = v_rel.dot(normal);
+                bt.normal.set(c, normal);
+                bt.overlap[c] = overlap;
+                bt.arm_i[c] = arm_i;
+                bt.arm_j[c] = arm_j;
+                bt.overlap_rate[c] = -vn;
+                bt.v_tangential.set(c, v_rel - vn * normal);
+                bt.omega_relative.set(c, wa - p.omega[b]);
+                bt.r_eff[c] = ra * p.radius[b] / reach;
+                bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
+                bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
+                if (bt.full()) flush(0);
             }
 
             // Wall contacts: candidates are grouped by wall. A particle with no
@@ -570,25 +596,27 @@ void World::contacts() {
                 const WallTouch& tw = touches[k];
                 const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
                 const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
-                Contact& c = batches[bi].add(static_cast<std::uint32_t>(wall_results.size()));
+                ContactBatch& bt = batches[bi];
+                const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
+                                     hist + static_cast<std::size_t>(slot_of[k]) * hw);
                 wall_results.emplace_back();
-                c.normal = tw.normal;
-                c.overlap = tw.overlap;
                 if (auto& d = deepest[static_cast<std::size_t>(t)]; tw.overlap > d.fraction * ra)
                     d = {tw.overlap / ra, a, touch_wall[k]};
-                c.arm_i = ra - tw.overlap;
-                c.arm_j = 0;
+                const double arm_i = ra - tw.overlap;
                 const Vec3 v_rel =
-                    va - c.arm_i * wa.cross(c.normal) - we.wall->velocity_at(tw.point);
-                const double vn = v_rel.dot(c.normal);
-                c.overlap_rate = -vn;
-                c.v_tangential = v_rel - vn * c.normal;
-                c.omega_relative = wa;
-                c.r_eff = ra;
-                c.m_eff = 1.0 / p.inv_mass[a];
-                c.inv_inertia_sum = p.inv_inertia[a];
-                c.history = hist + static_cast<std::size_t>(slot_of[k]) * hw;
-                if (batches[bi].full()) flush(bi);
+                    va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
+                const double vn = v_rel.dot(tw.normal);
+                bt.normal.set(c, tw.normal);
+                bt.overlap[c] = tw.overlap;
+                bt.arm_i[c] = arm_i;
+                bt.arm_j[c] = 0;
+                bt.overlap_rate[c] = -vn;
+                bt.v_tangential.set(c, v_rel - vn * tw.normal);
+                bt.omega_relative.set(c, wa);
+                bt.r_eff[c] = ra;
+                bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                bt.inv_inertia_sum[c] = p.inv_inertia[a];
+                if (bt.full()) flush(bi);
             }
         }
         for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
@@ -604,23 +632,26 @@ void World::contacts() {
         }
     });
 
-    // Sum per particle in a fixed order: gravity, walls, pairs as i, pairs as j.
+    // Sum per particle in a fixed order: the pairs in pair order (as j, whose pairs
+    // come first, then as i), then gravity and the walls. With one thread the pairs
+    // were summed in that order as they were evaluated.
     for_each_index(n, nt, [&](std::size_t a) {
-        Vec3 f = gravity / p.inv_mass[a] + wall_force_[a];
-        Vec3 tq = wall_torque_[a];
-        for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
-            if (!pair_touching_[q]) continue;
-            f += pair_result_[q].force;
-            tq += pair_result_[q].torque_i;
+        Vec3 f = pair_force_[a], tq = pair_torque_[a];
+        if (nt > 1) {
+            for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
+                const std::uint32_t q = nbr_.pair_by_j[s];
+                if (!pair_touching_[q]) continue;
+                f -= pair_result_[q].force;
+                tq += pair_result_[q].torque_j;
+            }
+            for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
+                if (!pair_touching_[q]) continue;
+                f += pair_result_[q].force;
+                tq += pair_result_[q].torque_i;
+            }
         }
-        for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
-            const std::uint32_t q = nbr_.pair_by_j[s];
-            if (!pair_touching_[q]) continue;
-            f -= pair_result_[q].force;
-            tq += pair_result_[q].torque_j;
-        }
-        p.force[a] = f;
-        p.torque[a] = tq;
+        p.force[a] = gravity / p.inv_mass[a] + wall_force_[a] + f;
+        p.torque[a] = wall_torque_[a] + tq;
     });
     deepest_wall_ = {};
     for (const auto& d : deepest)

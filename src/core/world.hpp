@@ -168,8 +168,9 @@ class World {
     int team(std::size_t n) const {
         return n < 1024 * static_cast<std::size_t>(std::max(threads, 1)) ? 1 : std::max(threads, 1);
     }
-    std::vector<PairResult> pair_result_;      // written for touching pairs only
-    std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
+    std::vector<PairResult> pair_result_;         // written for touching pairs only (threads > 1)
+    std::vector<Vec3> pair_force_, pair_torque_;  // sum over each particle's pairs
+    std::vector<std::uint8_t> pair_touching_;     // 1 while the pair touches (or has history)
     std::vector<SavedHistory> saved_;
     std::vector<double> saved_values_;
     bool history_saved_ = false;
