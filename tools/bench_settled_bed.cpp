@@ -6,8 +6,11 @@
 // end with (bed height, coordination number, kinetic energy).
 //
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
-//                               [--tessellate N] [--rounds R] [--no-liggghts]
+//                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 // --tessellate N replaces the 10-triangle box by the same box of 10 N^2 triangles.
+// --tiles N lays N x N copies of the bed side by side in one box N times as wide
+// and long (17,251 N^2 spheres; LIGGGHTS is then not run), for the cost per
+// particle-step and the peak memory per particle against the bed's size.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -32,12 +35,25 @@ namespace {
 
 struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
-    int steps = 5000, threads = 1, tessellate = 0, rounds = 2;
+    int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1;
     bool liggghts = true;
 };
 
-// The LAMMPS data file: "id type diameter density x y z" per atom.
-void read_bed(const std::string& gz, World& w) {
+// Resident and peak memory of this process, bytes (/proc/self/status).
+std::size_t memory_kb(const char* key) {
+    std::ifstream f("/proc/self/status");
+    std::string line;
+    while (std::getline(f, line))
+        if (line.rfind(key, 0) == 0)
+            return std::strtoul(line.c_str() + std::strlen(key), nullptr, 10);
+    return 0;
+}
+
+// The LAMMPS data file: "id type diameter density x y z" per atom; tiled n x n
+// in x and y, 0.201 m apart (the bed is 0.2 m wide: neighbouring tiles do not touch).
+constexpr double tile_pitch = 0.201;  // m
+
+void read_bed(const std::string& gz, World& w, int tiles) {
     const std::string cmd = "gzip -dc '" + gz + "'";
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot read " + gz);
@@ -52,7 +68,10 @@ void read_bed(const std::string& gz, World& w) {
         long id, type;
         double d, rho, x, y, z;
         if (std::sscanf(line, "%ld %ld %lf %lf %lf %lf %lf", &id, &type, &d, &rho, &x, &y, &z) == 7)
-            w.particles.add(Vec3(x, y, z), Vec3::Zero(), d / 2, rho, 0);
+            for (int i = 0; i < tiles; ++i)
+                for (int j = 0; j < tiles; ++j)
+                    w.particles.add(Vec3(x + tile_pitch * i, y + tile_pitch * j, z), Vec3::Zero(),
+                                    d / 2, rho, 0);
     }
     pclose(f);
 }
@@ -71,16 +90,19 @@ Result run_sinterdem(const Options& o) {
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
         {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
-    TriangleMesh box = o.tessellate > 0
-                           ? box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1, 0.1, 0.4), o.tessellate, true)
+    const double wide = tile_pitch * (o.tiles - 1);
+    TriangleMesh box = o.tessellate > 0 || o.tiles > 1
+                           ? box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + wide, 0.4),
+                                      std::max(o.tessellate, 1), true)
                            : load_mesh(o.bench + "/box.stl", {});
-    if (o.tessellate > 0) {
+    if (o.tessellate > 0 || o.tiles > 1) {
         LoadReport r;
         clean_mesh(box, 1e-9, r);
     }
     const std::size_t triangles = box.triangles.size();
     w.add_wall(std::make_unique<MeshWall>("box", std::move(box)));
-    read_bed(o.bench + "/data.bed.gz", w);
+    const std::size_t rss_before = memory_kb("VmRSS:");
+    read_bed(o.bench + "/data.bed.gz", w, o.tiles);
     w.run(100);  // builds lists, settles the restart transient
     const auto t0 = std::chrono::steady_clock::now();
     w.run(static_cast<std::uint64_t>(o.steps));
@@ -96,6 +118,9 @@ Result run_sinterdem(const Options& o) {
                 static_cast<unsigned long long>(w.rebuilds()));
     std::printf("    pairs listed %zu, touching %zu, wall contacts %zu\n",
                 w.neighbour_list().pairs(), w.particle_contacts(), w.wall_contacts());
+    std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
+                double(memory_kb("VmHWM:")) / 1024,
+                1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.particles.size()));
     std::printf("    stages (s):");
     for (int k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
@@ -179,6 +204,8 @@ int main(int argc, char** argv) {
             o.tessellate = std::atoi(next().c_str());
         else if (a == "--rounds")
             o.rounds = std::atoi(next().c_str());
+        else if (a == "--tiles")
+            o.tiles = std::max(1, std::atoi(next().c_str()));
         else if (a == "--no-liggghts")
             o.liggghts = false;
         else {
@@ -191,7 +218,7 @@ int main(int argc, char** argv) {
                      o.bench.c_str());
         return 2;
     }
-    const bool lig = o.liggghts && have_liggghts();
+    const bool lig = o.liggghts && o.tiles == 1 && have_liggghts();
     double best_ours = 0, best_lig = 0;
     try {
         for (int r = 0; r < o.rounds; ++r) {

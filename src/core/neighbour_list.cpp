@@ -83,6 +83,9 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             in_cell[fill[cell_index[k]]++] = static_cast<std::uint32_t>(k);
     }
 
+    // The old list is not needed any more: freeing it first lowers the peak memory.
+    for (auto* old : {&j, &i, &pair_by_j}) std::vector<std::uint32_t>().swap(*old);
+
     // Each thread lists the pairs of its own range of i, in index order.
     std::vector<std::vector<std::uint32_t>> part_j(static_cast<std::size_t>(threads));
     std::vector<std::uint32_t> count(n, 0);
@@ -116,9 +119,13 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     });
     row.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) row[a + 1] = row[a] + count[a];
-    j.clear();
-    j.reserve(row[n]);
-    for (auto& part : part_j) j.insert(j.end(), part.begin(), part.end());
+    if (part_j.size() == 1) {
+        j.swap(part_j[0]);  // one thread: no second copy of the list
+    } else {
+        j.clear();
+        j.reserve(row[n]);
+        for (auto& part : part_j) j.insert(j.end(), part.begin(), part.end());
+    }
     i.resize(j.size());
     for (std::size_t a = 0; a < n; ++a)
         for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -128,10 +129,7 @@ int World::history_stride() const {
 
 void World::resize_per_particle() {
     const std::size_t n = particles.size();
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
-    wall_key_.resize(n * wall_slots, empty_key);
-    wall_normal_.resize(n * wall_slots, Vec3::Zero());
-    wall_history_.resize(n * wall_slots * hw, 0.0);
+    wall_entry_.resize(n, no_wall_entry);
     wall_force_.resize(n, Vec3::Zero());
     wall_torque_.resize(n, Vec3::Zero());
 }
@@ -322,7 +320,12 @@ void World::save_pair_history() {
 void World::restore_pair_history() {
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     pair_history_.assign(nbr_.pairs() * h, 0.0);
-    pair_result_.resize(nbr_.pairs());
+    // Pair results are kept only when the contact stage runs on several threads
+    // (one thread adds them to the particles as they are made).
+    if (team(particles.size()) > 1)
+        pair_result_.resize(nbr_.pairs());
+    else
+        std::vector<PairResult>().swap(pair_result_);
     // Pairs with history may be touching; the others start apart with zero history.
     pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
@@ -348,12 +351,9 @@ void World::restore_pair_history() {
 void World::remove_particles(const std::vector<char>& flag) {
     require(flag.size() == particles.size(), "remove_particles: one flag per particle");
     save_pair_history();
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
     resize_per_particle();
     particles.remove(flag);
-    remove_blocks(wall_key_, wall_slots, flag);
-    remove_blocks(wall_normal_, wall_slots, flag);
-    remove_blocks(wall_history_, wall_slots * hw, flag);
+    remove_blocks(wall_entry_, 1, flag);  // the pool is compacted at the next rebuild
     remove_blocks(wall_force_, 1, flag);
     remove_blocks(wall_torque_, 1, flag);
     forces_valid_ = false;
@@ -361,6 +361,10 @@ void World::remove_particles(const std::vector<char>& flag) {
 
 void World::rebuild() {
     save_pair_history();
+    // The list's history now lives in saved_ until restore_pair_history() fills
+    // the new list's: freeing it here lowers the peak memory of a rebuild.
+    std::vector<double>().swap(pair_history_);
+    std::vector<PairResult>().swap(pair_result_);
     resize_per_particle();
     auto& p = particles;
     double r_max = 0;
@@ -368,10 +372,7 @@ void World::rebuild() {
     const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
     const auto order = morton_order(p.x, grid);
     p.permute(order);
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
-    permute_blocks(wall_key_, wall_slots, order);
-    permute_blocks(wall_normal_, wall_slots, order);
-    permute_blocks(wall_history_, wall_slots * hw, order);
+    permute_blocks(wall_entry_, 1, order);
     nbr_.build(p, grid, skin, threads);
     restore_pair_history();
     build_wall_candidates();
@@ -401,17 +402,7 @@ void World::build_wall_candidates() {
     });
     wall_row_.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
-    // A particle far from every wall keeps no wall history: the contact loop skips it.
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
-    for (std::size_t a = 0; a < n; ++a)
-        if (count[a] == 0)
-            for (std::size_t s = 0; s < wall_slots; ++s)
-                if (wall_key_[a * wall_slots + s] != empty_key) {
-                    wall_key_[a * wall_slots + s] = empty_key;
-                    std::fill_n(wall_history_.begin() +
-                                    static_cast<std::ptrdiff_t>((a * wall_slots + s) * hw),
-                                hw, 0.0);
-                }
+    compact_wall_slots(count);
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();
     for (int t = 0; t < nt; ++t) {
@@ -420,6 +411,40 @@ void World::build_wall_candidates() {
         wall_cand_wall_.insert(wall_cand_wall_.end(), ow.begin(), ow.end());
         wall_cand_feature_.insert(wall_cand_feature_.end(), of.begin(), of.end());
     }
+}
+
+void World::compact_wall_slots(const std::vector<std::uint32_t>& candidates) {
+    // Only a particle with wall candidates keeps wall slots (a particle far from
+    // every wall has no wall history); the others' entries are dropped, so the
+    // pool holds a few particles of a bed, not all of them.
+    const std::size_t n = particles.size(), hw = static_cast<std::size_t>(history_stride());
+    std::size_t kept = 0;
+    for (std::size_t a = 0; a < n; ++a) kept += candidates[a] > 0;
+    std::vector<std::uint64_t> key(kept * wall_slots, empty_key);
+    std::vector<Vec3> normal(kept * wall_slots, Vec3::Zero());
+    std::vector<double> history(kept * wall_slots * hw, 0.0);
+    std::uint32_t next = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::uint32_t old = wall_entry_[a];
+        if (candidates[a] == 0) {
+            wall_entry_[a] = no_wall_entry;
+            continue;
+        }
+        if (old != no_wall_entry) {
+            const std::size_t from = std::size_t{old} * wall_slots,
+                              to = std::size_t{next} * wall_slots;
+            std::copy_n(wall_key_.begin() + static_cast<std::ptrdiff_t>(from), wall_slots,
+                        key.begin() + static_cast<std::ptrdiff_t>(to));
+            std::copy_n(wall_normal_.begin() + static_cast<std::ptrdiff_t>(from), wall_slots,
+                        normal.begin() + static_cast<std::ptrdiff_t>(to));
+            std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(from * hw),
+                        wall_slots * hw, history.begin() + static_cast<std::ptrdiff_t>(to * hw));
+        }
+        wall_entry_[a] = next++;
+    }
+    wall_key_.swap(key);
+    wall_normal_.swap(normal);
+    wall_history_.swap(history);
 }
 
 void World::contacts() {
@@ -435,6 +460,7 @@ void World::contacts() {
 
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
+    if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
     pair_force_.assign(n, Vec3::Zero());
     pair_torque_.assign(n, Vec3::Zero());
     const std::size_t n_pairs = nbr_.pairs();
@@ -548,9 +574,10 @@ void World::contacts() {
             // feature keeps its slot; a new feature of the same wall whose normal is
             // close to a lost one takes over its history (a sphere rolling from one
             // triangle to the next keeps its tangential spring); the rest start at zero.
-            std::uint64_t* keys = &wall_key_[a * wall_slots];
-            Vec3* slot_normal = &wall_normal_[a * wall_slots];
-            double* hist = wall_history_.data() + a * wall_slots * hw;
+            const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
+            std::uint64_t* keys = &wall_key_[entry * wall_slots];
+            Vec3* slot_normal = &wall_normal_[entry * wall_slots];
+            double* hist = wall_history_.data() + entry * wall_slots * hw;
             std::array<int, 64> slot_of;  // set below for every touch
             std::array<bool, wall_slots> used{};
             if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
@@ -698,9 +725,27 @@ std::string World::save_state() {
     saved_.clear();
     saved_values_.clear();
     resize_per_particle();
-    w.vec(wall_key_);
-    w.vec(wall_normal_);
-    w.vec(wall_history_);
+    // Wall slots per particle (the format does not depend on the pool).
+    {
+        const std::size_t n = p.size(), hw = static_cast<std::size_t>(history_stride());
+        std::vector<std::uint64_t> key(n * wall_slots, empty_key);
+        std::vector<Vec3> normal(n * wall_slots, Vec3::Zero());
+        std::vector<double> history(n * wall_slots * hw, 0.0);
+        for (std::size_t a = 0; a < n; ++a) {
+            const std::size_t e = wall_entry_[a];
+            if (e == no_wall_entry) continue;
+            std::copy_n(wall_key_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots), wall_slots,
+                        key.begin() + static_cast<std::ptrdiff_t>(a * wall_slots));
+            std::copy_n(wall_normal_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots),
+                        wall_slots, normal.begin() + static_cast<std::ptrdiff_t>(a * wall_slots));
+            std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots * hw),
+                        wall_slots * hw,
+                        history.begin() + static_cast<std::ptrdiff_t>(a * wall_slots * hw));
+        }
+        w.vec(key);
+        w.vec(normal);
+        w.vec(history);
+    }
     w.pod(static_cast<std::uint64_t>(walls_.size()));
     for (const auto& wall : walls_) w.str(wall.wall->save_state());
     return w.bytes();
@@ -741,6 +786,8 @@ void World::load_state(const std::string& bytes, const std::string& what) {
     if (wall_key_.size() != n * wall_slots || wall_normal_.size() != n * wall_slots ||
         wall_history_.size() != n * wall_slots * hw)
         r.fail("wall contact history does not match the particles or the contact law");
+    wall_entry_.resize(n);
+    std::iota(wall_entry_.begin(), wall_entry_.end(), 0u);  // one entry each until the rebuild
     if (r.pod<std::uint64_t>() != walls_.size()) r.fail("the case has another number of walls");
     for (auto& wall : walls_) wall.wall->load_state(r.str());
     if (!r.done()) r.fail("unexpected bytes at the end");

@@ -178,7 +178,11 @@ class World {
     // Wall candidates per particle, compressed rows: (wall index, feature).
     std::vector<std::uint32_t> wall_row_;
     std::vector<std::uint32_t> wall_cand_wall_, wall_cand_feature_;
-    // Wall contact history per particle: wall_slots keys and histories each.
+    // Wall contact history: a pool of entries of wall_slots keys, normals and
+    // histories each, one entry per particle with wall candidates (wall_entry_).
+    static constexpr std::uint32_t no_wall_entry = 0xffffffffu;
+    std::vector<std::uint32_t> wall_entry_;
+    void compact_wall_slots(const std::vector<std::uint32_t>& candidates);
     std::vector<std::uint64_t> wall_key_;
     std::vector<Vec3> wall_normal_;  // normal of each slot's contact at the last step
     std::vector<double> wall_history_;
