@@ -20,18 +20,12 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "study/bar_study.hpp"
+#include "study/study_file.hpp"
 
 namespace sinterdem {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 std::string cell(const RegionValue& r, int digits) {
     char buf[64];

@@ -2,6 +2,12 @@
 // An effect is one term of the contact law (DESIGN.md section 4). Each lives in
 // its own file that opens with its equation and source, and is listed by one
 // line in registry.cpp. The law runs its effects over a batch in stage order.
+//
+// An effect's apply() is a loop over the lanes of the batch. Write it as
+// tangential_spring.cpp does, so that it vectorises: the parameters copied to
+// locals, `#pragma GCC ivdep` on the loop, no branch (compute both sides, then
+// select on one comparison of doubles), no function call but inline math and
+// std::sqrt. Check with -fopt-info-vec that GCC reports "loop vectorized".
 #include <cmath>
 #include <functional>
 #include <memory>

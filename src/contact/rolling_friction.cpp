@@ -42,52 +42,34 @@ class RollingFriction : public Effect {
     int history_size() const override { return 3; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
-        // Locals and restrict pointers, as in tangential_spring: the loop vectorises.
+        // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
         const double dt = ctx.step.dt, mu_r = mu_r_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
         const double w_adh = adhesion_weight(ctx.limit_force);
         // A double, not a bool: a loop-invariant bool select does not vectorise.
         const double contact_lever = contact_lever_ ? 1.0 : 0.0;
-        const std::size_t o = static_cast<std::size_t>(ctx.history_offset);
-        double* __restrict hx = b.history[o].data();
-        double* __restrict hy = b.history[o + 1].data();
-        double* __restrict hz = b.history[o + 2].data();
-        const double* __restrict nx = b.normal.x.data();
-        const double* __restrict ny = b.normal.y.data();
-        const double* __restrict nz = b.normal.z.data();
-        const double* __restrict om_x = b.omega_relative.x.data();
-        const double* __restrict om_y = b.omega_relative.y.data();
-        const double* __restrict om_z = b.omega_relative.z.data();
-        const double* __restrict r_eff = b.r_eff.data();
-        const double* __restrict overlap = b.overlap.data();
-        const double* __restrict kn = b.kn.data();
-        const double* __restrict inv_inertia = b.inv_inertia_sum.data();
-        const double* __restrict fn_rep = b.fn_repulsive.data();
-        const double* __restrict fn_adh = b.fn_adhesion.data();
-        double* __restrict ti_x = b.torque_i.x.data();
-        double* __restrict ti_y = b.torque_i.y.data();
-        double* __restrict ti_z = b.torque_i.z.data();
-        double* __restrict tj_x = b.torque_j.x.data();
-        double* __restrict tj_y = b.torque_j.y.data();
-        double* __restrict tj_z = b.torque_j.z.data();
+        auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const double ox = om_x[k], oy = om_y[k], oz = om_z[k];
-            const double twist = ox * nx[k] + oy * ny[k] + oz * nz[k];
-            const double wx = ox - twist * nx[k], wy = oy - twist * ny[k], wz = oz - twist * nz[k];
+            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
+                         oz = b.omega_relative.z[k];
+            const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
+            const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
+                         wz = oz - twist * b.normal.z[k];
             double px = hx[k], py = hy[k], pz = hz[k];
-            rotate_into_tangent_plane(px, py, pz, nx[k], ny[k], nz[k]);
+            rotate_into_tangent_plane(px, py, pz, b.normal.x[k], b.normal.y[k], b.normal.z[k]);
             px += wx * dt;
             py += wy * dt;
             pz += wz * dt;
-            const double r = r_eff[k], inv_i = inv_inertia[k];
-            const double kr = ratio * kn[k] * r * r;
+            const double r = b.r_eff[k], inv_i = b.inv_inertia_sum[k];
+            const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr / inv_i);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            const double contact_radius = std::sqrt(r * overlap[k]);
+            const double contact_radius = std::sqrt(r * b.overlap[k]);
             const double lever = contact_lever > 0 ? contact_radius : r;
-            const double m_max = mu_r * lever * limit_normal_force(fn_rep[k], fn_adh[k], w_adh);
+            const double m_max =
+                mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
             const double mn = std::sqrt(mn2), wn = std::sqrt(wx * wx + wy * wy + wz * wz);
@@ -119,12 +101,12 @@ class RollingFriction : public Effect {
             hx[k] = rolls ? roll_hx : px;
             hy[k] = rolls ? roll_hy : py;
             hz[k] = rolls ? roll_hz : pz;
-            ti_x[k] += mx;
-            ti_y[k] += my;
-            ti_z[k] += mz;
-            tj_x[k] -= mx;
-            tj_y[k] -= my;
-            tj_z[k] -= mz;
+            b.torque_i.x[k] += mx;
+            b.torque_i.y[k] += my;
+            b.torque_i.z[k] += mz;
+            b.torque_j.x[k] -= mx;
+            b.torque_j.y[k] -= my;
+            b.torque_j.z[k] -= mz;
         }
     }
 

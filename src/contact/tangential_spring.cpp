@@ -26,44 +26,23 @@ class TangentialSpring : public Effect {
     int history_size() const override { return 3; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
-        // Locals and restrict pointers: the compiler may then assume that no
-        // store in the loop changes a parameter or another lane, and vectorises it.
+        // The parameters as locals, and `ivdep` (no lane depends on another): the
+        // compiler then knows that no store in the loop changes them, and vectorises it.
         const double dt = ctx.step.dt, kt = k_, eta = eta_, mu = mu_;
         const double w_adh = adhesion_weight(ctx.limit_force);
-        const std::size_t o = static_cast<std::size_t>(ctx.history_offset);
-        double* __restrict hx = b.history[o].data();
-        double* __restrict hy = b.history[o + 1].data();
-        double* __restrict hz = b.history[o + 2].data();
-        const double* __restrict nx = b.normal.x.data();
-        const double* __restrict ny = b.normal.y.data();
-        const double* __restrict nz = b.normal.z.data();
-        const double* __restrict vx = b.v_tangential.x.data();
-        const double* __restrict vy = b.v_tangential.y.data();
-        const double* __restrict vz = b.v_tangential.z.data();
-        const double* __restrict fn_rep = b.fn_repulsive.data();
-        const double* __restrict fn_adh = b.fn_adhesion.data();
-        const double* __restrict arm_i = b.arm_i.data();
-        const double* __restrict arm_j = b.arm_j.data();
-        double* __restrict fx_out = b.force.x.data();
-        double* __restrict fy_out = b.force.y.data();
-        double* __restrict fz_out = b.force.z.data();
-        double* __restrict ti_x = b.torque_i.x.data();
-        double* __restrict ti_y = b.torque_i.y.data();
-        double* __restrict ti_z = b.torque_i.z.data();
-        double* __restrict tj_x = b.torque_j.x.data();
-        double* __restrict tj_y = b.torque_j.y.data();
-        double* __restrict tj_z = b.torque_j.z.data();
+        auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             double xx = hx[k], xy = hy[k], xz = hz[k];
-            rotate_into_tangent_plane(xx, xy, xz, nx[k], ny[k], nz[k]);
-            xx += vx[k] * dt;
-            xy += vy[k] * dt;
-            xz += vz[k] * dt;
-            double fx = -kt * xx - eta * vx[k], fy = -kt * xy - eta * vy[k],
-                   fz = -kt * xz - eta * vz[k];
-            const double cap = mu * limit_normal_force(fn_rep[k], fn_adh[k], w_adh);
+            rotate_into_tangent_plane(xx, xy, xz, b.normal.x[k], b.normal.y[k], b.normal.z[k]);
+            xx += b.v_tangential.x[k] * dt;
+            xy += b.v_tangential.y[k] * dt;
+            xz += b.v_tangential.z[k] * dt;
+            double fx = -kt * xx - eta * b.v_tangential.x[k],
+                   fy = -kt * xy - eta * b.v_tangential.y[k],
+                   fz = -kt * xz - eta * b.v_tangential.z[k];
+            const double cap = mu * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
             const double f2 = fx * fx + fy * fy + fz * fz;
             // Sliding: the force is scaled to the cap and the spring reset to hold it.
             const bool slides = f2 > cap * cap;
@@ -77,17 +56,18 @@ class TangentialSpring : public Effect {
             hx[k] = slides ? hold_x : xx;
             hy[k] = slides ? hold_y : xy;
             hz[k] = slides ? hold_z : xz;
-            fx_out[k] += fx;
-            fy_out[k] += fy;
-            fz_out[k] += fz;
-            const double cx = ny[k] * fz - nz[k] * fy, cy = nz[k] * fx - nx[k] * fz,
-                         cz = nx[k] * fy - ny[k] * fx;
-            ti_x[k] -= arm_i[k] * cx;
-            ti_y[k] -= arm_i[k] * cy;
-            ti_z[k] -= arm_i[k] * cz;
-            tj_x[k] -= arm_j[k] * cx;
-            tj_y[k] -= arm_j[k] * cy;
-            tj_z[k] -= arm_j[k] * cz;
+            b.force.x[k] += fx;
+            b.force.y[k] += fy;
+            b.force.z[k] += fz;
+            const double cx = b.normal.y[k] * fz - b.normal.z[k] * fy,
+                         cy = b.normal.z[k] * fx - b.normal.x[k] * fz,
+                         cz = b.normal.x[k] * fy - b.normal.y[k] * fx;
+            b.torque_i.x[k] -= b.arm_i[k] * cx;
+            b.torque_i.y[k] -= b.arm_i[k] * cy;
+            b.torque_i.z[k] -= b.arm_i[k] * cz;
+            b.torque_j.x[k] -= b.arm_j[k] * cx;
+            b.torque_j.y[k] -= b.arm_j[k] * cy;
+            b.torque_j.z[k] -= b.arm_j[k] * cz;
         }
     }
 

@@ -72,6 +72,17 @@ struct ContactBatch {
     std::array<double*, capacity> history_home;
     int history_size = 0;  // doubles of history per contact, set by the detector
 
+    // The three history lanes of a vector an effect keeps from `offset` on.
+    struct HistoryVector {
+        Lane& x;
+        Lane& y;
+        Lane& z;
+    };
+    HistoryVector history_vector(int offset) {
+        const auto o = static_cast<std::size_t>(offset);
+        return {history[o], history[o + 1], history[o + 2]};
+    }
+
     bool full() const { return size == capacity; }
     // Adds a contact whose history (history_size doubles) lives at `home`; the
     // detector then fills the inputs of lane size - 1. Returns the lane.

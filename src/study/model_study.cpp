@@ -26,13 +26,6 @@ namespace sinterdem {
 namespace fs = std::filesystem;
 namespace {
 
-std::string read_text(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 std::string hex_hash(const std::string& text) {
     std::uint64_t h = 1469598103934665603ULL;
     for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
@@ -143,8 +136,7 @@ double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
 
 // The value a key has in the template (with the study's set), in `unit`; 0
 // when the template does not have it (an effect that is off).
-double template_value(const ModelStudy& s, const std::string& key, const std::string& unit) {
-    const Case c = load_case(s.case_file, s.set);
+double template_value(const Case& c, const std::string& key, const std::string& unit) {
     const toml::node* node = c.document.get();
     std::stringstream path(key);
     for (std::string part; node && std::getline(path, part, '.');) {
@@ -404,11 +396,12 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         for (int r : rows) res.push_back(c0.residual[static_cast<std::size_t>(r)]);
         d.residual_slope = loglog_slope(s, rows, res);
     }
+    const Case template_case = load_case(s.case_file, s.set);
     for (const auto& cand : s.candidates) {
         Diagnosis::Candidate out;
         out.name = cand.name;
         out.zero = true;
-        const double off = template_value(s, cand.key, cand.unit);
+        const double off = template_value(template_case, cand.key, cand.unit);
         double best = 0;
         for (double strength : cand.strengths) {
             Model m = base;

@@ -4,6 +4,8 @@
 #include <toml++/toml.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "core/error.hpp"
@@ -17,6 +19,14 @@ inline toml::table parse_study_file(const std::string& path) {
         throw InputError(path + ":" + std::to_string(err.source().begin.line) + ": " +
                          std::string(err.description()));
     }
+}
+
+// The whole file ("" when it cannot be read: callers compare it with what they expect).
+inline std::string read_text(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
 // `relative` taken from the folder of `file`, absolute and normalised.

@@ -120,6 +120,15 @@ void hidden_effect_is_found_and_recovered(const std::string& name, const std::st
     fs::remove_all(dir);
 }
 
+// Writes the measurements, runs the command and expects exit code 2 and `message`.
+void expect_refused(const fs::path& dir, const std::string& measured, const std::string& command,
+                    const std::string& message) {
+    std::ofstream(dir / "measured.csv") << measured;
+    const auto r = sinterdem_cmd(dir, command);
+    EXPECT_EQ(r.code, 2) << command;
+    EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
+}
+
 }  // namespace
 
 TEST(model_study, hidden_adhesion_is_diagnosed_and_calibrated) {
@@ -134,41 +143,25 @@ TEST(model_study, hidden_rolling_resistance_is_diagnosed_and_calibrated) {
 
 TEST(model_study, bad_studies_are_refused_with_the_file_and_line) {
     const fs::path dir = make_study("bad");
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
-                                           "runout_m,4,0.1,0.003\nspeed,6,0.1,0.003\n";
-    auto r = sinterdem_cmd(dir, "compare study.toml");
-    EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.out.find("measured.csv:3: unknown observable \"speed\""), std::string::npos)
-        << r.out;
-
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,moisture,value,uncertainty\n"
-                                           "runout_m,4,7,0.1,0.003\n";
-    r = sinterdem_cmd(dir, "compare study.toml");
-    EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.out.find("the condition column \"moisture\" has no case key"), std::string::npos)
-        << r.out;
-
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
-                                           "runout_m,4,0.1,0.003\n";
-    r = sinterdem_cmd(dir, "calibrate study.toml --with adhesion --with rolling_resistance");
-    EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.out.find("1 measurements in the fit for 2 parameters"), std::string::npos) << r.out;
-
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
-                                           "runout_m,4,0.1,0.003\nrunout_m,6,nan,0.003\n";
-    r = sinterdem_cmd(dir, "compare study.toml");
-    EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.out.find("measured.csv:3: value \"nan\" is not a finite number"), std::string::npos)
-        << r.out;
+    const std::string header = "observable,diameter_mm,value,uncertainty\n";
+    expect_refused(dir, header + "runout_m,4,0.1,0.003\nspeed,6,0.1,0.003\n", "compare study.toml",
+                   "measured.csv:3: unknown observable \"speed\"");
+    expect_refused(dir,
+                   "observable,diameter_mm,moisture,value,uncertainty\nrunout_m,4,7,0.1,0.003\n",
+                   "compare study.toml", "the condition column \"moisture\" has no case key");
+    expect_refused(dir, header + "runout_m,4,0.1,0.003\n",
+                   "calibrate study.toml --with adhesion --with rolling_resistance",
+                   "1 measurements in the fit for 2 parameters");
+    expect_refused(dir, header + "runout_m,4,0.1,0.003\nrunout_m,6,nan,0.003\n",
+                   "compare study.toml", "measured.csv:3: value \"nan\" is not a finite number");
 
     // Runs that give no number (here: a probe column that does not exist) stay
     // in the table as failed, and chi2 is over the rows that have a value.
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty\n"
-                                           "runout_m,4,0.1,0.003\n";
+    std::ofstream(dir / "measured.csv") << header << "runout_m,4,0.1,0.003\n";
     std::string text = read_file(dir / "study.toml");
     text.replace(text.find("column = \"x_m\""), 14, "column = \"x_mm\"");
     std::ofstream(dir / "study.toml") << text;
-    r = sinterdem_cmd(dir, "compare study.toml");
+    const auto r = sinterdem_cmd(dir, "compare study.toml");
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_NE(r.out.find("failed (2 runs)"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("chi2/dof = 0 / 0"), std::string::npos) << r.out;
