@@ -461,224 +461,263 @@ void World::contacts() {
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
-    pair_force_.assign(n, Vec3::Zero());
-    pair_torque_.assign(n, Vec3::Zero());
+    pair_force_.resize(n);
+    pair_torque_.resize(n);
     const std::size_t n_pairs = nbr_.pairs();
     constexpr std::size_t prefetch_pairs = 16;
-    guarded_ranges(n, nt, [&](Range r, int t) {
-        // Per-thread buffers, kept between steps (no allocation in a step).
-        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
-        // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
-        auto& batches = sc.batches;
-        batches.resize(1 + models_.size());
-        for (std::size_t k = 0; k < batches.size(); ++k) {
-            batches[k].size = 0;
-            batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
-        }
-        auto& touches = sc.touches;
-        auto& touch_wall = sc.touch_wall;
-        auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
-        wall_results.clear();
-        auto& wall_first = sc.wall_first;
-        wall_first.assign(r.end - r.begin + 1, 0);
-
-        auto flush = [&](std::size_t k) {
-            ContactBatch& b = batches[k];
-            if (b.size == 0) return;
-            models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
-            b.store_history();
-            if (k == 0 && nt == 1) {
-                // One thread: add each pair's force to both particles now, in pair
-                // order, which is the order the gather below uses for any thread count.
-                for (int c = 0; c < b.size; ++c) {
-                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
-                    const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
-                    const Vec3 f = b.force.at(c);
-                    pair_force_[i] += f;
-                    pair_torque_[i] += b.torque_i.at(c);
-                    pair_force_[j] -= f;
-                    pair_torque_[j] += b.torque_j.at(c);
-                }
-            } else {
-                for (int c = 0; c < b.size; ++c) {
-                    PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
-                                             : wall_results[b.slot[static_cast<std::size_t>(c)]];
-                    out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
-                }
+    // Every particle sums its pair forces in pair order, for any thread count
+    // (the same bits on 1 and on N threads). A thread owns the pairs of its range
+    // of particles i. A pair whose j lies in a later thread's range ("crossing")
+    // is evaluated first, in phase 0, and kept in pair_result_; in phase 1 each
+    // thread starts the sum of each of its particles with the crossing pairs in
+    // which it is j (all of them come before its own pairs in pair order), then
+    // adds its own pairs as they are made, and each row's crossing pairs, which
+    // are the end of the row (a row is sorted by j), after the rest of the row.
+    auto first_crossing = [&](std::size_t a, std::size_t end) {
+        return static_cast<std::uint32_t>(std::lower_bound(nbr_.j.begin() + nbr_.row[a],
+                                                           nbr_.j.begin() + nbr_.row[a + 1],
+                                                           static_cast<std::uint32_t>(end)) -
+                                          nbr_.j.begin());
+    };
+    for (int phase = nt > 1 ? 0 : 1; phase < 2; ++phase)
+        guarded_ranges(n, nt, [&](Range r, int t) {
+            // Per-thread buffers, kept between steps (no allocation in a step).
+            ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+            // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
+            auto& batches = sc.batches;
+            batches.resize(1 + models_.size());
+            for (std::size_t k = 0; k < batches.size(); ++k) {
+                batches[k].size = 0;
+                batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
             }
-            (k == 0 ? pp_count : wall_count)[static_cast<std::size_t>(t)] +=
-                static_cast<std::size_t>(b.size);
-            b.size = 0;
-        };
+            auto& touches = sc.touches;
+            auto& touch_wall = sc.touch_wall;
+            auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
+            wall_results.clear();
+            auto& wall_first = sc.wall_first;
+            wall_first.assign(r.end - r.begin + 1, 0);
 
-        for (std::size_t a = r.begin; a < r.end; ++a) {
-            const Vec3 xa = p.x[a], va = p.v[a], wa = p.omega[a];
-            const double ra = p.radius[a];
-            for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
-                const std::uint32_t b = nbr_.j[q];
-                const Vec3 dx = xa - p.x[b];
-                const double reach = ra + p.radius[b];
-                const double d2 = dx.squaredNorm();
-                double* h = pair_history_.data() + q * hp;
-                // The history of the pairs ahead: the hardware does not fetch it in time.
-                if (q + prefetch_pairs < n_pairs) __builtin_prefetch(h + prefetch_pairs * hp, 1);
-                if (d2 >= reach * reach) {
-                    // Apart: clear the history once, when the contact ends.
-                    if (pair_touching_[q]) {
-                        std::fill(h, h + hp, 0.0);
-                        pair_touching_[q] = 0;
+            auto flush = [&](std::size_t k) {
+                ContactBatch& b = batches[k];
+                if (b.size == 0) return;
+                models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
+                b.store_history();
+                if (k == 0 && phase == 1) {
+                    // Add each pair's force to both particles now, in pair order.
+                    for (int c = 0; c < b.size; ++c) {
+                        const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
+                        const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
+                        const Vec3 f = b.force.at(c);
+                        pair_force_[i] += f;
+                        pair_torque_[i] += b.torque_i.at(c);
+                        pair_force_[j] -= f;
+                        pair_torque_[j] += b.torque_j.at(c);
                     }
+                } else {
+                    for (int c = 0; c < b.size; ++c) {
+                        PairResult& out = k == 0
+                                              ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
+                                              : wall_results[b.slot[static_cast<std::size_t>(c)]];
+                        out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
+                    }
+                }
+                (k == 0 ? pp_count : wall_count)[static_cast<std::size_t>(t)] +=
+                    static_cast<std::size_t>(b.size);
+                b.size = 0;
+            };
+
+            // Adds pair q of particle a (at xa, moving at va and wa, radius ra) to the
+            // batch when the two touch.
+            auto detect_pair = [&](std::size_t a, std::uint32_t q, const Vec3& xa, const Vec3& va,
+                                   const Vec3& wa, double ra) {
+                {
+                    const std::uint32_t b = nbr_.j[q];
+                    const Vec3 dx = xa - p.x[b];
+                    const double reach = ra + p.radius[b];
+                    const double d2 = dx.squaredNorm();
+                    double* h = pair_history_.data() + q * hp;
+                    // The history of the pairs ahead: the hardware does not fetch it in time.
+                    if (q + prefetch_pairs < n_pairs)
+                        __builtin_prefetch(h + prefetch_pairs * hp, 1);
+                    if (d2 >= reach * reach) {
+                        // Apart: clear the history once, when the contact ends.
+                        if (pair_touching_[q]) {
+                            std::fill(h, h + hp, 0.0);
+                            pair_touching_[q] = 0;
+                        }
+                        return;
+                    }
+                    pair_touching_[q] = 1;
+                    const double dist = std::sqrt(d2);
+                    ContactBatch& bt = batches[0];
+                    const int c = bt.add(q, h);
+                    const Vec3 normal = dx * (1.0 / dist);
+                    const double overlap = reach - dist;
+                    const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
+                    const Vec3 v_rel = (va - arm_i * wa.cross(normal)) -
+                                       (p.v[b] + arm_j * p.omega[b].cross(normal));
+                    const double vn = v_rel.dot(normal);
+                    bt.normal.set(c, normal);
+                    bt.overlap[c] = overlap;
+                    bt.arm_i[c] = arm_i;
+                    bt.arm_j[c] = arm_j;
+                    bt.overlap_rate[c] = -vn;
+                    bt.v_tangential.set(c, v_rel - vn * normal);
+                    bt.omega_relative.set(c, wa - p.omega[b]);
+                    bt.r_eff[c] = ra * p.radius[b] / reach;
+                    bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
+                    bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
+                    if (bt.full()) flush(0);
+                }
+            };
+
+            if (phase == 0) {
+                for (std::size_t a = r.begin; a < r.end; ++a)
+                    for (std::uint32_t q = first_crossing(a, r.end); q < nbr_.row[a + 1]; ++q)
+                        detect_pair(a, q, p.x[a], p.v[a], p.omega[a], p.radius[a]);
+                flush(0);
+                return;
+            }
+            for (std::size_t a = r.begin; a < r.end; ++a) {
+                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+                for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
+                    const std::uint32_t q = nbr_.pair_by_j[s];
+                    if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
+                    if (!pair_touching_[q]) continue;
+                    f -= pair_result_[q].force;
+                    tq += pair_result_[q].torque_j;
+                }
+                pair_force_[a] = f;
+                pair_torque_[a] = tq;
+            }
+            for (std::size_t a = r.begin; a < r.end; ++a) {
+                const Vec3 xa = p.x[a], va = p.v[a], wa = p.omega[a];
+                const double ra = p.radius[a];
+                const std::uint32_t crossing = nt > 1 ? first_crossing(a, r.end) : nbr_.row[a + 1];
+                for (std::uint32_t q = nbr_.row[a]; q < crossing; ++q)
+                    detect_pair(a, q, xa, va, wa, ra);
+                if (crossing < nbr_.row[a + 1]) {
+                    flush(0);  // the row's own pairs first, then its crossing ones
+                    for (std::uint32_t q = crossing; q < nbr_.row[a + 1]; ++q) {
+                        if (!pair_touching_[q]) continue;
+                        pair_force_[a] += pair_result_[q].force;
+                        pair_torque_[a] += pair_result_[q].torque_i;
+                    }
+                }
+
+                // Wall contacts: candidates are grouped by wall. A particle with no
+                // candidates has no wall slots in use (cleared at the rebuild).
+                if (wall_row_[a] == wall_row_[a + 1]) {
+                    wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
                     continue;
                 }
-                pair_touching_[q] = 1;
-                const double dist = std::sqrt(d2);
-                ContactBatch& bt = batches[0];
-                const int c = bt.add(q, h);
-                const Vec3 normal = dx * (1.0 / dist);
-                const double overlap = reach - dist;
-                const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
-                const Vec3 v_rel =
-                    (va - arm_i * wa.cross(normal)) - (p.v[b] + arm_j * p.omega[b].cross(normal));
-                const double vn = v_rel.dot(normal);
-                bt.normal.set(c, normal);
-                bt.overlap[c] = overlap;
-                bt.arm_i[c] = arm_i;
-                bt.arm_j[c] = arm_j;
-                bt.overlap_rate[c] = -vn;
-                bt.v_tangential.set(c, v_rel - vn * normal);
-                bt.omega_relative.set(c, wa - p.omega[b]);
-                bt.r_eff[c] = ra * p.radius[b] / reach;
-                bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
-                bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
-                if (bt.full()) flush(0);
-            }
-
-            // Wall contacts: candidates are grouped by wall. A particle with no
-            // candidates has no wall slots in use (cleared at the rebuild).
-            if (wall_row_[a] == wall_row_[a + 1]) {
+                touches.clear();
+                touch_wall.clear();
+                for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
+                    const std::uint32_t w = wall_cand_wall_[k];
+                    std::uint32_t e = k;
+                    while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
+                    walls_[w].wall->touches(
+                        xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
+                        touches);
+                    touch_wall.resize(touches.size(), static_cast<int>(w));
+                    k = e;
+                }
+                // Match touches with the particle's wall history slots: the same
+                // feature keeps its slot; a new feature of the same wall whose normal is
+                // close to a lost one takes over its history (a sphere rolling from one
+                // triangle to the next keeps its tangential spring); the rest start at zero.
+                const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
+                std::uint64_t* keys = &wall_key_[entry * wall_slots];
+                Vec3* slot_normal = &wall_normal_[entry * wall_slots];
+                double* hist = wall_history_.data() + entry * wall_slots * hw;
+                std::array<int, 64> slot_of;  // set below for every touch
+                std::array<bool, wall_slots> used{};
+                if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
+                auto key_of = [&](std::size_t k) {
+                    return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+                };
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    slot_of[k] = -1;
+                    for (int s = 0; s < wall_slots; ++s)
+                        if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
+                            slot_of[k] = s;
+                            used[static_cast<std::size_t>(s)] = true;
+                            break;
+                        }
+                }
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    if (slot_of[k] >= 0) continue;
+                    for (int s = 0; s < wall_slots; ++s)
+                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key &&
+                            (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
+                            slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+                            slot_of[k] = s;
+                            used[static_cast<std::size_t>(s)] = true;
+                            keys[s] = key_of(k);
+                            break;
+                        }
+                }
+                for (int s = 0; s < wall_slots; ++s)
+                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key) {
+                        keys[s] = empty_key;
+                        std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+                    }
                 wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-                continue;
-            }
-            touches.clear();
-            touch_wall.clear();
-            for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
-                const std::uint32_t w = wall_cand_wall_[k];
-                std::uint32_t e = k;
-                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
-                walls_[w].wall->touches(
-                    xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k), touches);
-                touch_wall.resize(touches.size(), static_cast<int>(w));
-                k = e;
-            }
-            // Match touches with the particle's wall history slots: the same
-            // feature keeps its slot; a new feature of the same wall whose normal is
-            // close to a lost one takes over its history (a sphere rolling from one
-            // triangle to the next keeps its tangential spring); the rest start at zero.
-            const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
-            std::uint64_t* keys = &wall_key_[entry * wall_slots];
-            Vec3* slot_normal = &wall_normal_[entry * wall_slots];
-            double* hist = wall_history_.data() + entry * wall_slots * hw;
-            std::array<int, 64> slot_of;  // set below for every touch
-            std::array<bool, wall_slots> used{};
-            if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
-            auto key_of = [&](std::size_t k) {
-                return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
-            };
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                slot_of[k] = -1;
-                for (int s = 0; s < wall_slots; ++s)
-                    if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
-                        slot_of[k] = s;
-                        used[static_cast<std::size_t>(s)] = true;
-                        break;
-                    }
-            }
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                if (slot_of[k] >= 0) continue;
-                for (int s = 0; s < wall_slots; ++s)
-                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key &&
-                        (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
-                        slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
-                        slot_of[k] = s;
-                        used[static_cast<std::size_t>(s)] = true;
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    if (slot_of[k] < 0) {
+                        int s = 0;
+                        while (s < wall_slots && keys[s] != empty_key) ++s;
+                        if (s == wall_slots) too_many_touches(a, touches.size());
                         keys[s] = key_of(k);
-                        break;
+                        slot_of[k] = s;
                     }
-            }
-            for (int s = 0; s < wall_slots; ++s)
-                if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key) {
-                    keys[s] = empty_key;
-                    std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+                    slot_normal[slot_of[k]] = touches[k].normal;
+                    const WallTouch& tw = touches[k];
+                    const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
+                    const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
+                    ContactBatch& bt = batches[bi];
+                    const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
+                                         hist + static_cast<std::size_t>(slot_of[k]) * hw);
+                    wall_results.emplace_back();
+                    if (auto& d = deepest[static_cast<std::size_t>(t)];
+                        tw.overlap > d.fraction * ra)
+                        d = {tw.overlap / ra, a, touch_wall[k]};
+                    const double arm_i = ra - tw.overlap;
+                    const Vec3 v_rel =
+                        va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
+                    const double vn = v_rel.dot(tw.normal);
+                    bt.normal.set(c, tw.normal);
+                    bt.overlap[c] = tw.overlap;
+                    bt.arm_i[c] = arm_i;
+                    bt.arm_j[c] = 0;
+                    bt.overlap_rate[c] = -vn;
+                    bt.v_tangential.set(c, v_rel - vn * tw.normal);
+                    bt.omega_relative.set(c, wa);
+                    bt.r_eff[c] = ra;
+                    bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                    bt.inv_inertia_sum[c] = p.inv_inertia[a];
+                    if (bt.full()) flush(bi);
                 }
-            wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                if (slot_of[k] < 0) {
-                    int s = 0;
-                    while (s < wall_slots && keys[s] != empty_key) ++s;
-                    if (s == wall_slots) too_many_touches(a, touches.size());
-                    keys[s] = key_of(k);
-                    slot_of[k] = s;
+            }
+            for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+            wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+            for (std::size_t a = r.begin; a < r.end; ++a) {
+                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+                for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1];
+                     ++k) {
+                    f += wall_results[k].force;
+                    tq += wall_results[k].torque_i;
                 }
-                slot_normal[slot_of[k]] = touches[k].normal;
-                const WallTouch& tw = touches[k];
-                const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
-                const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
-                ContactBatch& bt = batches[bi];
-                const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
-                                     hist + static_cast<std::size_t>(slot_of[k]) * hw);
-                wall_results.emplace_back();
-                if (auto& d = deepest[static_cast<std::size_t>(t)]; tw.overlap > d.fraction * ra)
-                    d = {tw.overlap / ra, a, touch_wall[k]};
-                const double arm_i = ra - tw.overlap;
-                const Vec3 v_rel =
-                    va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
-                const double vn = v_rel.dot(tw.normal);
-                bt.normal.set(c, tw.normal);
-                bt.overlap[c] = tw.overlap;
-                bt.arm_i[c] = arm_i;
-                bt.arm_j[c] = 0;
-                bt.overlap_rate[c] = -vn;
-                bt.v_tangential.set(c, v_rel - vn * tw.normal);
-                bt.omega_relative.set(c, wa);
-                bt.r_eff[c] = ra;
-                bt.m_eff[c] = 1.0 / p.inv_mass[a];
-                bt.inv_inertia_sum[c] = p.inv_inertia[a];
-                if (bt.full()) flush(bi);
+                wall_force_[a] = f;
+                wall_torque_[a] = tq;
             }
-        }
-        for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
-        wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-        for (std::size_t a = r.begin; a < r.end; ++a) {
-            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-            for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1]; ++k) {
-                f += wall_results[k].force;
-                tq += wall_results[k].torque_i;
-            }
-            wall_force_[a] = f;
-            wall_torque_[a] = tq;
-        }
-    });
+        });
 
-    // Sum per particle in a fixed order: the pairs in pair order (as j, whose pairs
-    // come first, then as i), then gravity and the walls. With one thread the pairs
-    // were summed in that order as they were evaluated.
+    // Gravity, the walls, and the pairs summed above.
     for_each_index(n, nt, [&](std::size_t a) {
-        Vec3 f = pair_force_[a], tq = pair_torque_[a];
-        if (nt > 1) {
-            for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
-                const std::uint32_t q = nbr_.pair_by_j[s];
-                if (!pair_touching_[q]) continue;
-                f -= pair_result_[q].force;
-                tq += pair_result_[q].torque_j;
-            }
-            for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
-                if (!pair_touching_[q]) continue;
-                f += pair_result_[q].force;
-                tq += pair_result_[q].torque_i;
-            }
-        }
-        p.force[a] = gravity / p.inv_mass[a] + wall_force_[a] + f;
-        p.torque[a] = wall_torque_[a] + tq;
+        p.force[a] = gravity / p.inv_mass[a] + wall_force_[a] + pair_force_[a];
+        p.torque[a] = wall_torque_[a] + pair_torque_[a];
     });
     deepest_wall_ = {};
     for (const auto& d : deepest)

@@ -52,6 +52,9 @@ class World {
     std::uint64_t steps = 0;
     double skin = 1e-3;  // m, Verlet skin of pair lists and wall candidates
     int threads = 1;
+    // Below this many particles per thread a pass runs on one thread (a team of
+    // threads costs microseconds, a small case's whole step). Results never depend on it.
+    std::size_t min_particles_per_thread = 1024;
     // Blow-up guards, checked every health_every steps: a run stops with a
     // SimulationError naming the step, the particle and the contact when two
     // spheres overlap by more than max_overlap of the smaller radius, or a
@@ -166,7 +169,9 @@ class World {
     // Threads for a pass over n particles: one for small passes (a team costs
     // microseconds, a small case's whole step); results never depend on it.
     int team(std::size_t n) const {
-        return n < 1024 * static_cast<std::size_t>(std::max(threads, 1)) ? 1 : std::max(threads, 1);
+        return n < min_particles_per_thread * static_cast<std::size_t>(std::max(threads, 1))
+                   ? 1
+                   : std::max(threads, 1);
     }
     std::vector<PairResult> pair_result_;         // written for touching pairs only (threads > 1)
     std::vector<Vec3> pair_force_, pair_torque_;  // sum over each particle's pairs

@@ -17,6 +17,7 @@ namespace {
 World pour(int threads, int steps) {
     World w;
     w.threads = threads;
+    w.min_particles_per_thread = 1;  // two threads really share every pass
     w.dt = 2e-5;
     w.skin = 0.002;
     w.set_particle_model(seed_law(0.002));
