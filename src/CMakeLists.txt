@@ -32,7 +32,7 @@ target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusp
 
 # study/ compares runs of a case with measurements and with each other.
 add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp
-  study/measurements.cpp study/model_study.cpp)
+  study/measurements.cpp study/model_study.cpp study/surrogate_calibration.cpp)
 target_link_libraries(sinterdem_study PUBLIC sinterdem_analysis PRIVATE tomlplusplus::tomlplusplus)
 # The commit the ledger records: the tree's HEAD when cmake configured it.
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

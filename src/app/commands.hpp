@@ -24,7 +24,8 @@ struct ModelOptions {
     std::string study_file;
     std::vector<std::string> model;  // name=value: parameters or candidates switched on
     std::vector<std::string> with;   // calibrate: candidates added as parameters
-    int iterations = 8;              // calibrate: Levenberg-Marquardt iterations at most
+    int iterations = 8;              // calibrate: iterations at most
+    std::string method = "lm";       // calibrate: "lm" or "surrogate"
 };
 
 struct SynthOptions {

@@ -48,6 +48,11 @@ int main(int argc, char** argv) {
     calibrate_cmd->add_option("--with", model.with,
                               "a candidate effect to add and fit (name, or name=start)");
     calibrate_cmd->add_option("--iterations", model.iterations, "at most this many (default 8)");
+    calibrate_cmd
+        ->add_option("--method", model.method,
+                     "lm: Levenberg-Marquardt on finite differences (default); surrogate: a "
+                     "quadratic fitted to runs over the bounds, for noisy runs")
+        ->check(CLI::IsMember({"lm", "surrogate"}));
     SynthOptions synth;
     auto* synth_cmd =
         app.add_subcommand("synth", "make synthetic measurements with a hidden effect");

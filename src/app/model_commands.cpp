@@ -1,7 +1,7 @@
 // The model against measurements (study/model_study.hpp):
 //   sinterdem compare   study.toml [--model name=value]...
 //   sinterdem diagnose  study.toml [--model name=value]...
-//   sinterdem calibrate study.toml [--with candidate]...
+//   sinterdem calibrate study.toml [--with candidate]... [--method lm|surrogate]
 //   sinterdem synth     study.toml --hidden key=value... --noise S --out measured.csv
 // Each runs what it needs (`jobs` at once, every run kept in <out>/runs/ and
 // reused), prints its table, writes it as CSV under <out>, draws it with
@@ -199,11 +199,14 @@ int calibrate_command(const ModelOptions& o) {
     const ModelStudy s = read_model_study(o.study_file);
     std::printf("sinterdem calibrate %s: %zu measurements, %zu seeds\n", o.study_file.c_str(),
                 s.measurements.rows.size(), s.seeds.size());
+    const auto print = [](const std::string& line) {
+        std::printf("  %s\n", line.c_str());
+        std::fflush(stdout);
+    };
     const Calibration cal =
-        calibrate(s, o.with, o.iterations, pool_executor(s), [](const std::string& line) {
-            std::printf("  %s\n", line.c_str());
-            std::fflush(stdout);
-        });
+        o.method == "surrogate"
+            ? calibrate_surrogate(s, o.with, o.iterations, pool_executor(s), print)
+            : calibrate(s, o.with, o.iterations, pool_executor(s), print);
     Model m = working_model(s);
     std::ostringstream csv;
     csv << "parameter,value,sigma\n";

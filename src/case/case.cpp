@@ -672,9 +672,10 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     for (auto& [index, event] : wall_events) {
         resolve_gauge(event, up, w, c);
         // The event is checked before each step; once true the motion starts.
-        w.insert_delete_stage.push_back([index, event](World& world) {
-            auto& mw = static_cast<MeshWall&>(world.wall(index));
-            if (!mw.motion().started() && event.reached(world.particles)) mw.motion().start();
+        // (Copies named in the capture: clang 14 cannot capture a structured binding.)
+        w.insert_delete_stage.push_back([wall = index, gauge = event](World& world) {
+            auto& mw = static_cast<MeshWall&>(world.wall(wall));
+            if (!mw.motion().started() && gauge.reached(world.particles)) mw.motion().start();
         });
     }
     check_bars(c, w);

@@ -466,8 +466,8 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
     return d;
 }
 
-Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
-                      const Executor& run, const std::function<void(const std::string&)>& print) {
+std::vector<ParameterSpec> calibration_parameters(const ModelStudy& s,
+                                                  const std::vector<std::string>& with) {
     std::vector<ParameterSpec> ps = s.parameters;
     for (const auto& entry : with) {
         // "name" or "name=start"
@@ -498,6 +498,24 @@ Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
     }
     if (ps.empty())
         throw InputError(s.file + ": nothing to calibrate (no [[parameters]], no --with)");
+    return ps;
+}
+
+void add_held_out_error(const ModelStudy& s, const Comparison& final, Calibration& out) {
+    double held = 0;
+    for (std::size_t r = 0; r < final.z.size(); ++r) {
+        const int line = s.measurements.rows[r].line;
+        if (std::find(s.hold_out.begin(), s.hold_out.end(), line) == s.hold_out.end()) continue;
+        if (!std::isfinite(final.z[r])) continue;
+        held += final.z[r] * final.z[r];
+        ++out.held_out_rows;
+    }
+    if (out.held_out_rows > 0) out.held_out_chi2_per_row = held / out.held_out_rows;
+}
+
+Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
+                      const Executor& run, const std::function<void(const std::string&)>& print) {
+    const std::vector<ParameterSpec> ps = calibration_parameters(s, with);
     Calibration out;
     for (const auto& p : ps) out.names.push_back(p.name);
     const auto np = static_cast<Eigen::Index>(ps.size());
@@ -596,16 +614,7 @@ Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
     }
     out.chi2_dof_after = chi2 / out.dof;
     // The rows held out of the fit, at the fitted values.
-    const Comparison final = compare(s, evaluate(s, model_at(theta), run));
-    double held = 0;
-    for (std::size_t r = 0; r < final.z.size(); ++r) {
-        const int line = s.measurements.rows[r].line;
-        if (std::find(s.hold_out.begin(), s.hold_out.end(), line) == s.hold_out.end()) continue;
-        if (!std::isfinite(final.z[r])) continue;
-        held += final.z[r] * final.z[r];
-        ++out.held_out_rows;
-    }
-    if (out.held_out_rows > 0) out.held_out_chi2_per_row = held / out.held_out_rows;
+    add_held_out_error(s, compare(s, evaluate(s, model_at(theta), run)), out);
     return out;
 }
 

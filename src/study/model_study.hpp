@@ -126,6 +126,25 @@ struct Calibration {
 Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with, int iterations,
                       const Executor& run, const std::function<void(const std::string&)>& print);
 
+// For runs too noisy for finite differences (one seed of an angle of repose):
+// a quadratic surrogate of every row's model value, fitted by least squares to
+// runs on a design over the bounds (5 points for one parameter, a 3 x 3 grid
+// for two), minimised over the bounds; a run at the minimum is added to the
+// design and the fit repeated, up to `iterations` times or until the minimum
+// moves by less than 1% of the range. The scatter of the runs about the
+// surrogate is taken as the simulation's noise and enters the uncertainties;
+// the fitted values' standard errors are from the curvature of the surrogate's
+// chi2 (chi2 rising by 1). At most two parameters.
+Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::string>& with,
+                                int iterations, const Executor& run,
+                                const std::function<void(const std::string&)>& print);
+
+// What both calibrations share: the parameters they fit (the study's, and the
+// candidates named in `with`), and the error on the rows held out of the fit.
+std::vector<ParameterSpec> calibration_parameters(const ModelStudy& s,
+                                                  const std::vector<std::string>& with);
+void add_held_out_error(const ModelStudy& s, const Comparison& final, Calibration& out);
+
 // Appends a row to out/ledger.csv: time, command, model, chi2/dof, rows, commit.
 void append_ledger(const ModelStudy& s, const std::string& command, const Model& m, double chi2,
                    int dof);

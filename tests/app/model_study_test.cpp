@@ -113,6 +113,15 @@ void hidden_effect_is_found_and_recovered(const std::string& name, const std::st
     // it within 3 standard uncertainties.
     const double held = std::stod(fit.substr(fit.find("# held_out_chi2_per_row,") + 24));
     EXPECT_LT(held, 9.0) << fit;
+    // The surrogate method, on the same runs' seeds, finds the same strength.
+    r = sinterdem_cmd(dir, "calibrate study.toml --with " + candidate + " --method surrogate");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto sfit = read_file(dir / "study/calibrate.csv");
+    const auto scells =
+        split(sfit.substr(sfit.find('\n') + 1, sfit.find('\n', sfit.find('\n') + 1)));
+    ASSERT_EQ(scells[0], candidate) << sfit;
+    EXPECT_NEAR(std::stod(scells[1]), strength, 0.1 * strength) << sfit << r.out;
+    EXPECT_LT(std::stod(sfit.substr(sfit.find("# chi2_dof_after,") + 17)), 2.5) << sfit;
     // The ledger holds the compare and the calibrate, the error falling.
     const std::string ledger = read_file(dir / "study/ledger.csv");
     EXPECT_NE(ledger.find(",compare,"), std::string::npos) << ledger;
