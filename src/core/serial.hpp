@@ -22,7 +22,8 @@ class ByteWriter {
     template <class T>
     void vec(const std::vector<T>& v) {
         pod(static_cast<std::uint64_t>(v.size()));
-        bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+        if (!v.empty())  // an empty vector's data() may be null
+            bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
     }
     void str(const std::string& s) {
         pod(static_cast<std::uint64_t>(s.size()));
@@ -53,7 +54,8 @@ class ByteReader {
         if (n > bytes_.size()) fail("a length is larger than the file");
         need(n * sizeof(T));
         std::vector<T> v(n);
-        std::memcpy(static_cast<void*>(v.data()), bytes_.data() + at_, n * sizeof(T));
+        if (n > 0)  // memcpy to the null data() of an empty vector is undefined (UBSan)
+            std::memcpy(static_cast<void*>(v.data()), bytes_.data() + at_, n * sizeof(T));
         at_ += n * sizeof(T);
         return v;
     }
