@@ -29,6 +29,14 @@ void permute_blocks(std::vector<T>& a, std::size_t stride,
     a.swap(out);
 }
 
+// Copies block `from` of `a` (stride elements) to block `to` of `b`.
+template <class T>
+void copy_block(const std::vector<T>& a, std::size_t from, std::vector<T>& b, std::size_t to,
+                std::size_t stride) {
+    std::copy_n(a.begin() + static_cast<std::ptrdiff_t>(from * stride), stride,
+                b.begin() + static_cast<std::ptrdiff_t>(to * stride));
+}
+
 template <class T>
 void remove_blocks(std::vector<T>& a, std::size_t stride, const std::vector<char>& flag) {
     std::size_t n = 0;
@@ -320,12 +328,6 @@ void World::save_pair_history() {
 void World::restore_pair_history() {
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     pair_history_.assign(nbr_.pairs() * h, 0.0);
-    // Pair results are kept only when the contact stage runs on several threads
-    // (one thread adds them to the particles as they are made).
-    if (team(particles.size()) > 1)
-        pair_result_.resize(nbr_.pairs());
-    else
-        std::vector<PairResult>().swap(pair_result_);
     // Pairs with history may be touching; the others start apart with zero history.
     pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
@@ -431,14 +433,9 @@ void World::compact_wall_slots(const std::vector<std::uint32_t>& candidates) {
             continue;
         }
         if (old != no_wall_entry) {
-            const std::size_t from = std::size_t{old} * wall_slots,
-                              to = std::size_t{next} * wall_slots;
-            std::copy_n(wall_key_.begin() + static_cast<std::ptrdiff_t>(from), wall_slots,
-                        key.begin() + static_cast<std::ptrdiff_t>(to));
-            std::copy_n(wall_normal_.begin() + static_cast<std::ptrdiff_t>(from), wall_slots,
-                        normal.begin() + static_cast<std::ptrdiff_t>(to));
-            std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(from * hw),
-                        wall_slots * hw, history.begin() + static_cast<std::ptrdiff_t>(to * hw));
+            copy_block(wall_key_, old, key, next, wall_slots);
+            copy_block(wall_normal_, old, normal, next, wall_slots);
+            copy_block(wall_history_, old, history, next, wall_slots * hw);
         }
         wall_entry_[a] = next++;
     }
@@ -460,6 +457,8 @@ void World::contacts() {
 
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
+    // Pair results are kept only on several threads (for the pairs that cross
+    // into another thread's range); rebuild() frees them.
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
     pair_force_.resize(n);
     pair_torque_.resize(n);
@@ -530,45 +529,42 @@ void World::contacts() {
             // batch when the two touch.
             auto detect_pair = [&](std::size_t a, std::uint32_t q, const Vec3& xa, const Vec3& va,
                                    const Vec3& wa, double ra) {
-                {
-                    const std::uint32_t b = nbr_.j[q];
-                    const Vec3 dx = xa - p.x[b];
-                    const double reach = ra + p.radius[b];
-                    const double d2 = dx.squaredNorm();
-                    double* h = pair_history_.data() + q * hp;
-                    // The history of the pairs ahead: the hardware does not fetch it in time.
-                    if (q + prefetch_pairs < n_pairs)
-                        __builtin_prefetch(h + prefetch_pairs * hp, 1);
-                    if (d2 >= reach * reach) {
-                        // Apart: clear the history once, when the contact ends.
-                        if (pair_touching_[q]) {
-                            std::fill(h, h + hp, 0.0);
-                            pair_touching_[q] = 0;
-                        }
-                        return;
+                const std::uint32_t b = nbr_.j[q];
+                const Vec3 dx = xa - p.x[b];
+                const double reach = ra + p.radius[b];
+                const double d2 = dx.squaredNorm();
+                double* h = pair_history_.data() + q * hp;
+                // The history of the pairs ahead: the hardware does not fetch it in time.
+                if (q + prefetch_pairs < n_pairs) __builtin_prefetch(h + prefetch_pairs * hp, 1);
+                if (d2 >= reach * reach) {
+                    // Apart: clear the history once, when the contact ends.
+                    if (pair_touching_[q]) {
+                        std::fill(h, h + hp, 0.0);
+                        pair_touching_[q] = 0;
                     }
-                    pair_touching_[q] = 1;
-                    const double dist = std::sqrt(d2);
-                    ContactBatch& bt = batches[0];
-                    const int c = bt.add(q, h);
-                    const Vec3 normal = dx * (1.0 / dist);
-                    const double overlap = reach - dist;
-                    const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
-                    const Vec3 v_rel = (va - arm_i * wa.cross(normal)) -
-                                       (p.v[b] + arm_j * p.omega[b].cross(normal));
-                    const double vn = v_rel.dot(normal);
-                    bt.normal.set(c, normal);
-                    bt.overlap[c] = overlap;
-                    bt.arm_i[c] = arm_i;
-                    bt.arm_j[c] = arm_j;
-                    bt.overlap_rate[c] = -vn;
-                    bt.v_tangential.set(c, v_rel - vn * normal);
-                    bt.omega_relative.set(c, wa - p.omega[b]);
-                    bt.r_eff[c] = ra * p.radius[b] / reach;
-                    bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
-                    bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
-                    if (bt.full()) flush(0);
+                    return;
                 }
+                pair_touching_[q] = 1;
+                const double dist = std::sqrt(d2);
+                ContactBatch& bt = batches[0];
+                const int c = bt.add(q, h);
+                const Vec3 normal = dx * (1.0 / dist);
+                const double overlap = reach - dist;
+                const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
+                const Vec3 v_rel =
+                    (va - arm_i * wa.cross(normal)) - (p.v[b] + arm_j * p.omega[b].cross(normal));
+                const double vn = v_rel.dot(normal);
+                bt.normal.set(c, normal);
+                bt.overlap[c] = overlap;
+                bt.arm_i[c] = arm_i;
+                bt.arm_j[c] = arm_j;
+                bt.overlap_rate[c] = -vn;
+                bt.v_tangential.set(c, v_rel - vn * normal);
+                bt.omega_relative.set(c, wa - p.omega[b]);
+                bt.r_eff[c] = ra * p.radius[b] / reach;
+                bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
+                bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
+                if (bt.full()) flush(0);
             };
 
             if (phase == 0) {
@@ -773,13 +769,9 @@ std::string World::save_state() {
         for (std::size_t a = 0; a < n; ++a) {
             const std::size_t e = wall_entry_[a];
             if (e == no_wall_entry) continue;
-            std::copy_n(wall_key_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots), wall_slots,
-                        key.begin() + static_cast<std::ptrdiff_t>(a * wall_slots));
-            std::copy_n(wall_normal_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots),
-                        wall_slots, normal.begin() + static_cast<std::ptrdiff_t>(a * wall_slots));
-            std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots * hw),
-                        wall_slots * hw,
-                        history.begin() + static_cast<std::ptrdiff_t>(a * wall_slots * hw));
+            copy_block(wall_key_, e, key, a, wall_slots);
+            copy_block(wall_normal_, e, normal, a, wall_slots);
+            copy_block(wall_history_, e, history, a, wall_slots * hw);
         }
         w.vec(key);
         w.vec(normal);
