@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/cell_table.hpp"
 #include "core/parallel.hpp"
 #include "core/particles.hpp"
 
@@ -26,11 +27,11 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
     }
-    // Keep the dense grid no larger than a few cells per particle: a particle far
-    // away (flying off) must not allocate a huge empty grid.
-    const double max_cells = 8.0 * static_cast<double>(x.size()) + 4096.0;
-    Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(min_cell));
-    while ((extent / g.cell).array().ceil().prod() > max_cells) g.cell *= 1.5;
+    // Only occupied cells take memory, so the cells stay as small as the reach
+    // however far the particles spread; a particle flying off to an absurd
+    // distance only coarsens them once an axis runs out of key bits.
+    const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(min_cell));
+    while ((extent / g.cell).maxCoeff() + 2 > CellGrid::max_cells_per_axis) g.cell *= 2;
     g.origin = lo;
     g.nx = static_cast<int>(std::ceil(extent.x() / g.cell)) + 1;
     g.ny = static_cast<int>(std::ceil(extent.y() / g.cell)) + 1;
@@ -38,26 +39,9 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
     return g;
 }
 
-namespace {
-std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-}
-}  // namespace
-
 std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGrid& grid) {
     std::vector<std::uint64_t> key(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        auto c = grid.cell_of(x[k]);
-        key[k] = spread_bits(static_cast<std::uint64_t>(c[0])) |
-                 spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
-                 spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
-    }
+    for (std::size_t k = 0; k < x.size(); ++k) key[k] = CellGrid::key_of(grid.cell_of(x[k]));
     std::vector<std::uint32_t> order(x.size());
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(),
@@ -67,21 +51,21 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGr
 
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads) {
     const std::size_t n = p.size();
-    // Cell heads: particles of one cell are contiguous only if sorted by cell, which
-    // the Morton order is not across cell boundaries, so bin them explicitly.
-    const std::size_t ncell = static_cast<std::size_t>(grid.nx) * grid.ny * grid.nz;
-    std::vector<std::uint32_t> cell_start(ncell + 1, 0), in_cell(n), cell_index(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        auto c = grid.cell_of(p.x[k]);
-        cell_index[k] = static_cast<std::uint32_t>((c[2] * grid.ny + c[1]) * grid.nx + c[0]);
-        ++cell_start[cell_index[k] + 1];
+    // The particles by cell: in_cell lists them sorted by cell key (the identity
+    // when they are already in Morton order), so each occupied cell is a run.
+    std::vector<std::uint64_t> key(n);
+    std::vector<std::uint32_t> in_cell(n);
+    for (std::size_t k = 0; k < n; ++k) key[k] = CellGrid::key_of(grid.cell_of(p.x[k]));
+    std::iota(in_cell.begin(), in_cell.end(), 0u);
+    if (!std::is_sorted(key.begin(), key.end())) {
+        std::stable_sort(in_cell.begin(), in_cell.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+        std::vector<std::uint64_t> sorted(n);
+        for (std::size_t s = 0; s < n; ++s) sorted[s] = key[in_cell[s]];
+        key.swap(sorted);
     }
-    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
-    {
-        std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-        for (std::size_t k = 0; k < n; ++k)
-            in_cell[fill[cell_index[k]]++] = static_cast<std::uint32_t>(k);
-    }
+    const CellTable cells(key);
+    std::vector<std::uint64_t>().swap(key);
 
     // The old list is not needed any more: freeing it first lowers the peak memory.
     for (auto* old : {&j, &i, &pair_by_j}) std::vector<std::uint32_t>().swap(*old);
@@ -93,25 +77,37 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         auto& out = part_j[static_cast<std::size_t>(t)];
         out.clear();
         std::vector<std::uint32_t> mine;
+        // The runs of the 27 cells around the last particle's cell: particles
+        // come cell by cell, so most particles reuse them.
+        std::array<CellTable::Run, 27> around;
+        int n_around = 0;
+        std::array<int, 3> around_of = {-1, -1, -1};
         for (std::size_t a = r.begin; a < r.end; ++a) {
             const auto c = grid.cell_of(p.x[a]);
-            mine.clear();
-            for (int dz = -1; dz <= 1; ++dz)
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
-                        if (cx < 0 || cy < 0 || cz < 0 || cx >= grid.nx || cy >= grid.ny ||
-                            cz >= grid.nz)
-                            continue;
-                        const std::size_t cell =
-                            (static_cast<std::size_t>(cz) * grid.ny + cy) * grid.nx + cx;
-                        for (std::uint32_t s = cell_start[cell]; s < cell_start[cell + 1]; ++s) {
-                            const std::uint32_t b = in_cell[s];
-                            if (b <= a) continue;
-                            const double reach = p.radius[a] + p.radius[b] + skin;
-                            if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) mine.push_back(b);
+            if (c != around_of) {
+                around_of = c;
+                n_around = 0;
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            const std::array<int, 3> nc = {c[0] + dx, c[1] + dy, c[2] + dz};
+                            if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
+                                nc[1] >= grid.ny || nc[2] >= grid.nz)
+                                continue;
+                            const auto run = cells.find(CellGrid::key_of(nc));
+                            if (run.begin < run.end) around[n_around++] = run;
                         }
-                    }
+            }
+            mine.clear();
+            const Vec3 xa = p.x[a];
+            const double ra = p.radius[a];
+            for (int k = 0; k < n_around; ++k)
+                for (std::uint32_t s = around[k].begin; s < around[k].end; ++s) {
+                    const std::uint32_t b = in_cell[s];
+                    if (b <= a) continue;
+                    const double reach = ra + p.radius[b] + skin;
+                    if ((xa - p.x[b]).squaredNorm() < reach * reach) mine.push_back(b);
+                }
             std::sort(mine.begin(), mine.end());
             count[a] = static_cast<std::uint32_t>(mine.size());
             out.insert(out.end(), mine.begin(), mine.end());

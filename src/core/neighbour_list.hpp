@@ -15,14 +15,36 @@ namespace sinterdem {
 
 class Particles;
 
+// A grid of cubic cells over the particles' bounding box. Cells are never
+// stored densely (see cell_table.hpp): a cell is known by its Morton key.
 struct CellGrid {
+    static constexpr int max_cells_per_axis = 1 << 21;  // 21 bits of a Morton key
     Vec3 origin = Vec3::Zero();
     double cell = 1.0;
     int nx = 1, ny = 1, nz = 1;
     std::array<int, 3> cell_of(const Vec3& x) const;
+    // The Morton (Z-order) key of a cell; cells next to each other mostly have
+    // keys close together.
+    static std::uint64_t key_of(const std::array<int, 3>& c) {
+        return spread_bits(static_cast<std::uint64_t>(c[0])) |
+               spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
+               spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
+    }
+
+  private:
+    static std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
+        v &= 0x1fffff;
+        v = (v | v << 32) & 0x1f00000000ffffULL;
+        v = (v | v << 16) & 0x1f0000ff0000ffULL;
+        v = (v | v << 8) & 0x100f00f00f00f00fULL;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+        v = (v | v << 2) & 0x1249249249249249ULL;
+        return v;
+    }
 };
 
-// A grid covering every particle, with cells at least `min_cell` wide.
+// A grid covering every particle, with cells `min_cell` wide (wider only if an
+// axis would need more than max_cells_per_axis cells).
 CellGrid make_grid(const std::vector<Vec3>& x, double min_cell);
 
 // The order that sorts particles along a Morton (Z-order) curve of the grid cells.

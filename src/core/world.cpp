@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/key_index.hpp"
 #include "core/parallel.hpp"
 #include "core/serial.hpp"
 
@@ -320,8 +321,6 @@ void World::save_pair_history() {
         saved_.push_back({key, a < b, static_cast<std::uint32_t>(saved_values_.size())});
         saved_values_.insert(saved_values_.end(), v, v + h);
     }
-    std::sort(saved_.begin(), saved_.end(),
-              [](const SavedHistory& l, const SavedHistory& r) { return l.key < r.key; });
     history_saved_ = true;
 }
 
@@ -332,13 +331,15 @@ void World::restore_pair_history() {
     pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
     if (h > 0 && !saved_.empty()) {
+        KeyIndex by_key(saved_.size());
+        for (std::size_t k = 0; k < saved_.size(); ++k)
+            by_key.insert(saved_[k].key, static_cast<std::uint32_t>(k));
         for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
             const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
             const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-            auto it =
-                std::lower_bound(saved_.begin(), saved_.end(), key,
-                                 [](const SavedHistory& s, std::uint64_t k) { return s.key < k; });
-            if (it == saved_.end() || it->key != key) continue;
+            const std::uint32_t k = by_key.find(key);
+            if (k == KeyIndex::not_found) continue;
+            const SavedHistory* it = &saved_[k];
             const double sign = (it->low_is_i == (a < b)) ? 1.0 : -1.0;
             for (std::size_t e = 0; e < h; ++e)
                 pair_history_[q * h + e] = sign * saved_values_[it->offset + e];
@@ -525,52 +526,68 @@ void World::contacts() {
                 b.size = 0;
             };
 
-            // Adds pair q of particle a (at xa, moving at va and wa, radius ra) to the
-            // batch when the two touch.
-            auto detect_pair = [&](std::size_t a, std::uint32_t q, const Vec3& xa, const Vec3& va,
-                                   const Vec3& wa, double ra) {
-                const std::uint32_t b = nbr_.j[q];
-                const Vec3 dx = xa - p.x[b];
-                const double reach = ra + p.radius[b];
-                const double d2 = dx.squaredNorm();
-                double* h = pair_history_.data() + q * hp;
-                // The history of the pairs ahead: the hardware does not fetch it in time.
-                if (q + prefetch_pairs < n_pairs) __builtin_prefetch(h + prefetch_pairs * hp, 1);
-                if (d2 >= reach * reach) {
-                    // Apart: clear the history once, when the contact ends.
-                    if (pair_touching_[q]) {
-                        std::fill(h, h + hp, 0.0);
-                        pair_touching_[q] = 0;
+            // Adds the pairs [q0, q1) of particle a (at xa, moving at va and wa, radius
+            // ra) that touch to the batch, in two passes over a chunk of the row: the
+            // first finds the touching pairs without a branch on it (half the listed
+            // pairs of a bed touch, so such a branch is mispredicted half the time),
+            // the second fills their lanes. Inlined into the loops over the rows: as
+            // a call per pair it cost a tenth of the time of the settled bed.
+            auto detect_pairs = [&](std::size_t a, std::uint32_t q0, std::uint32_t q1,
+                                    const Vec3& xa, const Vec3& va, const Vec3& wa, double ra)
+                __attribute__((always_inline)) {
+                constexpr std::uint32_t chunk = 32;
+                std::array<std::uint32_t, chunk> touching;
+                for (std::uint32_t from = q0; from < q1; from += chunk) {
+                    const std::uint32_t to = std::min(q1, from + chunk);
+                    int n_touching = 0;
+                    for (std::uint32_t q = from; q < to; ++q) {
+                        const std::uint32_t b = nbr_.j[q];
+                        const double reach = ra + p.radius[b];
+                        const bool touch = !((xa - p.x[b]).squaredNorm() >= reach * reach);
+                        touching[static_cast<std::size_t>(n_touching)] = q;
+                        n_touching += touch;
+                        // The history of the pairs ahead: the hardware does not fetch
+                        // it in time.
+                        if (q + prefetch_pairs < n_pairs)
+                            __builtin_prefetch(pair_history_.data() + (q + prefetch_pairs) * hp, 1);
+                        if (pair_touching_[q] && !touch)  // the contact ended: clear it once
+                            std::fill_n(pair_history_.data() + q * hp, hp, 0.0);
+                        pair_touching_[q] = touch;
                     }
-                    return;
+                    for (int k = 0; k < n_touching; ++k) {
+                        const std::uint32_t q = touching[static_cast<std::size_t>(k)];
+                        const std::uint32_t b = nbr_.j[q];
+                        const Vec3 dx = xa - p.x[b];
+                        const double reach = ra + p.radius[b];
+                        const double dist = std::sqrt(dx.squaredNorm());
+                        ContactBatch& bt = batches[0];
+                        const int c = bt.add(q, pair_history_.data() + q * hp);
+                        const Vec3 normal = dx * (1.0 / dist);
+                        const double overlap = reach - dist;
+                        const double arm_i = ra - 0.5 * overlap,
+                                     arm_j = p.radius[b] - 0.5 * overlap;
+                        const Vec3 v_rel = (va - arm_i * wa.cross(normal)) -
+                                           (p.v[b] + arm_j * p.omega[b].cross(normal));
+                        const double vn = v_rel.dot(normal);
+                        bt.normal.set(c, normal);
+                        bt.overlap[c] = overlap;
+                        bt.arm_i[c] = arm_i;
+                        bt.arm_j[c] = arm_j;
+                        bt.overlap_rate[c] = -vn;
+                        bt.v_tangential.set(c, v_rel - vn * normal);
+                        bt.omega_relative.set(c, wa - p.omega[b]);
+                        bt.r_eff[c] = ra * p.radius[b] / reach;
+                        bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
+                        bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
+                        if (bt.full()) flush(0);
+                    }
                 }
-                pair_touching_[q] = 1;
-                const double dist = std::sqrt(d2);
-                ContactBatch& bt = batches[0];
-                const int c = bt.add(q, h);
-                const Vec3 normal = dx * (1.0 / dist);
-                const double overlap = reach - dist;
-                const double arm_i = ra - 0.5 * overlap, arm_j = p.radius[b] - 0.5 * overlap;
-                const Vec3 v_rel =
-                    (va - arm_i * wa.cross(normal)) - (p.v[b] + arm_j * p.omega[b].cross(normal));
-                const double vn = v_rel.dot(normal);
-                bt.normal.set(c, normal);
-                bt.overlap[c] = overlap;
-                bt.arm_i[c] = arm_i;
-                bt.arm_j[c] = arm_j;
-                bt.overlap_rate[c] = -vn;
-                bt.v_tangential.set(c, v_rel - vn * normal);
-                bt.omega_relative.set(c, wa - p.omega[b]);
-                bt.r_eff[c] = ra * p.radius[b] / reach;
-                bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
-                bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
-                if (bt.full()) flush(0);
             };
 
             if (phase == 0) {
                 for (std::size_t a = r.begin; a < r.end; ++a)
-                    for (std::uint32_t q = first_crossing(a, r.end); q < nbr_.row[a + 1]; ++q)
-                        detect_pair(a, q, p.x[a], p.v[a], p.omega[a], p.radius[a]);
+                    detect_pairs(a, first_crossing(a, r.end), nbr_.row[a + 1], p.x[a], p.v[a],
+                                 p.omega[a], p.radius[a]);
                 flush(0);
                 return;
             }
@@ -590,8 +607,7 @@ void World::contacts() {
                 const Vec3 xa = p.x[a], va = p.v[a], wa = p.omega[a];
                 const double ra = p.radius[a];
                 const std::uint32_t crossing = nt > 1 ? first_crossing(a, r.end) : nbr_.row[a + 1];
-                for (std::uint32_t q = nbr_.row[a]; q < crossing; ++q)
-                    detect_pair(a, q, xa, va, wa, ra);
+                detect_pairs(a, nbr_.row[a], crossing, xa, va, wa, ra);
                 if (crossing < nbr_.row[a + 1]) {
                     flush(0);  // the row's own pairs first, then its crossing ones
                     for (std::uint32_t q = crossing; q < nbr_.row[a + 1]; ++q) {

@@ -44,6 +44,47 @@ TEST(neighbour_list, matches_brute_force_with_skin) {
     EXPECT_GT(expected.size(), 80u);
 }
 
+TEST(neighbour_list, cells_stay_small_over_a_wide_sparse_domain) {
+    // A dense block of particles plus a few spread over a floor 100 times wider
+    // (a heap spilling onto the floor): the cells stay as wide as the reach, and
+    // the list still matches brute force.
+    std::vector<Vec3> spread;
+    for (int k = 0; k < 40; ++k)
+        spread.emplace_back(-1.0 + 0.05 * k, 0.5 + 0.05 * k, 0.002 * (k % 3));
+    const CellGrid wide = make_grid(spread, 0.01);
+    EXPECT_EQ(wide.cell, 0.01);
+    EXPECT_GE(wide.nx, 195);
+
+    World w;
+    w.gravity = Vec3::Zero();
+    w.skin = 0.001;
+    w.set_particle_model(seed_law());
+    // A 6 x 6 x 6 lattice 4.5 mm apart: neighbours along the axes are 0.5 mm
+    // apart (listed), diagonal ones 2.4 mm (not).
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j)
+            for (int k = 0; k < 6; ++k)
+                w.particles.add(Vec3(0.0045 * i, 0.0045 * j, 0.0045 * k), Vec3::Zero(), 0.002, 2500,
+                                0);
+    for (const auto& x : spread) w.particles.add(x, Vec3::Zero(), 0.002, 2500, 0);
+    w.particles.add(Vec3(0.6, 0.2, 0), Vec3::Zero(), 0.002, 2500, 0);  // a pair far out
+    w.particles.add(Vec3(0.6045, 0.2, 0), Vec3::Zero(), 0.002, 2500, 0);
+    w.step();
+    const auto& p = w.particles;
+    std::size_t expected = 0;
+    for (std::uint32_t a = 0; a < p.size(); ++a)
+        for (std::uint32_t b = a + 1; b < p.size(); ++b)
+            expected += (p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b] + w.skin - 1e-9;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> got;
+    const auto& nb = w.neighbour_list();
+    for (std::size_t q = 0; q < nb.pairs(); ++q) {
+        const double reach = p.radius[nb.i[q]] + p.radius[nb.j[q]] + w.skin;
+        if ((p.x[nb.i[q]] - p.x[nb.j[q]]).norm() < reach - 1e-9) got.insert({nb.i[q], nb.j[q]});
+    }
+    EXPECT_EQ(got.size(), expected);
+    EXPECT_EQ(expected, 3u * 6 * 6 * 5 + 1);  // the lattice's axis pairs and the far pair
+}
+
 TEST(neighbour_list, rebuilds_only_after_half_the_skin) {
     World w;
     w.gravity = Vec3::Zero();
