@@ -1,7 +1,7 @@
 # One test binary; the tests sit in folders that mirror src/ plus physics/.
 add_executable(sinterdem_tests
   core/units_test.cpp
-  core/neighbour_list_test.cpp
+  core/neighbour_list_test.cpp core/key_index_test.cpp
   core/determinism_test.cpp
   core/insertion_test.cpp
   contact/bad_input_test.cpp
