@@ -85,9 +85,15 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     std::array<Raw, max_raw> raw;
     std::size_t n = 0;
     const Vec3 xb = pose_.to_body(x);
+    const double r2 = r * r;
     for (const std::uint32_t t : candidates) {
-        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
-                                                         mesh_.corner(t, 2));
+        const Vec3 v0 = mesh_.corner(t, 0), v1 = mesh_.corner(t, 1), v2 = mesh_.corner(t, 2);
+        // Farther than r from the triangle's plane is farther than r from the
+        // triangle: most candidates end here, without the closest point.
+        const Vec3 across = (v1 - v0).cross(v2 - v0);
+        const double h = (xb - v0).dot(across), a2 = across.squaredNorm();
+        if (a2 > 0 && h * h >= r2 * a2) continue;
+        const ClosestPoint c = closest_point_on_triangle(xb, v0, v1, v2);
         const Vec3 d = xb - c.point;
         const double dist = d.norm();
         if (dist >= r) continue;
