@@ -172,9 +172,10 @@ Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::stri
     // A trust region about the best run so far: the first fit is global; each
     // later one weights the design points by their distance from the best run,
     // on a scale that halves every iteration, and is minimised within that
-    // scale. A minimum whose runs fit better than the best becomes the best.
-    // Every iteration also runs the points half a scale either side of the
-    // best along each parameter, so that the local fit follows a curved response.
+    // scale. Every iteration also runs the points half a scale either side of
+    // the best along each parameter, so that the local fit follows a curved
+    // response. Any run that fits better than the best becomes the best (on the
+    // seed's Table 1 a point beside the best did, and was first ignored).
     std::size_t best = 0;
     for (std::size_t p = 1; p < runs.size(); ++p)
         if (runs[p].chi2 < runs[best].chi2) best = p;
@@ -187,22 +188,25 @@ Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::stri
         if (static_cast<int>(f.rows.size()) <= np)
             throw InputError(s.file + ": too few rows without failed runs for a surrogate (" +
                              std::to_string(f.rows.size()) + ")");
-        const Eigen::VectorXd next = minimise(f, u, std::isfinite(scale) ? scale : 0.5);
-        const Comparison there = run_at(next);
-        design.push_back(next);
-        runs.push_back(there);
-        const bool better = there.chi2 < at_u.chi2;
-        if (better) {
-            u = next;
-            at_u = there;
-        }
+        // Every run is a candidate for the best: the surrogate's minimum and the
+        // points either side of the best (one of those may fit better still).
+        auto run_and_keep = [&](const Eigen::VectorXd& v) {
+            design.push_back(v);
+            runs.push_back(run_at(v));
+            if (runs.back().chi2 >= at_u.chi2) return false;
+            u = v;
+            at_u = runs.back();
+            return true;
+        };
+        const bool better = run_and_keep(minimise(f, u, std::isfinite(scale) ? scale : 0.5));
         scale = std::isfinite(scale) ? scale / 2 : 0.25;
+        const Eigen::VectorXd centre = u;
+        bool side_better = false;
         for (Eigen::Index i = 0; i < np; ++i)
             for (double side : {-0.5, 0.5}) {
-                Eigen::VectorXd v = u;
+                Eigen::VectorXd v = centre;
                 v[i] = std::clamp(v[i] + side * scale, 0.0, 1.0);
-                design.push_back(v);
-                runs.push_back(run_at(v));
+                side_better = run_and_keep(v) || side_better;
             }
         const Eigen::VectorXd t = theta_of(u);
         std::ostringstream l;
@@ -210,7 +214,9 @@ Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::stri
         l << "iteration " << it << " (" << design.size() << " design points):";
         for (Eigen::Index i = 0; i < np; ++i)
             l << " " << ps[static_cast<std::size_t>(i)].name << " = " << t[i];
-        l << (better ? "" : " (the surrogate's minimum fitted worse: kept)")
+        l << (side_better ? " (a point beside the best fitted better: taken)"
+              : better    ? ""
+                          : " (the surrogate's minimum fitted worse: kept)")
           << ", runs there chi2/dof = " << at_u.chi2 / out.dof << "; run scatter about the "
           << "surrogate " << f.noise_rms << " sigma; trust scale " << scale;
         out.log.push_back(l.str());
