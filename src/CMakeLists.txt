@@ -34,13 +34,15 @@ target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusp
 add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp
   study/measurements.cpp study/model_study.cpp study/surrogate_calibration.cpp)
 target_link_libraries(sinterdem_study PUBLIC sinterdem_analysis PRIVATE tomlplusplus::tomlplusplus)
-# The commit the ledger records: the tree's HEAD when cmake configured it.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE SINTERDEM_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SINTERDEM_COMMIT)
-  set(SINTERDEM_COMMIT unknown)
-endif()
-set_source_files_properties(study/model_study.cpp PROPERTIES COMPILE_DEFINITIONS SINTERDEM_COMMIT="${SINTERDEM_COMMIT}")
+# The commit the ledger records: the tree's HEAD at every build (not only when
+# cmake configured it), written to a generated header.
+set(SINTERDEM_STAMP ${CMAKE_CURRENT_BINARY_DIR}/generated/commit_stamp.hpp)
+add_custom_target(sinterdem_commit_stamp
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${SINTERDEM_STAMP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/commit_stamp.cmake
+  BYPRODUCTS ${SINTERDEM_STAMP})
+add_dependencies(sinterdem_study sinterdem_commit_stamp)
+target_include_directories(sinterdem_study PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp app/study_command.cpp
   app/run_pool.cpp app/model_commands.cpp)

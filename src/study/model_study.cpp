@@ -18,9 +18,7 @@
 #include "io/atomic_file.hpp"
 #include "study/study_file.hpp"
 
-#ifndef SINTERDEM_COMMIT
-#define SINTERDEM_COMMIT "unknown"
-#endif
+#include "commit_stamp.hpp"  // generated at every build: SINTERDEM_COMMIT
 
 namespace sinterdem {
 namespace fs = std::filesystem;
