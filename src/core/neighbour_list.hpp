@@ -59,7 +59,8 @@ struct NeighbourList {
     std::vector<std::uint32_t> pair_by_j;
 
     std::size_t pairs() const { return j.size(); }
-    // Rebuilds the list for particles already sorted along the grid's Morton curve.
+    // Rebuilds the list for particles in any order; in the grid's Morton order (as
+    // World::rebuild leaves them) it skips sorting them by cell.
     void build(const Particles& p, const CellGrid& grid, double skin, int threads);
 };
 

@@ -339,10 +339,10 @@ void World::restore_pair_history() {
             const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
             const std::uint32_t k = by_key.find(key);
             if (k == KeyIndex::not_found) continue;
-            const SavedHistory* it = &saved_[k];
-            const double sign = (it->low_is_i == (a < b)) ? 1.0 : -1.0;
+            const SavedHistory& saved = saved_[k];
+            const double sign = (saved.low_is_i == (a < b)) ? 1.0 : -1.0;
             for (std::size_t e = 0; e < h; ++e)
-                pair_history_[q * h + e] = sign * saved_values_[it->offset + e];
+                pair_history_[q * h + e] = sign * saved_values_[saved.offset + e];
             pair_touching_[q] = 1;
         }
     }
