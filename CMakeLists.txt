@@ -36,6 +36,7 @@ find_package(embree 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 add_library(sinterdem_warnings INTERFACE)
 target_compile_options(sinterdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

@@ -1,8 +1,12 @@
 # One library per floor; each links only the floors below it (DESIGN.md section 2).
 add_library(sinterdem_core
-  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp)
+  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp core/world_exchange.cpp)
 target_include_directories(sinterdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX sinterdem_warnings)
+
+# parallel/ runs a case on several processes (MPI): the only code that sees mpi.h.
+add_library(sinterdem_parallel parallel/mpi_domain.cpp)
+target_link_libraries(sinterdem_parallel PUBLIC sinterdem_core PRIVATE MPI::MPI_CXX)
 
 add_library(sinterdem_contact
   contact/params.cpp contact/registry.cpp contact/contact_law.cpp
@@ -46,7 +50,7 @@ target_include_directories(sinterdem_study PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/g
 
 add_executable(sinterdem app/main.cpp app/run_command.cpp app/effects_command.cpp app/study_command.cpp
   app/run_pool.cpp app/model_commands.cpp)
-target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_study sinterdem_io CLI11::CLI11)
+target_link_libraries(sinterdem PRIVATE sinterdem_case sinterdem_analysis sinterdem_study sinterdem_io sinterdem_parallel CLI11::CLI11)
 set_target_properties(sinterdem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The plots of the study commands are drawn by the tools/ of this tree.
 target_compile_definitions(sinterdem PRIVATE SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -30,13 +30,15 @@ add_executable(sinterdem_tests
   physics/rolling_friction_test.cpp
   physics/adhesion_test.cpp
   physics/energy_test.cpp
-  physics/mesh_contact_test.cpp)
+  physics/mesh_contact_test.cpp
+  parallel/mpi_run_test.cpp)
 target_link_libraries(sinterdem_tests PRIVATE sinterdem_case sinterdem_mesh sinterdem_io sinterdem_analysis sinterdem_study
                       GTest::gtest_main)
 target_compile_definitions(sinterdem_tests PRIVATE
   SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SINTERDEM_BINARY="$<TARGET_FILE:sinterdem>"
-  SINTERDEM_MAKE_GEOMETRY="$<TARGET_FILE:make_geometry>")
+  SINTERDEM_MAKE_GEOMETRY="$<TARGET_FILE:make_geometry>"
+  SINTERDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(sinterdem_tests sinterdem make_geometry)
 include(GoogleTest)
 gtest_discover_tests(sinterdem_tests DISCOVERY_TIMEOUT 60)

@@ -9,12 +9,24 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "core/world.hpp"
+#include "parallel/mpi_domain.hpp"
+
+namespace {
+// Under mpirun a rank that fails alone would leave the others waiting in the
+// next message: the error ends them all.
+int failed(int code, const char* what) {
+    std::fprintf(stderr, "sinterdem: %s\n", what);
+    if (sinterdem::MpiSession::active()) sinterdem::MpiSession::abort(code);
+    return code;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
     using namespace sinterdem;
     // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which is
     // reported as an I/O error naming the file, instead of killing the run.
     std::signal(SIGXFSZ, SIG_IGN);
+    MpiSession mpi(argc, argv);
     CLI::App app{
         "sinterdem: DEM of spheres among triangle-mesh equipment, for sinter-bed charging"};
     app.require_subcommand(1);
@@ -80,14 +92,11 @@ int main(int argc, char** argv) {
         if (*calibrate_cmd) return calibrate_command(model);
         if (*synth_cmd) return synth_command(synth);
     } catch (const InputError& e) {
-        std::fprintf(stderr, "sinterdem: %s\n", e.what());
-        return 2;
+        return failed(2, e.what());
     } catch (const SimulationError& e) {
-        std::fprintf(stderr, "sinterdem: %s\n", e.what());
-        return 3;
+        return failed(3, e.what());
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "sinterdem: %s\n", e.what());
-        return 4;
+        return failed(4, e.what());
     }
     return 0;
 }

@@ -6,6 +6,11 @@
 // written atomically), and a summary on stdout. `--resume` continues from the
 // checkpoint and reaches the same final state, bit for bit, as a run that was
 // never stopped (same thread count).
+//
+// Under `mpirun -np N` every rank builds the same case and steps its part of
+// the particles (parallel/mpi_domain.hpp); rank 0 gathers the whole bed for
+// the statistics, probes, frames and the final particle file, and writes the
+// checkpoint as one process would (any rank count resumes it).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +29,7 @@
 #include "io/atomic_file.hpp"
 #include "io/vtk_writer.hpp"
 #include "mesh/mesh_wall.hpp"
+#include "parallel/mpi_domain.hpp"
 
 namespace sinterdem {
 namespace {
@@ -101,17 +107,32 @@ constexpr const char* checkpoint_magic = "sinterdem checkpoint 1";
 void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint64_t step,
                      Simulation& sim, const std::string& stats, const VtkSeries& vtk,
                      const VtkSeries& walls, const std::vector<NamedProbe>& probes,
-                     const std::vector<std::string>& probe_csv) {
+                     const std::vector<std::string>& probe_csv, Decomposition* d) {
     sim.world.prepare_checkpoint();
+    std::string world_state = sim.world.save_state();
+    // The sinks' totals over all ranks (the insertions run alike on every rank).
+    std::vector<Sink> sinks;
+    for (const auto& sink : sim.sinks) {
+        sinks.push_back(*sink);
+        if (d)
+            sinks.back().set_counts(
+                d->sum(sink->mass_out()),
+                static_cast<std::uint64_t>(d->sum(static_cast<double>(sink->count_out()))));
+    }
+    if (d) {
+        const auto parts = d->gather_to_root(world_state);
+        if (d->rank() != 0) return;
+        world_state = sim.world.merge_states(parts);
+    }
     ByteWriter b;
     b.str(checkpoint_magic);
     b.pod(case_hash);
     b.pod(step);
-    b.str(sim.world.save_state());
+    b.str(world_state);
     b.pod(static_cast<std::uint64_t>(sim.insertions.size()));
     for (const auto& ins : sim.insertions) b.str(ins->save_state());
-    b.pod(static_cast<std::uint64_t>(sim.sinks.size()));
-    for (const auto& sink : sim.sinks) b.str(sink->save_state());
+    b.pod(static_cast<std::uint64_t>(sinks.size()));
+    for (const auto& sink : sinks) b.str(sink.save_state());
     b.str(stats);
     b.vec(vtk.times());
     b.vec(walls.times());
@@ -123,14 +144,17 @@ void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint
     write_file_atomically(path, b.bytes());
 }
 
-std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, Simulation& sim,
-                              std::string& stats, VtkSeries& vtk, VtkSeries& walls,
-                              std::vector<NamedProbe>& probes,
-                              std::vector<std::string>& probe_csv) {
+std::string read_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
-    const std::string bytes = text.str();
+    return text.str();
+}
+
+std::uint64_t load_checkpoint(const std::string& path, const std::string& bytes,
+                              std::uint64_t case_hash, Simulation& sim, std::string& stats,
+                              VtkSeries& vtk, VtkSeries& walls, std::vector<NamedProbe>& probes,
+                              std::vector<std::string>& probe_csv) {
     ByteReader r(bytes, path);
     // The magic first, as written by ByteWriter::str: any other file is refused whole.
     ByteWriter magic;
@@ -147,7 +171,11 @@ std::uint64_t load_checkpoint(const std::string& path, std::uint64_t case_hash, 
     if (r.pod<std::uint64_t>() != sim.insertions.size()) r.fail("another number of insertions");
     for (auto& ins : sim.insertions) ins->load_state(r.str());
     if (r.pod<std::uint64_t>() != sim.sinks.size()) r.fail("another number of sinks");
-    for (auto& sink : sim.sinks) sink->load_state(r.str());
+    for (auto& sink : sim.sinks) {
+        sink->load_state(r.str());
+        // The totals stay with rank 0; the other ranks count from zero.
+        if (sim.world.decomposition && sim.world.decomposition->rank() != 0) sink->set_counts(0, 0);
+    }
     stats = r.str();
     vtk.restore(r.vec<double>());
     walls.restore(r.vec<double>());
@@ -180,24 +208,69 @@ std::string replay_command(const RunOptions& o, const std::string& dir, double d
     return cmd;
 }
 
+// Runs fn on rank 0 (or the only process); an InputError there is thrown on every rank.
+template <class Fn>
+void on_root(Decomposition* d, Fn&& fn) {
+    std::string error;
+    if (!d || d->rank() == 0) try {
+            fn();
+        } catch (const InputError& e) {
+            if (!d) throw;
+            error = e.what();
+        }
+    if (d) error = d->broadcast(error);
+    if (!error.empty()) throw InputError(error);
+}
+
+// Runs fn where the whole bed is in view: on one process directly; on several,
+// on rank 0 with every rank's particles gathered and the contact counts summed.
+template <class Fn>
+void observe_whole(World& w, Decomposition* d, Fn&& fn) {
+    if (!d) {
+        fn();
+        return;
+    }
+    const double contacts = d->sum(static_cast<double>(w.particle_contacts()));
+    const double wall_contacts = d->sum(static_cast<double>(w.wall_contacts()));
+    Particles all = gather_particles(w, *d);
+    if (d->rank() != 0) return;
+    w.begin_view(all, static_cast<std::size_t>(contacts), static_cast<std::size_t>(wall_contacts));
+    try {
+        fn();
+    } catch (...) {
+        w.end_view(all);
+        throw;
+    }
+    w.end_view(all);
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
+    const auto decomposition = make_mpi_decomposition();
+    Decomposition* d = decomposition.get();
+    const bool root = !d || d->rank() == 0;
     Case c = load_case(o.case_file, o.overrides);
     if (!o.out.empty()) c.output.folder = o.out;
     auto sim = build_simulation(c);
     auto probes = make_probes(c);
     World& w = sim->world;
+    w.decomposition = d;
+    if (d) d->keep_owned(w);  // every rank read the [initial] particles
     for (auto& p : probes) p.probe->check(w);
     const std::string& dir = c.output.folder;
     const std::string checkpoint_file = dir + "/checkpoint.bin";
-    if (!o.resume) {
-        prepare_folder(c.output.folder, o.force);
-        write_file_atomically(dir + "/case.resolved.toml",
-                              "# " + c.file + " as run (with every --set applied)\n" + c.resolved);
-    } else if (!fs::exists(checkpoint_file)) {
-        throw InputError(checkpoint_file + ": no checkpoint to resume from");
-    }
+    on_root(d, [&] {
+        if (!o.resume) {
+            prepare_folder(c.output.folder, o.force);
+            write_file_atomically(dir + "/case.resolved.toml", "# " + c.file +
+                                                                   " as run (with every --set "
+                                                                   "applied)\n" +
+                                                                   c.resolved);
+        } else if (!fs::exists(checkpoint_file)) {
+            throw InputError(checkpoint_file + ": no checkpoint to resume from");
+        }
+    });
 
     const double duration = c.run.duration;
     const auto total_steps = static_cast<std::uint64_t>(std::llround(duration / w.dt));
@@ -206,10 +279,13 @@ int run_command(const RunOptions& o) {
     const auto vtk_steps = c.output.vtk_every > 0
                                ? std::max<std::uint64_t>(1, std::llround(c.output.vtk_every / w.dt))
                                : total_steps;
-    std::printf("sinterdem run %s\n  dt = %.4g s (%s), %llu steps, %d thread(s), skin %.3g m\n",
-                c.file.c_str(), w.dt, c.run.dt ? "given" : "auto",
-                static_cast<unsigned long long>(total_steps), w.threads, w.skin);
-    for (const auto& line : sim->mesh_reports) std::printf("  %s\n", line.c_str());
+    if (root) {
+        std::printf("sinterdem run %s\n  dt = %.4g s (%s), %llu steps, %d thread(s), skin %.3g m\n",
+                    c.file.c_str(), w.dt, c.run.dt ? "given" : "auto",
+                    static_cast<unsigned long long>(total_steps), w.threads, w.skin);
+        if (d) std::printf("  %d MPI ranks (recursive bisection by particle count)\n", d->ranks());
+        for (const auto& line : sim->mesh_reports) std::printf("  %s\n", line.c_str());
+    }
 
     const auto checkpoint_steps = std::max<std::uint64_t>(
         1, std::llround(
@@ -233,23 +309,27 @@ int run_command(const RunOptions& o) {
     std::uint64_t first_step = 1;
     const std::uint64_t case_hash = fnv1a(c.identity);
     if (o.resume) {
-        first_step = load_checkpoint(checkpoint_file, case_hash, *sim, stats, vtk, wall_series,
-                                     probes, probe_csv) +
+        std::string bytes;
+        on_root(d, [&] { bytes = read_file(checkpoint_file); });
+        if (d) bytes = d->broadcast(bytes);
+        first_step = load_checkpoint(checkpoint_file, bytes, case_hash, *sim, stats, vtk,
+                                     wall_series, probes, probe_csv) +
                      1;
-        std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),
-                    static_cast<unsigned long long>(first_step - 1), w.time);
+        if (root)
+            std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),
+                        static_cast<unsigned long long>(first_step - 1), w.time);
     }
     auto inserted = [&] {
         std::size_t n = 0;
         for (const auto& ins : sim->insertions) n += ins->inserted();
         return n;
     };
-    auto mass_out = [&] {
+    auto mass_out = [&] {  // collective on several ranks
         double m = 0;
         for (const auto& sink : sim->sinks) m += sink->mass_out();
-        return m;
+        return d ? d->sum(m) : m;
     };
-    Progress progress(duration, o.quiet);
+    Progress progress(duration, o.quiet || !root);
     const auto t0 = std::chrono::steady_clock::now();
     auto clock = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -264,30 +344,48 @@ int run_command(const RunOptions& o) {
                                   "output at every step: " +
                                   replay_command(o, dir, w.dt, fs::exists(checkpoint_file)));
         }
-        particle_steps += w.particles.size();
-        if (s % stats_steps == 0 || s == total_steps) {
-            stats += stats_row(w, inserted(), mass_out(), clock());
-            write_file_atomically(dir + "/stats.csv", stats);
+        particle_steps += w.owned_count();
+        const bool last = s == total_steps;
+        const bool stats_due = s % stats_steps == 0 || last, vtk_due = s % vtk_steps == 0 || last;
+        bool probe_due = false;
+        for (auto every : probe_steps) probe_due = probe_due || s % every == 0 || last;
+        if (stats_due || vtk_due || probe_due) {
+            const double out = mass_out();
+            observe_whole(w, d, [&] {
+                if (stats_due) {
+                    stats += stats_row(w, inserted(), out, clock());
+                    write_file_atomically(dir + "/stats.csv", stats);
+                }
+                if (vtk_due) write_frame();
+                for (std::size_t k = 0; k < probes.size(); ++k)
+                    if (s % probe_steps[k] == 0 || last) {
+                        char t[32];
+                        std::snprintf(t, sizeof t, "%.6g,", w.time);
+                        // A probe may give several lines (one per cell of a map): each gets the
+                        // time.
+                        std::istringstream lines(probes[k].probe->row(w));
+                        for (std::string line; std::getline(lines, line);)
+                            probe_csv[k] += t + line + "\n";
+                        write_file_atomically(dir + "/probe_" + probes[k].name + ".csv",
+                                              probe_csv[k]);
+                    }
+                if (last) write_particle_file(dir + "/particles.csv", w, material_names(c));
+            });
         }
-        if (s % vtk_steps == 0 || s == total_steps) write_frame();
-        for (std::size_t k = 0; k < probes.size(); ++k)
-            if (s % probe_steps[k] == 0 || s == total_steps) {
-                char t[32];
-                std::snprintf(t, sizeof t, "%.6g,", w.time);
-                // A probe may give several lines (one per cell of a map): each gets the time.
-                std::istringstream lines(probes[k].probe->row(w));
-                for (std::string line; std::getline(lines, line);) probe_csv[k] += t + line + "\n";
-                write_file_atomically(dir + "/probe_" + probes[k].name + ".csv", probe_csv[k]);
-            }
         if (s % checkpoint_steps == 0 && s < total_steps)
             save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk, wall_series, probes,
-                            probe_csv);
-        progress.update(w.time, w.particles.size(), s);
+                            probe_csv, d);
+        progress.update(w.time, w.owned_count(), s);
     }
     progress.done();
-    write_particle_file(dir + "/particles.csv", w, material_names(c));
+    if (first_step > total_steps)  // nothing left to run: the final state is the loaded one
+        observe_whole(w, d,
+                      [&] { write_particle_file(dir + "/particles.csv", w, material_names(c)); });
     const double seconds = clock();
-    const BedStatistics end = bed_statistics(w);
+    if (d) particle_steps = static_cast<std::uint64_t>(d->sum(static_cast<double>(particle_steps)));
+    BedStatistics end;
+    observe_whole(w, d, [&] { end = bed_statistics(w); });
+    if (!root) return 0;
     std::printf("  simulated %.4g s in %.2f s wall clock: %.3g particle-steps/s\n", w.time, seconds,
                 static_cast<double>(particle_steps) / seconds);
     std::printf(
@@ -309,6 +407,14 @@ int run_command(const RunOptions& o) {
         dir.c_str(), vtk.frames());
     if (wall_series.frames() > 0) std::printf(", walls.pvd, %zu walls_*.vtp", wall_series.frames());
     std::printf("}\n");
+    if (d) {
+        const DomainCounters& k = domain_counters(*d);
+        std::printf(
+            "  rank 0: %zu exchanges, %zu particles migrated, %zu ghosts at the end, %zu bytes of "
+            "ghost motion per step; %.2f s in exchanges, %.2f s in ghost updates\n",
+            k.exchanges, k.migrated, k.ghost_copies, k.ghost_bytes_step, k.seconds_exchange,
+            k.seconds_update);
+    }
     return 0;
 }
 

@@ -675,7 +675,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
         // (Copies named in the capture: clang 14 cannot capture a structured binding.)
         w.insert_delete_stage.push_back([wall = index, gauge = event](World& world) {
             auto& mw = static_cast<MeshWall&>(world.wall(wall));
-            if (!mw.motion().started() && gauge.reached(world.particles)) mw.motion().start();
+            if (!mw.motion().started() && gauge.reached(world)) mw.motion().start();
         });
     }
     check_bars(c, w);

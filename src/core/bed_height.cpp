@@ -4,22 +4,60 @@
 #include <cmath>
 #include <vector>
 
-namespace sinterdem {
+#include "core/world.hpp"
 
-double bed_height(const Particles& p, const BedGauge& g) {
+namespace sinterdem {
+namespace {
+
+// The tops of the particles the gauge sees, skipping those `skip` names.
+template <class Skip>
+std::vector<double> tops_seen(const Particles& p, const BedGauge& g, Skip skip) {
     std::vector<double> tops;
     tops.reserve(p.size());
     const double v2 = g.max_speed * g.max_speed;
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2 &&
+        if (!skip(i) && inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2 &&
             std::none_of(g.ignore.begin(), g.ignore.end(),
                          [&](const auto& box) { return inside_box(p.x[i], box[0], box[1]); }))
             tops.push_back(p.x[i].dot(g.up) + p.radius[i]);
+    return tops;
+}
+
+double quantile(std::vector<double> tops, const BedGauge& g) {
     if (tops.empty()) return 0;
     const auto k =
         static_cast<std::size_t>(std::floor(g.quantile * static_cast<double>(tops.size() - 1)));
     std::nth_element(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(k), tops.end());
     return tops[k];
+}
+
+}  // namespace
+
+double bed_height(const Particles& p, const BedGauge& g) {
+    return quantile(tops_seen(p, g, [](std::size_t) { return false; }), g);
+}
+
+double bed_height(const World& w, const BedGauge& g) {
+    auto tops = tops_seen(w.particles, g, [&](std::size_t i) { return w.is_ghost(i); });
+    Decomposition* d = w.decomposition;
+    if (!d) return quantile(std::move(tops), g);
+    // The quantile of all ranks' tops without gathering them all: the value at
+    // index k of the sorted whole is the smallest of its m = n - k largest, and
+    // each of those is among the m largest of its own rank.
+    const auto n = static_cast<std::size_t>(d->sum(static_cast<double>(tops.size())));
+    if (n == 0) return 0;
+    const auto k = static_cast<std::size_t>(std::floor(g.quantile * static_cast<double>(n - 1)));
+    const std::size_t m = n - k;
+    if (tops.size() > m) {
+        std::nth_element(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(tops.size() - m),
+                         tops.end());
+        tops.erase(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(tops.size() - m));
+    }
+    auto largest = d->gather_all(tops);
+    std::nth_element(largest.begin(),
+                     largest.begin() + static_cast<std::ptrdiff_t>(largest.size() - m),
+                     largest.end());
+    return largest[largest.size() - m];
 }
 
 }  // namespace sinterdem

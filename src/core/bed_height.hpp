@@ -14,6 +14,8 @@
 
 namespace sinterdem {
 
+class World;
+
 struct BedGauge {
     Vec3 up = Vec3::UnitZ();
     Vec3 lo = Vec3::Constant(-std::numeric_limits<double>::infinity());
@@ -33,6 +35,8 @@ inline Vec3 up_from_gravity(const Vec3& gravity) {
 
 // 0 when the gauge sees no particle.
 double bed_height(const Particles& p, const BedGauge& gauge);
+// The same over every rank's particles when the world is decomposed (ghosts skipped).
+double bed_height(const World& w, const BedGauge& gauge);
 inline double bed_height(const Particles& p) {
     return bed_height(p, BedGauge{});
 }
@@ -43,7 +47,7 @@ struct BedEvent {
     BedGauge gauge;
     std::vector<std::string> ignore_walls;  // names, resolved into gauge.ignore by the case
     std::string origin;                     // where the event was given, for messages
-    bool reached(const Particles& p) const { return bed_height(p, gauge) >= height; }
+    bool reached(const World& w) const { return bed_height(w, gauge) >= height; }
 };
 
 }  // namespace sinterdem

@@ -113,12 +113,12 @@ void Insertion::operator()(World& world) {
     if (world.time < start_ || finished()) return;
     if (next_event_ >= 0 && world.time < next_event_) return;
     next_event_ = std::max(world.time, start_) + spec_.every;
-    if (spec_.stop_event && spec_.stop_event->reached(world.particles)) {
+    if (spec_.stop_event && spec_.stop_event->reached(world)) {
         stopped_ = true;
         return;
     }
     if (on_hold_) {
-        if (!spec_.start_event->reached(world.particles)) return;
+        if (!spec_.start_event->reached(world)) return;
         on_hold_ = false;
         start_ = world.time;
     }
@@ -132,11 +132,17 @@ void Insertion::operator()(World& world) {
     auto done = [&] { return (by_count ? static_cast<double>(inserted_) : inserted_mass_) >= due; };
     if (done()) return;
 
-    // A hash grid of the spheres that could touch the region, and of the new ones.
+    // A hash grid of the spheres that could touch the region, and of the new
+    // ones. On several ranks every rank places the same spheres (the same draws
+    // against the same spheres, gathered from all ranks) and keeps those in its
+    // own part of space; the ids of the others are skipped, as their owners use them.
+    Decomposition* d = world.decomposition;
     double r_max = 0;
     for (const auto& s : spec_.sizes) r_max = std::max(r_max, s.radius_max);
     auto& p = world.particles;
-    for (double r : p.radius) r_max = std::max(r_max, r);
+    double r_world = 0;
+    for (double r : p.radius) r_world = std::max(r_world, r);
+    r_max = std::max(r_max, d ? d->max(r_world) : r_world);
     const Vec3 lo = spec_.region.lo, hi = spec_.region.hi;
     const double cell = 2 * r_max;
     auto key_of = [&](const Vec3& x, std::int64_t dx, std::int64_t dy, std::int64_t dz) {
@@ -144,20 +150,27 @@ void Insertion::operator()(World& world) {
         return ((c[0] + dx) & 0x1fffff) | ((c[1] + dy) & 0x1fffff) << 21 |
                ((c[2] + dz) & 0x1fffff) << 42;
     };
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
     const Vec3 margin = Vec3::Constant(2 * r_max);
+    std::vector<double> near;  // x, y, z, r of each sphere near the region
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (inside_box(p.x[i], lo - margin, hi + margin))
-            grid[key_of(p.x[i], 0, 0, 0)].push_back(static_cast<std::uint32_t>(i));
+        if (!world.is_ghost(i) && inside_box(p.x[i], lo - margin, hi + margin))
+            near.insert(near.end(), {p.x[i].x(), p.x[i].y(), p.x[i].z(), p.radius[i]});
+    if (d) near = d->gather_all(near);
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> grid;
+    auto centre = [&](std::size_t k) {
+        return Vec3(near[4 * k], near[4 * k + 1], near[4 * k + 2]);
+    };
+    for (std::size_t k = 0; k < near.size() / 4; ++k)
+        grid[key_of(centre(k), 0, 0, 0)].push_back(static_cast<std::uint32_t>(k));
     auto is_free = [&](const Vec3& x, double r) {
         for (std::int64_t dz = -1; dz <= 1; ++dz)
             for (std::int64_t dy = -1; dy <= 1; ++dy)
                 for (std::int64_t dx = -1; dx <= 1; ++dx) {
                     auto it = grid.find(key_of(x, dx, dy, dz));
                     if (it == grid.end()) continue;
-                    for (auto j : it->second) {
-                        const double reach = r + p.radius[j];
-                        if ((p.x[j] - x).squaredNorm() < reach * reach) return false;
+                    for (auto k : it->second) {
+                        const double reach = r + near[4 * k + 3];
+                        if ((centre(k) - x).squaredNorm() < reach * reach) return false;
                     }
                 }
         return true;
@@ -172,8 +185,12 @@ void Insertion::operator()(World& world) {
                          random_.uniform(lo.y() + r, hi.y() - r),
                          random_.uniform(lo.z() + r, hi.z() - r));
             if (!spec_.region.holds(x, r) || !is_free(x, r)) continue;
-            p.add(x, spec_.velocity, r, spec_.density, world.time, spec_.material);
-            grid[key_of(x, 0, 0, 0)].push_back(static_cast<std::uint32_t>(p.size() - 1));
+            if (!d || d->owns(x))
+                p.add(x, spec_.velocity, r, spec_.density, world.time, spec_.material);
+            else
+                p.set_next_id(p.next_id() + 1);
+            grid[key_of(x, 0, 0, 0)].push_back(static_cast<std::uint32_t>(near.size() / 4));
+            near.insert(near.end(), {x.x(), x.y(), x.z(), r});
             placed = true;
         }
         if (!placed) break;  // the region is full for now

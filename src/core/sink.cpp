@@ -41,7 +41,7 @@ void Sink::operator()(World& world) {
     std::vector<char> flag(p.size(), 0);
     bool any = false;
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (takes(p.x[i])) {
+        if (!world.is_ghost(i) && takes(p.x[i])) {  // a ghost is its owner's to take
             flag[i] = 1;
             any = true;
             mass_out_ += p.mass(i);

@@ -29,6 +29,11 @@ class Sink {
     bool takes(const Vec3& x) const;
     double mass_out() const { return mass_out_; }
     std::uint64_t count_out() const { return count_out_; }
+    // On several ranks each counts what it took; a checkpoint keeps the totals.
+    void set_counts(double mass_out, std::uint64_t count_out) {
+        mass_out_ = mass_out;
+        count_out_ = count_out;
+    }
     const SinkSpec& spec() const { return spec_; }
     std::string save_state() const;
     void load_state(const std::string& bytes);

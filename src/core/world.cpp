@@ -160,7 +160,9 @@ void World::step() {
     require(!models_.empty(), "no contact law: call set_particle_model first");
     const std::size_t before = particles.size();
     timed(Stage::insert_delete, &World::insert_delete);
-    if (!forces_valid_ || particles.size() != before) {
+    bool fresh = !forces_valid_ || particles.size() != before;
+    if (decomposition) fresh = decomposition->any(fresh);  // the rebuild is collective
+    if (fresh) {
         // New particles need the forces at the current positions before the first kick.
         resize_per_particle();
         timed(Stage::neighbours, &World::neighbours);
@@ -252,7 +254,8 @@ void World::observe() {
 void World::kick_drift() {
     auto& p = particles;
     const double h = 0.5 * dt;
-    for_each_index(p.size(), team(p.size()), [&](std::size_t i) {
+    const std::size_t n = owned_end();  // ghosts move with their owners' updates
+    for_each_index(n, team(n), [&](std::size_t i) {
         p.v[i] += h * p.inv_mass[i] * p.force[i];
         p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
         p.x[i] += dt * p.v[i];
@@ -262,7 +265,8 @@ void World::kick_drift() {
 void World::kick() {
     auto& p = particles;
     const double h = 0.5 * dt;
-    for_each_index(p.size(), team(p.size()), [&](std::size_t i) {
+    const std::size_t n = owned_end();
+    for_each_index(n, team(n), [&](std::size_t i) {
         p.v[i] += h * p.inv_mass[i] * p.force[i];
         p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
     });
@@ -270,9 +274,11 @@ void World::kick() {
 
 double World::max_displacement() const {
     const auto& p = particles;
-    const int nt = team(p.size());
+    // Each rank checks its own particles; the decision is then taken by all.
+    const std::size_t n = owned_end();
+    const int nt = team(n);
     std::vector<double> worst_of(static_cast<std::size_t>(nt), 0.0);
-    for_each_range(p.size(), nt, [&](Range r, int t) {
+    for_each_range(n, nt, [&](Range r, int t) {
         double w = 0;
         for (std::size_t i = r.begin; i < r.end; ++i) {
             const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
@@ -303,7 +309,11 @@ void World::neighbours() {
             wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
         need = max_displacement() + wall_moved > 0.5 * skin;
     }
-    if (need) rebuild();
+    if (decomposition) need = decomposition->any(need);
+    if (need)
+        rebuild();
+    else if (decomposition)
+        decomposition->update_ghosts(*this);
 }
 
 void World::save_pair_history() {
@@ -355,6 +365,14 @@ void World::remove_particles(const std::vector<char>& flag) {
     require(flag.size() == particles.size(), "remove_particles: one flag per particle");
     save_pair_history();
     resize_per_particle();
+    std::size_t before_ghosts = 0, ghosts_removed = 0;
+    for (std::size_t i = 0; i < flag.size(); ++i) {
+        if (!flag[i]) continue;
+        before_ghosts += i < ghost_begin_;
+        ghosts_removed += is_ghost(i);
+    }
+    ghost_begin_ -= before_ghosts;
+    ghosts_ -= ghosts_removed;
     particles.remove(flag);
     remove_blocks(wall_entry_, 1, flag);  // the pool is compacted at the next rebuild
     remove_blocks(wall_force_, 1, flag);
@@ -369,13 +387,27 @@ void World::rebuild() {
     std::vector<double>().swap(pair_history_);
     std::vector<PairResult>().swap(pair_result_);
     resize_per_particle();
+    if (decomposition) {
+        // Now owned particles, then ghosts. The owned ones carry their forces,
+        // so the forces stay valid (removing and appending would say otherwise).
+        const bool valid = forces_valid_;
+        decomposition->exchange(*this);
+        forces_valid_ = valid;
+    }
     auto& p = particles;
     double r_max = 0;
     for (double r : p.radius) r_max = std::max(r_max, r);
     const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
-    const auto order = morton_order(p.x, grid);
+    auto order = morton_order(p.x, grid);
+    if (ghosts_ > 0) {
+        // Owned particles first and ghosts last, each in Morton order.
+        const std::size_t owned = ghost_begin_;
+        std::stable_partition(order.begin(), order.end(),
+                              [owned](std::uint32_t k) { return k < owned; });
+    }
     p.permute(order);
     permute_blocks(wall_entry_, 1, order);
+    if (decomposition) decomposition->permuted(order);
     nbr_.build(p, grid, skin, threads);
     restore_pair_history();
     build_wall_candidates();
@@ -396,7 +428,8 @@ void World::build_wall_candidates() {
         auto& of = part_feature[static_cast<std::size_t>(t)];
         for (std::size_t a = r.begin; a < r.end; ++a) {
             const std::size_t before = of.size();
-            for (std::size_t w = 0; w < walls_.size(); ++w) {
+            // A ghost's wall contacts are its owner's to compute.
+            for (std::size_t w = 0; w < walls_.size() && !is_ghost(a); ++w) {
                 walls_[w].wall->candidates(particles.x[a], particles.radius[a] + skin, of);
                 ow.resize(of.size(), static_cast<std::uint32_t>(w));
             }
@@ -748,99 +781,224 @@ void World::prepare_checkpoint() {
     rebuild();
 }
 
+// A world's state as a checkpoint keeps it: particles, pair history by particle
+// ids, wall slots per particle, the walls' own states.
+struct World::State {
+    double time = 0, dt = 0;
+    std::uint64_t steps = 0;
+    bool forces = false;
+    Particles p;
+    std::vector<SavedHistory> saved;
+    std::vector<double> saved_values;
+    std::vector<std::uint64_t> wall_key;
+    std::vector<Vec3> wall_normal;
+    std::vector<double> wall_history;
+    std::vector<std::string> walls;
+
+    static constexpr const char* magic = "sinterdem world state 1";
+
+    std::string bytes() const {
+        ByteWriter w;
+        w.str(magic);
+        w.pod(time);
+        w.pod(steps);
+        w.pod(dt);
+        w.pod(static_cast<std::uint8_t>(forces));
+        w.vec(p.x);
+        w.vec(p.v);
+        w.vec(p.omega);
+        w.vec(p.force);
+        w.vec(p.torque);
+        w.vec(p.radius);
+        w.vec(p.inv_mass);
+        w.vec(p.inv_inertia);
+        w.vec(p.cold.id);
+        w.vec(p.cold.material);
+        w.vec(p.cold.birth_time);
+        w.pod(p.next_id());
+        w.vec(saved);
+        w.vec(saved_values);
+        w.vec(wall_key);
+        w.vec(wall_normal);
+        w.vec(wall_history);
+        w.pod(static_cast<std::uint64_t>(walls.size()));
+        for (const auto& s : walls) w.str(s);
+        return w.bytes();
+    }
+
+    // hw: wall history per slot of this world's laws.
+    static State read(const std::string& bytes, const std::string& what, std::size_t hw) {
+        ByteReader r(bytes, what);
+        if (r.str() != magic) r.fail("not a sinterdem world state of this version");
+        State s;
+        s.time = r.pod<double>();
+        s.steps = r.pod<std::uint64_t>();
+        s.dt = r.pod<double>();
+        s.forces = r.pod<std::uint8_t>() != 0;
+        auto& p = s.p;
+        p.x = r.vec<Vec3>();
+        p.v = r.vec<Vec3>();
+        p.omega = r.vec<Vec3>();
+        p.force = r.vec<Vec3>();
+        p.torque = r.vec<Vec3>();
+        p.radius = r.vec<double>();
+        p.inv_mass = r.vec<double>();
+        p.inv_inertia = r.vec<double>();
+        p.cold.id = r.vec<std::uint32_t>();
+        p.cold.material = r.vec<std::uint16_t>();
+        p.cold.birth_time = r.vec<double>();
+        p.set_next_id(r.pod<std::uint32_t>());
+        const std::size_t n = p.x.size();
+        for (std::size_t size :
+             {p.v.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
+              p.inv_mass.size(), p.inv_inertia.size(), p.cold.id.size(), p.cold.material.size(),
+              p.cold.birth_time.size()})
+            if (size != n) r.fail("particle arrays of different lengths");
+        s.saved = r.vec<SavedHistory>();
+        s.saved_values = r.vec<double>();
+        s.wall_key = r.vec<std::uint64_t>();
+        s.wall_normal = r.vec<Vec3>();
+        s.wall_history = r.vec<double>();
+        if (s.wall_key.size() != n * wall_slots || s.wall_normal.size() != n * wall_slots ||
+            s.wall_history.size() != n * wall_slots * hw)
+            r.fail("wall contact history does not match the particles or the contact law");
+        const auto n_walls = r.pod<std::uint64_t>();
+        if (n_walls > bytes.size()) r.fail("a length is larger than the file");
+        for (std::uint64_t k = 0; k < n_walls; ++k) s.walls.push_back(r.str());
+        if (!r.done()) r.fail("unexpected bytes at the end");
+        return s;
+    }
+};
+
 std::string World::save_state() {
-    ByteWriter w;
-    w.str("sinterdem world state 1");
-    w.pod(time);
-    w.pod(steps);
-    w.pod(dt);
-    w.pod(static_cast<std::uint8_t>(forces_valid_));
+    // A decomposed world saves the particles this rank owns (they come first
+    // after a rebuild, which prepare_checkpoint made) and the pair histories
+    // that involve one of them; merge_states joins the ranks' states.
+    State s;
+    s.time = time;
+    s.steps = steps;
+    s.dt = dt;
+    s.forces = forces_valid_;
+    const std::size_t n = owned_end();
+    auto prefix = [n](const auto& v) {
+        return std::decay_t<decltype(v)>(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n));
+    };
     const auto& p = particles;
-    w.vec(p.x);
-    w.vec(p.v);
-    w.vec(p.omega);
-    w.vec(p.force);
-    w.vec(p.torque);
-    w.vec(p.radius);
-    w.vec(p.inv_mass);
-    w.vec(p.inv_inertia);
-    w.vec(p.cold.id);
-    w.vec(p.cold.material);
-    w.vec(p.cold.birth_time);
-    w.pod(p.next_id());
+    s.p.x = prefix(p.x);
+    s.p.v = prefix(p.v);
+    s.p.omega = prefix(p.omega);
+    s.p.force = prefix(p.force);
+    s.p.torque = prefix(p.torque);
+    s.p.radius = prefix(p.radius);
+    s.p.inv_mass = prefix(p.inv_mass);
+    s.p.inv_inertia = prefix(p.inv_inertia);
+    s.p.cold.id = prefix(p.cold.id);
+    s.p.cold.material = prefix(p.cold.material);
+    s.p.cold.birth_time = prefix(p.cold.birth_time);
+    s.p.set_next_id(p.next_id());
     // Pair history by particle ids (the list itself is rebuilt on loading).
     save_pair_history();
-    w.vec(saved_);
-    w.vec(saved_values_);
+    if (ghosts_ > 0) forget_foreign_history();
+    s.saved.swap(saved_);
+    s.saved_values.swap(saved_values_);
     history_saved_ = false;
     saved_.clear();
     saved_values_.clear();
     resize_per_particle();
     // Wall slots per particle (the format does not depend on the pool).
-    {
-        const std::size_t n = p.size(), hw = static_cast<std::size_t>(history_stride());
-        std::vector<std::uint64_t> key(n * wall_slots, empty_key);
-        std::vector<Vec3> normal(n * wall_slots, Vec3::Zero());
-        std::vector<double> history(n * wall_slots * hw, 0.0);
-        for (std::size_t a = 0; a < n; ++a) {
-            const std::size_t e = wall_entry_[a];
-            if (e == no_wall_entry) continue;
-            copy_block(wall_key_, e, key, a, wall_slots);
-            copy_block(wall_normal_, e, normal, a, wall_slots);
-            copy_block(wall_history_, e, history, a, wall_slots * hw);
-        }
-        w.vec(key);
-        w.vec(normal);
-        w.vec(history);
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    s.wall_key.assign(n * wall_slots, empty_key);
+    s.wall_normal.assign(n * wall_slots, Vec3::Zero());
+    s.wall_history.assign(n * wall_slots * hw, 0.0);
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::size_t e = wall_entry_[a];
+        if (e == no_wall_entry) continue;
+        copy_block(wall_key_, e, s.wall_key, a, wall_slots);
+        copy_block(wall_normal_, e, s.wall_normal, a, wall_slots);
+        copy_block(wall_history_, e, s.wall_history, a, wall_slots * hw);
     }
-    w.pod(static_cast<std::uint64_t>(walls_.size()));
-    for (const auto& wall : walls_) w.str(wall.wall->save_state());
-    return w.bytes();
+    for (const auto& wall : walls_) s.walls.push_back(wall.wall->save_state());
+    return s.bytes();
+}
+
+std::string World::merge_states(const std::vector<std::string>& states) const {
+    require(!states.empty(), "merge_states: no state");
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    std::vector<State> parts;
+    std::size_t entries = 0;
+    for (std::size_t k = 0; k < states.size(); ++k) {
+        parts.push_back(State::read(states[k], "state of rank " + std::to_string(k), hw));
+        entries += parts.back().saved.size();
+    }
+    State out;
+    out.time = parts[0].time;
+    out.steps = parts[0].steps;
+    out.dt = parts[0].dt;
+    out.forces = parts[0].forces;
+    out.walls = parts[0].walls;
+    auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+    KeyIndex seen(entries);
+    std::uint32_t next_id = 0;
+    for (const State& s : parts) {
+        auto& p = out.p;
+        append(p.x, s.p.x);
+        append(p.v, s.p.v);
+        append(p.omega, s.p.omega);
+        append(p.force, s.p.force);
+        append(p.torque, s.p.torque);
+        append(p.radius, s.p.radius);
+        append(p.inv_mass, s.p.inv_mass);
+        append(p.inv_inertia, s.p.inv_inertia);
+        append(p.cold.id, s.p.cold.id);
+        append(p.cold.material, s.p.cold.material);
+        append(p.cold.birth_time, s.p.cold.birth_time);
+        next_id = std::max(next_id, s.p.next_id());
+        append(out.wall_key, s.wall_key);
+        append(out.wall_normal, s.wall_normal);
+        append(out.wall_history, s.wall_history);
+        // A pair across two ranks was saved by both (the same history up to
+        // rounding): the first is kept.
+        for (const SavedHistory& e : s.saved) {
+            if (seen.find(e.key) != KeyIndex::not_found) continue;
+            seen.insert(e.key, 0);
+            out.saved.push_back(
+                {e.key, e.low_is_i, static_cast<std::uint32_t>(out.saved_values.size())});
+            out.saved_values.insert(
+                out.saved_values.end(), s.saved_values.begin() + e.offset,
+                s.saved_values.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+        }
+    }
+    out.p.set_next_id(next_id);
+    return out.bytes();
 }
 
 void World::load_state(const std::string& bytes, const std::string& what) {
-    ByteReader r(bytes, what);
-    if (r.str() != "sinterdem world state 1") r.fail("not a sinterdem world state of this version");
-    time = r.pod<double>();
-    steps = r.pod<std::uint64_t>();
-    dt = r.pod<double>();
-    const bool had_forces = r.pod<std::uint8_t>() != 0;
-    auto& p = particles;
-    p.x = r.vec<Vec3>();
-    p.v = r.vec<Vec3>();
-    p.omega = r.vec<Vec3>();
-    p.force = r.vec<Vec3>();
-    p.torque = r.vec<Vec3>();
-    p.radius = r.vec<double>();
-    p.inv_mass = r.vec<double>();
-    p.inv_inertia = r.vec<double>();
-    p.cold.id = r.vec<std::uint32_t>();
-    p.cold.material = r.vec<std::uint16_t>();
-    p.cold.birth_time = r.vec<double>();
-    p.set_next_id(r.pod<std::uint32_t>());
-    const std::size_t n = p.x.size();
-    for (std::size_t size : {p.v.size(), p.omega.size(), p.force.size(), p.torque.size(),
-                             p.radius.size(), p.inv_mass.size(), p.inv_inertia.size(),
-                             p.cold.id.size(), p.cold.material.size(), p.cold.birth_time.size()})
-        if (size != n) r.fail("particle arrays of different lengths");
-    saved_ = r.vec<SavedHistory>();
-    saved_values_ = r.vec<double>();
-    history_saved_ = true;
-    wall_key_ = r.vec<std::uint64_t>();
-    wall_normal_ = r.vec<Vec3>();
-    wall_history_ = r.vec<double>();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
-    if (wall_key_.size() != n * wall_slots || wall_normal_.size() != n * wall_slots ||
-        wall_history_.size() != n * wall_slots * hw)
-        r.fail("wall contact history does not match the particles or the contact law");
+    State s = State::read(bytes, what, hw);
+    if (s.walls.size() != walls_.size())
+        throw InputError(what + ": the case has another number of walls");
+    time = s.time;
+    steps = s.steps;
+    dt = s.dt;
+    particles = std::move(s.p);
+    const std::size_t n = particles.size();
+    saved_ = std::move(s.saved);
+    saved_values_ = std::move(s.saved_values);
+    history_saved_ = true;
+    wall_key_ = std::move(s.wall_key);
+    wall_normal_ = std::move(s.wall_normal);
+    wall_history_ = std::move(s.wall_history);
     wall_entry_.resize(n);
     std::iota(wall_entry_.begin(), wall_entry_.end(), 0u);  // one entry each until the rebuild
-    if (r.pod<std::uint64_t>() != walls_.size()) r.fail("the case has another number of walls");
-    for (auto& wall : walls_) wall.wall->load_state(r.str());
-    if (!r.done()) r.fail("unexpected bytes at the end");
+    for (std::size_t k = 0; k < walls_.size(); ++k) walls_[k].wall->load_state(s.walls[k]);
     wall_force_.assign(n, Vec3::Zero());
     wall_torque_.assign(n, Vec3::Zero());
-    if (had_forces) {
+    ghosts_ = 0;
+    ghost_begin_ = 0;
+    // Every rank loaded the whole state: each keeps its own particles.
+    if (decomposition) decomposition->keep_owned(*this);
+    if (s.forces) {
         rebuild();  // the same lists as the saving run built in prepare_checkpoint()
         forces_valid_ = true;
     } else {
@@ -855,8 +1013,9 @@ double World::kinetic_energy() const {
     const auto& p = particles;
     double e = 0;
     for (std::size_t i = 0; i < p.size(); ++i)
-        e += 0.5 *
-             (p.v[i].squaredNorm() / p.inv_mass[i] + p.omega[i].squaredNorm() / p.inv_inertia[i]);
+        if (!is_ghost(i))
+            e += 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] +
+                        p.omega[i].squaredNorm() / p.inv_inertia[i]);
     return e;
 }
 

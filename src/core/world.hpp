@@ -25,6 +25,7 @@
 
 #include "core/contact.hpp"
 #include "core/contact_model.hpp"
+#include "core/decomposition.hpp"
 #include "core/neighbour_list.hpp"
 #include "core/particles.hpp"
 #include "core/wall.hpp"
@@ -65,6 +66,37 @@ class World {
     std::vector<Hook> insert_delete_stage;
     std::vector<Hook> observe_stage;
 
+    // The split among MPI ranks; null on one process. With one, this rank's
+    // particles are followed by ghost copies of other ranks' particles within
+    // reach (decomposition.hpp): the contact stage uses them, while the
+    // integrator, the sinks, the statistics and the checkpoints skip them.
+    Decomposition* decomposition = nullptr;
+    std::size_t ghost_count() const { return ghosts_; }
+    std::size_t owned_count() const { return particles.size() - ghosts_; }
+    bool is_ghost(std::size_t i) const { return i - ghost_begin_ < ghosts_; }
+
+    // For a Decomposition at a rebuild. The particles of each list as bytes,
+    // with the saved pair histories that involve them and, when
+    // `with_wall_history` (a migrating particle rather than a ghost), their wall
+    // contact history.
+    std::vector<std::string> pack_particles(const std::vector<std::vector<std::uint32_t>>& lists,
+                                            bool with_wall_history) const;
+    // Appends packed particles (ghosts go after every owned particle); their pair
+    // histories fill in those this rank has not saved. `what` names the sender.
+    void append_particles(const std::string& bytes, bool as_ghosts, const std::string& what);
+    void drop_ghosts();
+    // Forgets the saved pair histories of pairs of which this rank owns neither
+    // particle (their owners send the history that counts).
+    void forget_foreign_history();
+
+    // Rank 0 of a decomposed run shows observers the whole bed: begin_view swaps
+    // in every rank's particles (`all`) with the global contact counts, as a world
+    // of one process; end_view swaps them back. Only const use in between.
+    void begin_view(Particles& all, std::size_t contacts, std::size_t wall_contacts);
+    void end_view(Particles& all);
+    // One state (as save_state writes) from the states of all ranks.
+    std::string merge_states(const std::vector<std::string>& states) const;
+
     void set_particle_model(std::shared_ptr<const ContactModel> model);
     // Adds a wall with its own contact law (nullptr: the particles' law). Returns its index.
     int add_wall(std::unique_ptr<Wall> wall, std::shared_ptr<const ContactModel> model = nullptr);
@@ -98,7 +130,9 @@ class World {
 
     // Diagnostics.
     std::uint64_t rebuilds() const { return rebuilds_; }
-    std::size_t particle_contacts() const { return pp_contacts_; }  // touching pairs, last step
+    // Touching pairs of the last step (with ghosts: those this rank counts, so
+    // that the sum over ranks counts each pair once).
+    std::size_t particle_contacts() const;
     std::size_t wall_contacts() const { return wall_touches_; }
     const NeighbourList& neighbour_list() const { return nbr_; }
     // Seconds per stage, estimated from every timing_every-th step.
@@ -126,6 +160,7 @@ class World {
         std::shared_ptr<const ContactModel> model;
         int model_index;
     };
+    struct State;
     struct SavedHistory {
         std::uint64_t key;  // low id << 32 | high id
         bool low_is_i;
@@ -192,6 +227,13 @@ class World {
     std::vector<Vec3> wall_normal_;  // normal of each slot's contact at the last step
     std::vector<double> wall_history_;
     std::vector<Vec3> wall_force_, wall_torque_;
+
+    std::size_t ghost_begin_ = 0, ghosts_ = 0;  // ghosts are [ghost_begin_, +ghosts_)
+    std::size_t owned_end() const { return ghosts_ == 0 ? particles.size() : ghost_begin_; }
+    struct ViewSaved {
+        Decomposition* decomposition;
+        std::size_t ghost_begin, ghosts, contacts, wall_contacts;
+    } view_saved_{};
 
     std::vector<Vec3> x_at_rebuild_;
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);

@@ -1,0 +1,261 @@
+// The World's side of a domain decomposition (decomposition.hpp): particles
+// packed with their contact history for another rank, ghosts appended and
+// dropped, and the view of the whole bed that rank 0 shows its observers.
+#include <algorithm>
+#include <limits>
+
+#include "core/error.hpp"
+#include "core/key_index.hpp"
+#include "core/serial.hpp"
+#include "core/world.hpp"
+
+namespace sinterdem {
+namespace {
+
+constexpr std::uint64_t no_slot_key = std::numeric_limits<std::uint64_t>::max();
+
+template <class T>
+std::vector<T> pick(const std::vector<T>& a, const std::vector<std::uint32_t>& which) {
+    std::vector<T> out;
+    out.reserve(which.size());
+    for (std::uint32_t k : which) out.push_back(a[k]);
+    return out;
+}
+
+template <class T>
+void append(std::vector<T>& to, const std::vector<T>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+}
+
+}  // namespace
+
+std::vector<std::string> World::pack_particles(const std::vector<std::vector<std::uint32_t>>& lists,
+                                               bool with_wall_history) const {
+    // The saved pair histories by particle id (each pair under both its ids).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id;
+    by_id.reserve(2 * saved_.size());
+    for (std::size_t e = 0; e < saved_.size(); ++e) {
+        by_id.emplace_back(static_cast<std::uint32_t>(saved_[e].key >> 32),
+                           static_cast<std::uint32_t>(e));
+        by_id.emplace_back(static_cast<std::uint32_t>(saved_[e].key & 0xffffffffu),
+                           static_cast<std::uint32_t>(e));
+    }
+    std::sort(by_id.begin(), by_id.end());
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    const auto& p = particles;
+    std::vector<std::string> out;
+    for (const auto& which : lists) {
+        ByteWriter w;
+        w.vec(pick(p.x, which));
+        w.vec(pick(p.v, which));
+        w.vec(pick(p.omega, which));
+        w.vec(pick(p.force, which));
+        w.vec(pick(p.torque, which));
+        w.vec(pick(p.radius, which));
+        w.vec(pick(p.inv_mass, which));
+        w.vec(pick(p.inv_inertia, which));
+        w.vec(pick(p.cold.id, which));
+        w.vec(pick(p.cold.material, which));
+        w.vec(pick(p.cold.birth_time, which));
+        w.pod(static_cast<std::uint8_t>(with_wall_history));
+        if (with_wall_history) {
+            std::vector<std::uint64_t> key(which.size() * wall_slots, no_slot_key);
+            std::vector<Vec3> normal(which.size() * wall_slots, Vec3::Zero());
+            std::vector<double> history(which.size() * wall_slots * hw, 0.0);
+            for (std::size_t k = 0; k < which.size(); ++k) {
+                const std::uint32_t e = wall_entry_[which[k]];
+                if (e == no_wall_entry) continue;
+                std::copy_n(wall_key_.begin() + e * wall_slots, wall_slots,
+                            key.begin() + static_cast<std::ptrdiff_t>(k * wall_slots));
+                std::copy_n(wall_normal_.begin() + e * wall_slots, wall_slots,
+                            normal.begin() + static_cast<std::ptrdiff_t>(k * wall_slots));
+                std::copy_n(
+                    wall_history_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots * hw),
+                    wall_slots * hw,
+                    history.begin() + static_cast<std::ptrdiff_t>(k * wall_slots * hw));
+            }
+            w.vec(key);
+            w.vec(normal);
+            w.vec(history);
+        }
+        // The pair histories that involve a packed particle, each once.
+        std::vector<std::uint32_t> entries;
+        for (std::uint32_t k : which) {
+            const std::uint32_t id = p.cold.id[k];
+            auto it = std::lower_bound(by_id.begin(), by_id.end(), std::make_pair(id, 0u));
+            for (; it != by_id.end() && it->first == id; ++it) entries.push_back(it->second);
+        }
+        std::sort(entries.begin(), entries.end());
+        entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+        std::vector<SavedHistory> saved;
+        std::vector<double> values;
+        for (std::uint32_t e : entries) {
+            saved.push_back(
+                {saved_[e].key, saved_[e].low_is_i, static_cast<std::uint32_t>(values.size())});
+            values.insert(
+                values.end(), saved_values_.begin() + saved_[e].offset,
+                saved_values_.begin() + saved_[e].offset + static_cast<std::ptrdiff_t>(h));
+        }
+        w.vec(saved);
+        w.vec(values);
+        out.push_back(w.bytes());
+    }
+    return out;
+}
+
+void World::append_particles(const std::string& bytes, bool as_ghosts, const std::string& what) {
+    require(as_ghosts || ghosts_ == 0, "append_particles: owned particles go before the ghosts");
+    ByteReader r(bytes, what);
+    auto& p = particles;
+    Particles in;
+    in.x = r.vec<Vec3>();
+    in.v = r.vec<Vec3>();
+    in.omega = r.vec<Vec3>();
+    in.force = r.vec<Vec3>();
+    in.torque = r.vec<Vec3>();
+    in.radius = r.vec<double>();
+    in.inv_mass = r.vec<double>();
+    in.inv_inertia = r.vec<double>();
+    in.cold.id = r.vec<std::uint32_t>();
+    in.cold.material = r.vec<std::uint16_t>();
+    in.cold.birth_time = r.vec<double>();
+    const std::size_t n = in.x.size();
+    for (std::size_t size : {in.v.size(), in.omega.size(), in.force.size(), in.torque.size(),
+                             in.radius.size(), in.inv_mass.size(), in.inv_inertia.size(),
+                             in.cold.id.size(), in.cold.material.size(), in.cold.birth_time.size()})
+        if (size != n) r.fail("particle arrays of different lengths");
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    resize_per_particle();
+    if (as_ghosts && ghosts_ == 0) ghost_begin_ = p.size();
+    append(p.x, in.x);
+    append(p.v, in.v);
+    append(p.omega, in.omega);
+    append(p.force, in.force);
+    append(p.torque, in.torque);
+    append(p.radius, in.radius);
+    append(p.inv_mass, in.inv_mass);
+    append(p.inv_inertia, in.inv_inertia);
+    append(p.cold.id, in.cold.id);
+    append(p.cold.material, in.cold.material);
+    append(p.cold.birth_time, in.cold.birth_time);
+    wall_force_.resize(p.size(), Vec3::Zero());
+    wall_torque_.resize(p.size(), Vec3::Zero());
+    if (r.pod<std::uint8_t>() != 0) {
+        const auto key = r.vec<std::uint64_t>();
+        const auto normal = r.vec<Vec3>();
+        const auto history = r.vec<double>();
+        if (key.size() != n * wall_slots || normal.size() != n * wall_slots ||
+            history.size() != n * wall_slots * hw)
+            r.fail("wall contact history does not match the particles");
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto first = key.begin() + static_cast<std::ptrdiff_t>(k * wall_slots);
+            if (std::all_of(first, first + wall_slots,
+                            [](std::uint64_t s) { return s == no_slot_key; })) {
+                wall_entry_.push_back(no_wall_entry);
+                continue;
+            }
+            wall_entry_.push_back(static_cast<std::uint32_t>(wall_key_.size() / wall_slots));
+            wall_key_.insert(wall_key_.end(), first, first + wall_slots);
+            wall_normal_.insert(wall_normal_.end(),
+                                normal.begin() + static_cast<std::ptrdiff_t>(k * wall_slots),
+                                normal.begin() + static_cast<std::ptrdiff_t>((k + 1) * wall_slots));
+            wall_history_.insert(
+                wall_history_.end(),
+                history.begin() + static_cast<std::ptrdiff_t>(k * wall_slots * hw),
+                history.begin() + static_cast<std::ptrdiff_t>((k + 1) * wall_slots * hw));
+        }
+    } else {
+        wall_entry_.resize(p.size(), no_wall_entry);
+    }
+    if (as_ghosts) ghosts_ += n;
+    // Pair histories: the sender owned one of the pair, so its history counts;
+    // one this rank already saved (it owns the other particle) is kept.
+    const auto saved = r.vec<SavedHistory>();
+    const auto values = r.vec<double>();
+    if (values.size() != saved.size() * h) r.fail("pair history of the wrong size");
+    if (!r.done()) r.fail("unexpected bytes at the end");
+    KeyIndex have(saved_.size() + saved.size());
+    for (std::size_t e = 0; e < saved_.size(); ++e) have.insert(saved_[e].key, 0);
+    for (const SavedHistory& e : saved) {
+        if (e.offset + h > values.size()) r.fail("pair history out of range");
+        if (have.find(e.key) != KeyIndex::not_found) continue;
+        have.insert(e.key, 0);
+        saved_.push_back({e.key, e.low_is_i, static_cast<std::uint32_t>(saved_values_.size())});
+        saved_values_.insert(saved_values_.end(), values.begin() + e.offset,
+                             values.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+    }
+    history_saved_ = true;
+    forces_valid_ = false;
+}
+
+void World::drop_ghosts() {
+    if (ghosts_ == 0) return;
+    std::vector<char> flag(particles.size(), 0);
+    for (std::size_t i = 0; i < flag.size(); ++i) flag[i] = is_ghost(i);
+    remove_particles(flag);
+    ghosts_ = 0;
+    ghost_begin_ = 0;
+}
+
+void World::forget_foreign_history() {
+    const auto& id = particles.cold.id;
+    KeyIndex owned(particles.size());
+    for (std::size_t i = 0; i < particles.size(); ++i)
+        if (!is_ghost(i)) owned.insert(id[i], 0);
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    std::size_t kept = 0;
+    std::vector<double> values;
+    for (const SavedHistory& e : saved_) {
+        const bool ours = owned.find(e.key >> 32) != KeyIndex::not_found ||
+                          owned.find(e.key & 0xffffffffu) != KeyIndex::not_found;
+        if (!ours) continue;
+        const std::uint32_t offset = static_cast<std::uint32_t>(values.size());
+        values.insert(values.end(), saved_values_.begin() + e.offset,
+                      saved_values_.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+        saved_[kept++] = {e.key, e.low_is_i, offset};
+    }
+    saved_.resize(kept);
+    saved_values_.swap(values);
+}
+
+std::size_t World::particle_contacts() const {
+    if (ghosts_ == 0) return pp_contacts_;
+    // A pair of two owned particles counts here; a pair of an owned particle
+    // and a ghost counts on the rank that owns the lower id; a pair of two
+    // ghosts counts where one of them is owned.
+    const auto& id = particles.cold.id;
+    std::size_t count = 0;
+    for (std::size_t q = 0; q < nbr_.pairs() && q < pair_touching_.size(); ++q) {
+        if (!pair_touching_[q]) continue;
+        const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
+        const bool ga = is_ghost(a), gb = is_ghost(b);
+        if (!ga && !gb)
+            ++count;
+        else if (ga != gb)
+            count += ga ? id[b] < id[a] : id[a] < id[b];
+    }
+    return count;
+}
+
+void World::begin_view(Particles& all, std::size_t contacts, std::size_t wall_contacts) {
+    view_saved_ = {decomposition, ghost_begin_, ghosts_, pp_contacts_, wall_touches_};
+    decomposition = nullptr;
+    ghost_begin_ = 0;
+    ghosts_ = 0;
+    pp_contacts_ = contacts;
+    wall_touches_ = wall_contacts;
+    std::swap(particles, all);
+}
+
+void World::end_view(Particles& all) {
+    std::swap(particles, all);
+    decomposition = view_saved_.decomposition;
+    ghost_begin_ = view_saved_.ghost_begin;
+    ghosts_ = view_saved_.ghosts;
+    pp_contacts_ = view_saved_.contacts;
+    wall_touches_ = view_saved_.wall_contacts;
+}
+
+}  // namespace sinterdem
