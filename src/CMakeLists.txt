@@ -59,4 +59,4 @@ add_executable(make_geometry ${PROJECT_SOURCE_DIR}/tools/make_geometry.cpp)
 target_link_libraries(make_geometry PRIVATE sinterdem_mesh)
 
 add_executable(bench_settled_bed ${PROJECT_SOURCE_DIR}/tools/bench_settled_bed.cpp)
-target_link_libraries(bench_settled_bed PRIVATE sinterdem_mesh sinterdem_contact sinterdem_analysis)
+target_link_libraries(bench_settled_bed PRIVATE sinterdem_mesh sinterdem_contact sinterdem_analysis sinterdem_parallel)

@@ -7,10 +7,18 @@
 //
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
+//                               [--liggghts-ranks R] [--liggghts-only]
+// --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
+// --liggghts-only runs LIGGGHTS alone.
 // --tessellate N replaces the 10-triangle box by the same box of 10 N^2 triangles.
 // --tiles N lays N x N copies of the bed side by side in one box N times as wide
 // and long (17,251 N^2 spheres; LIGGGHTS is then not run), for the cost per
-// particle-step and the peak memory per particle against the bed's size.
+// particle-step and the peak memory per particle against the bed's size;
+// --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
+//
+// Under `mpirun -np R` the bed is split among the ranks (parallel/mpi_domain.hpp)
+// and the figures are those of the whole bed; LIGGGHTS is then not run (it is
+// compared on one process), and the memory is that of rank 0.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +35,8 @@
 #include "mesh/mesh_loader.hpp"
 #include "mesh/mesh_wall.hpp"
 #include "mesh/shapes.hpp"
+#include "parallel/mpi_domain.hpp"
+#include "parallel/observe_whole.hpp"
 
 using namespace sinterdem;
 namespace fs = std::filesystem;
@@ -35,8 +45,10 @@ namespace {
 
 struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
-    int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1;
+    int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1, tiles_y = 1;
     bool liggghts = true;
+    int liggghts_ranks = 1;  // > 1: LIGGGHTS under mpirun -np liggghts_ranks
+    bool sinterdem = true;   // false: LIGGGHTS only
 };
 
 // Resident and peak memory of this process, bytes (/proc/self/status).
@@ -53,7 +65,7 @@ std::size_t memory_kb(const char* key) {
 // in x and y, 0.201 m apart (the bed is 0.2 m wide: neighbouring tiles do not touch).
 constexpr double tile_pitch = 0.201;  // m
 
-void read_bed(const std::string& gz, World& w, int tiles) {
+void read_bed(const std::string& gz, World& w, int tiles, int tiles_y) {
     const std::string cmd = "gzip -dc '" + gz + "'";
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot read " + gz);
@@ -69,7 +81,7 @@ void read_bed(const std::string& gz, World& w, int tiles) {
         double d, rho, x, y, z;
         if (std::sscanf(line, "%ld %ld %lf %lf %lf %lf %lf", &id, &type, &d, &rho, &x, &y, &z) == 7)
             for (int i = 0; i < tiles; ++i)
-                for (int j = 0; j < tiles; ++j)
+                for (int j = 0; j < tiles_y; ++j)
                     w.particles.add(Vec3(x + tile_pitch * i, y + tile_pitch * j, z), Vec3::Zero(),
                                     d / 2, rho, 0);
     }
@@ -80,8 +92,10 @@ struct Result {
     double rate, seconds, height, coordination, kinetic;
 };
 
-Result run_sinterdem(const Options& o) {
+Result run_sinterdem(const Options& o, Decomposition* d) {
+    const bool root = !d || d->rank() == 0;
     World w;
+    w.decomposition = d;
     w.dt = 2e-5;
     w.skin = 0.002;  // LIGGGHTS: neighbor 0.002 bin
     w.threads = o.threads;
@@ -90,44 +104,60 @@ Result run_sinterdem(const Options& o) {
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
         {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
-    const double wide = tile_pitch * (o.tiles - 1);
-    TriangleMesh box = o.tessellate > 0 || o.tiles > 1
-                           ? box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + wide, 0.4),
-                                      std::max(o.tessellate, 1), true)
-                           : load_mesh(o.bench + "/box.stl", {});
-    if (o.tessellate > 0 || o.tiles > 1) {
+    const double wide = tile_pitch * (o.tiles - 1), long_ = tile_pitch * (o.tiles_y - 1);
+    const bool generated = o.tessellate > 0 || o.tiles > 1 || o.tiles_y > 1;
+    TriangleMesh box = generated ? box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + long_, 0.4),
+                                            std::max(o.tessellate, 1), true)
+                                 : load_mesh(o.bench + "/box.stl", {});
+    if (generated) {
         LoadReport r;
         clean_mesh(box, 1e-9, r);
     }
     const std::size_t triangles = box.triangles.size();
     w.add_wall(std::make_unique<MeshWall>("box", std::move(box)));
     const std::size_t rss_before = memory_kb("VmRSS:");
-    read_bed(o.bench + "/data.bed.gz", w, o.tiles);
+    read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y);
+    if (d) d->keep_owned(w);
     w.run(100);  // builds lists, settles the restart transient
     const auto t0 = std::chrono::steady_clock::now();
     w.run(static_cast<std::uint64_t>(o.steps));
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const BedStatistics b = bed_statistics(w);
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::size_t pairs_listed = w.neighbour_list().pairs();
+    BedStatistics b;
+    double n = static_cast<double>(w.owned_count());
+    if (d) {
+        s = d->max(s);
+        n = d->sum(n);
+    }
+    observe_whole(w, d, [&] { b = bed_statistics(w); });
+    const Result result{n * o.steps / s, s, b.bed_height, b.coordination, b.kinetic_energy};
+    if (!root) return result;
+    if (d) {
+        const DomainCounters& k = domain_counters(*d);
+        std::printf(
+            "  %d MPI ranks; rank 0: %zu own particles, %zu ghosts, %zu exchanges (%.2f s), %zu "
+            "bytes of ghost motion per step (%.2f s of updates), %zu migrated\n",
+            d->ranks(), w.owned_count(), w.ghost_count(), k.exchanges, k.seconds_exchange,
+            k.ghost_bytes_step, k.seconds_update, k.migrated);
+    }
     std::printf(
         "  sinterdem: %zu particles, %zu triangles, %d thread(s): %d steps in %.2f s = %.3g "
         "particle-steps/s\n",
-        w.particles.size(), triangles, o.threads, o.steps, s,
-        double(w.particles.size()) * o.steps / s);
+        static_cast<std::size_t>(n), triangles, o.threads, o.steps, s, result.rate);
     std::printf("    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu\n",
                 b.bed_height, b.coordination, b.kinetic_energy,
                 static_cast<unsigned long long>(w.rebuilds()));
-    std::printf("    pairs listed %zu, touching %zu, wall contacts %zu\n",
-                w.neighbour_list().pairs(), w.particle_contacts(), w.wall_contacts());
+    std::printf("    pairs listed %zu (rank 0), touching %.0f, wall contacts %zu\n", pairs_listed,
+                b.coordination * n / 2, b.wall_contacts);
     std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
                 double(memory_kb("VmHWM:")) / 1024,
-                1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.particles.size()));
+                1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.owned_count()));
     std::printf("    stages (s):");
     for (int k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
                     w.stage_seconds()[static_cast<std::size_t>(k)]);
     std::printf("\n");
-    return {double(w.particles.size()) * o.steps / s, s, b.bed_height, b.coordination,
-            b.kinetic_energy};
+    return result;
 }
 
 Result run_liggghts(const Options& o, const fs::path& dir) {
@@ -159,8 +189,11 @@ Result run_liggghts(const Options& o, const fs::path& dir) {
        << "run " << o.steps << "\n";
     in.close();
     const std::string log = (dir / "log.txt").string();
-    const std::string cmd =
-        "cd '" + dir.string() + "' && liggghts -in in.bench -log none > '" + log + "' 2>&1";
+    const std::string cmd = "cd '" + dir.string() + "' && " +
+                            (o.liggghts_ranks > 1 ? "mpirun --oversubscribe -np " +
+                                                        std::to_string(o.liggghts_ranks) + " "
+                                                  : std::string()) +
+                            "liggghts -in in.bench -log none > '" + log + "' 2>&1";
     const auto t0 = std::chrono::steady_clock::now();
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("liggghts failed, see " + log);
     const double total =
@@ -177,9 +210,10 @@ Result run_liggghts(const Options& o, const fs::path& dir) {
         if (std::sscanf(line.c_str(), " %ld %ld %lf", &step, &atoms, &k) == 3) ke = k;
     }
     std::printf(
-        "  LIGGGHTS:  17251 particles, 1 thread: %d steps in %.2f s (loop time) = %.3g "
-        "particle-steps/s, kinetic energy %.3g J\n",
-        o.steps, loop, 17251.0 * o.steps / loop, ke);
+        "  LIGGGHTS:  17251 particles, %d process(es) of 1 thread: %d steps in %.2f s (loop time) "
+        "= "
+        "%.3g particle-steps/s, kinetic energy %.3g J\n",
+        o.liggghts_ranks, o.steps, loop, 17251.0 * o.steps / loop, ke);
     return {17251.0 * o.steps / loop, loop, 0, 0, ke};
 }
 
@@ -190,6 +224,10 @@ bool have_liggghts() {
 }  // namespace
 
 int main(int argc, char** argv) {
+    MpiSession mpi(argc, argv);
+    const auto decomposition = make_mpi_decomposition();
+    Decomposition* d = decomposition.get();
+    const bool root = !d || d->rank() == 0;
     Options o;
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
@@ -204,10 +242,18 @@ int main(int argc, char** argv) {
             o.tessellate = std::atoi(next().c_str());
         else if (a == "--rounds")
             o.rounds = std::atoi(next().c_str());
-        else if (a == "--tiles")
-            o.tiles = std::max(1, std::atoi(next().c_str()));
-        else if (a == "--no-liggghts")
+        else if (a == "--tiles") {
+            const std::string t = next();  // N or NxM
+            o.tiles = std::max(1, std::atoi(t.c_str()));
+            const auto x = t.find('x');
+            o.tiles_y =
+                x == std::string::npos ? o.tiles : std::max(1, std::atoi(t.c_str() + x + 1));
+        } else if (a == "--no-liggghts")
             o.liggghts = false;
+        else if (a == "--liggghts-only")
+            o.sinterdem = false;
+        else if (a == "--liggghts-ranks")
+            o.liggghts_ranks = std::max(1, std::atoi(next().c_str()));
         else {
             std::fprintf(stderr, "bench_settled_bed: unknown option %s\n", a.c_str());
             return 2;
@@ -218,12 +264,12 @@ int main(int argc, char** argv) {
                      o.bench.c_str());
         return 2;
     }
-    const bool lig = o.liggghts && o.tiles == 1 && have_liggghts();
+    const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();
     double best_ours = 0, best_lig = 0;
     try {
         for (int r = 0; r < o.rounds; ++r) {
-            std::printf("round %d\n", r + 1);
-            best_ours = std::max(best_ours, run_sinterdem(o).rate);
+            if (root) std::printf("round %d\n", r + 1);
+            if (o.sinterdem) best_ours = std::max(best_ours, run_sinterdem(o, d).rate);
             if (lig)
                 best_lig = std::max(
                     best_lig,
@@ -231,7 +277,13 @@ int main(int argc, char** argv) {
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_settled_bed: %s\n", e.what());
+        if (d) MpiSession::abort(1);
         return 1;
+    }
+    if (!root) return 0;
+    if (!o.sinterdem) {
+        std::printf("best: LIGGGHTS %.3g particle-steps/s\n", best_lig);
+        return 0;
     }
     std::printf("best: sinterdem %.3g particle-steps/s", best_ours);
     if (lig) std::printf(", LIGGGHTS %.3g, ratio %.2f", best_lig, best_ours / best_lig);

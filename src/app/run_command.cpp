@@ -30,6 +30,7 @@
 #include "io/vtk_writer.hpp"
 #include "mesh/mesh_wall.hpp"
 #include "parallel/mpi_domain.hpp"
+#include "parallel/observe_whole.hpp"
 
 namespace sinterdem {
 namespace {
@@ -220,28 +221,6 @@ void on_root(Decomposition* d, Fn&& fn) {
         }
     if (d) error = d->broadcast(error);
     if (!error.empty()) throw InputError(error);
-}
-
-// Runs fn where the whole bed is in view: on one process directly; on several,
-// on rank 0 with every rank's particles gathered and the contact counts summed.
-template <class Fn>
-void observe_whole(World& w, Decomposition* d, Fn&& fn) {
-    if (!d) {
-        fn();
-        return;
-    }
-    const double contacts = d->sum(static_cast<double>(w.particle_contacts()));
-    const double wall_contacts = d->sum(static_cast<double>(w.wall_contacts()));
-    Particles all = gather_particles(w, *d);
-    if (d->rank() != 0) return;
-    w.begin_view(all, static_cast<std::size_t>(contacts), static_cast<std::size_t>(wall_contacts));
-    try {
-        fn();
-    } catch (...) {
-        w.end_view(all);
-        throw;
-    }
-    w.end_view(all);
 }
 
 }  // namespace
