@@ -140,8 +140,22 @@ class MpiDomain final : public Decomposition {
                 for (const Vec3* a : {&p.x[i], &p.v[i], &p.omega[i]})
                     out_.insert(out_.end(), a->data(), a->data() + 3);
         in_.resize(static_cast<std::size_t>(recv_displs_.back() + recv_counts_.back()));
-        MPI_Alltoallv(out_.data(), send_counts_.data(), send_displs_.data(), MPI_DOUBLE, in_.data(),
-                      recv_counts_.data(), recv_displs_.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+        // Point to point with the ranks that share ghosts only: a rank has a few
+        // neighbours whatever the rank count.
+        requests_.clear();
+        for (int r = 0; r < ranks_; ++r) {
+            const auto k = static_cast<std::size_t>(r);
+            if (recv_counts_[k] > 0)
+                MPI_Irecv(in_.data() + recv_displs_[k], recv_counts_[k], MPI_DOUBLE, r, ghost_tag,
+                          MPI_COMM_WORLD, &requests_.emplace_back());
+        }
+        for (int r = 0; r < ranks_; ++r) {
+            const auto k = static_cast<std::size_t>(r);
+            if (send_counts_[k] > 0)
+                MPI_Isend(out_.data() + send_displs_[k], send_counts_[k], MPI_DOUBLE, r, ghost_tag,
+                          MPI_COMM_WORLD, &requests_.emplace_back());
+        }
+        MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE);
         std::size_t at = 0;
         for (const auto& list : recv_)
             for (std::uint32_t i : list) {
@@ -363,6 +377,8 @@ class MpiDomain final : public Decomposition {
     std::vector<std::vector<std::uint32_t>> send_, recv_;  // local indices, per rank
     std::vector<int> send_counts_, recv_counts_, send_displs_, recv_displs_;
     std::vector<double> out_, in_;
+    std::vector<MPI_Request> requests_;
+    static constexpr int ghost_tag = 17;
     DomainCounters counters_;
 };
 
