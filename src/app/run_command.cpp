@@ -364,6 +364,9 @@ int run_command(const RunOptions& o) {
     if (d) particle_steps = static_cast<std::uint64_t>(d->sum(static_cast<double>(particle_steps)));
     BedStatistics end;
     observe_whole(w, d, [&] { end = bed_statistics(w); });
+    // How evenly the bisection split the bed at the end.
+    const std::vector<double> per_rank =
+        d ? d->gather_all({static_cast<double>(w.owned_count())}) : std::vector<double>{};
     if (!root) return 0;
     std::printf("  simulated %.4g s in %.2f s wall clock: %.3g particle-steps/s\n", w.time, seconds,
                 static_cast<double>(particle_steps) / seconds);
@@ -393,6 +396,9 @@ int run_command(const RunOptions& o) {
             "ghost motion per step; %.2f s in exchanges, %.2f s in ghost updates\n",
             k.exchanges, k.migrated, k.ghost_copies, k.ghost_bytes_step, k.seconds_exchange,
             k.seconds_update);
+        std::printf("  particles per rank at the end:");
+        for (double n : per_rank) std::printf(" %.0f", n);
+        std::printf("\n");
     }
     return 0;
 }

@@ -24,6 +24,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -144,6 +145,29 @@ TEST(mpi_run, settled_bed_with_sink_insertion_and_porosity_matches_one_process) 
                 EXPECT_NEAR(std::stod(porosity[r][c]), std::stod(porosity_1[r][c]), 1e-9)
                     << ranks << " ranks, porosity row " << r << " column " << c;
     }
+}
+
+// The particles of each rank, from the run's last lines.
+static std::vector<double> per_rank(const fs::path& dir) {
+    const std::string log = read_file(dir.string() + ".log");
+    const auto at = log.find("particles per rank at the end:");
+    std::vector<double> out;
+    if (at == std::string::npos) return out;
+    std::istringstream line(log.substr(at + 30, log.find('\n', at) - at - 30));
+    for (double n; line >> n;) out.push_back(n);
+    return out;
+}
+
+// The bisection divides the bed by count: on 4 ranks each holds a quarter of
+// the particles to within 2% (the cuts fall inside histogram bins of 1/1024 of
+// the box, refined by interpolation; a sphere or two per bin).
+TEST(mpi_run, bisection_gives_every_rank_its_share) {
+    const fs::path dir = folder("balance");
+    run(4, settled_case(dir), dir / "ranks_4");
+    const auto n = per_rank(dir / "ranks_4");
+    ASSERT_EQ(n.size(), 4u) << read_file(dir.string() + "/ranks_4.log");
+    const double total = n[0] + n[1] + n[2] + n[3];
+    for (double k : n) EXPECT_NEAR(k, total / 4, 0.02 * total / 4) << "of " << total;
 }
 
 TEST(mpi_run, charging_case_follows_one_process_on_2_and_4_ranks) {
