@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/serial.hpp"
 
 namespace sinterdem {
 
@@ -65,6 +66,89 @@ void Particles::remove(const std::vector<char>& flag) {
     for (auto* a : {&radius, &inv_mass, &inv_inertia, &cold.birth_time}) keep(*a, flag);
     keep(cold.id, flag);
     keep(cold.material, flag);
+}
+
+void Particles::write(ByteWriter& w) const {
+    w.vec(x);
+    w.vec(v);
+    w.vec(omega);
+    w.vec(force);
+    w.vec(torque);
+    w.vec(radius);
+    w.vec(inv_mass);
+    w.vec(inv_inertia);
+    w.vec(cold.id);
+    w.vec(cold.material);
+    w.vec(cold.birth_time);
+}
+
+Particles Particles::read(ByteReader& r) {
+    Particles p;
+    p.x = r.vec<Vec3>();
+    p.v = r.vec<Vec3>();
+    p.omega = r.vec<Vec3>();
+    p.force = r.vec<Vec3>();
+    p.torque = r.vec<Vec3>();
+    p.radius = r.vec<double>();
+    p.inv_mass = r.vec<double>();
+    p.inv_inertia = r.vec<double>();
+    p.cold.id = r.vec<std::uint32_t>();
+    p.cold.material = r.vec<std::uint16_t>();
+    p.cold.birth_time = r.vec<double>();
+    const std::size_t n = p.x.size();
+    for (std::size_t size : {p.v.size(), p.omega.size(), p.force.size(), p.torque.size(),
+                             p.radius.size(), p.inv_mass.size(), p.inv_inertia.size(),
+                             p.cold.id.size(), p.cold.material.size(), p.cold.birth_time.size()})
+        if (size != n) r.fail("particle arrays of different lengths");
+    return p;
+}
+
+namespace {
+template <class T>
+void pick_into(const std::vector<T>& a, const std::vector<std::uint32_t>& which,
+               std::vector<T>& out) {
+    out.reserve(which.size());
+    for (std::uint32_t k : which) out.push_back(a[k]);
+}
+template <class T>
+void append_to(std::vector<T>& to, const std::vector<T>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+}
+}  // namespace
+
+Particles Particles::pick(const std::vector<std::uint32_t>& which) const {
+    Particles out;
+    for (auto [a, o] : {std::pair{&x, &out.x},
+                        {&v, &out.v},
+                        {&omega, &out.omega},
+                        {&force, &out.force},
+                        {&torque, &out.torque}})
+        pick_into(*a, which, *o);
+    for (auto [a, o] : {std::pair{&radius, &out.radius},
+                        {&inv_mass, &out.inv_mass},
+                        {&inv_inertia, &out.inv_inertia},
+                        {&cold.birth_time, &out.cold.birth_time}})
+        pick_into(*a, which, *o);
+    pick_into(cold.id, which, out.cold.id);
+    pick_into(cold.material, which, out.cold.material);
+    out.next_id_ = next_id_;
+    return out;
+}
+
+void Particles::append(const Particles& o) {
+    for (auto [a, b] : {std::pair{&x, &o.x},
+                        {&v, &o.v},
+                        {&omega, &o.omega},
+                        {&force, &o.force},
+                        {&torque, &o.torque}})
+        append_to(*a, *b);
+    for (auto [a, b] : {std::pair{&radius, &o.radius},
+                        {&inv_mass, &o.inv_mass},
+                        {&inv_inertia, &o.inv_inertia},
+                        {&cold.birth_time, &o.cold.birth_time}})
+        append_to(*a, *b);
+    append_to(cold.id, o.cold.id);
+    append_to(cold.material, o.cold.material);
 }
 
 }  // namespace sinterdem

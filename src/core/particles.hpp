@@ -10,6 +10,9 @@
 
 namespace sinterdem {
 
+class ByteWriter;
+class ByteReader;
+
 struct ParticleCold {
     std::vector<std::uint32_t> id;        // unique and stable for a run; never reused
     std::vector<std::uint16_t> material;  // index into the case's materials
@@ -43,6 +46,14 @@ class Particles {
 
     // Removes particles whose flag is true, keeping the order of the rest.
     void remove(const std::vector<char>& flag);
+
+    // The arrays as bytes, for checkpoints and messages between ranks (next_id
+    // is not among them); read() fails, naming its reader, when the lengths differ.
+    void write(ByteWriter& w) const;
+    static Particles read(ByteReader& r);
+    // The particles `which`, in that order; and another set's, appended (ids kept).
+    Particles pick(const std::vector<std::uint32_t>& which) const;
+    void append(const Particles& other);
 
     std::uint32_t next_id() const { return next_id_; }
     void set_next_id(std::uint32_t id) { next_id_ = id; }

@@ -804,17 +804,7 @@ struct World::State {
         w.pod(steps);
         w.pod(dt);
         w.pod(static_cast<std::uint8_t>(forces));
-        w.vec(p.x);
-        w.vec(p.v);
-        w.vec(p.omega);
-        w.vec(p.force);
-        w.vec(p.torque);
-        w.vec(p.radius);
-        w.vec(p.inv_mass);
-        w.vec(p.inv_inertia);
-        w.vec(p.cold.id);
-        w.vec(p.cold.material);
-        w.vec(p.cold.birth_time);
+        p.write(w);
         w.pod(p.next_id());
         w.vec(saved);
         w.vec(saved_values);
@@ -835,25 +825,9 @@ struct World::State {
         s.steps = r.pod<std::uint64_t>();
         s.dt = r.pod<double>();
         s.forces = r.pod<std::uint8_t>() != 0;
-        auto& p = s.p;
-        p.x = r.vec<Vec3>();
-        p.v = r.vec<Vec3>();
-        p.omega = r.vec<Vec3>();
-        p.force = r.vec<Vec3>();
-        p.torque = r.vec<Vec3>();
-        p.radius = r.vec<double>();
-        p.inv_mass = r.vec<double>();
-        p.inv_inertia = r.vec<double>();
-        p.cold.id = r.vec<std::uint32_t>();
-        p.cold.material = r.vec<std::uint16_t>();
-        p.cold.birth_time = r.vec<double>();
-        p.set_next_id(r.pod<std::uint32_t>());
-        const std::size_t n = p.x.size();
-        for (std::size_t size :
-             {p.v.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
-              p.inv_mass.size(), p.inv_inertia.size(), p.cold.id.size(), p.cold.material.size(),
-              p.cold.birth_time.size()})
-            if (size != n) r.fail("particle arrays of different lengths");
+        s.p = Particles::read(r);
+        s.p.set_next_id(r.pod<std::uint32_t>());
+        const std::size_t n = s.p.size();
         s.saved = r.vec<SavedHistory>();
         s.saved_values = r.vec<double>();
         s.wall_key = r.vec<std::uint64_t>();
@@ -880,22 +854,9 @@ std::string World::save_state() {
     s.dt = dt;
     s.forces = forces_valid_;
     const std::size_t n = owned_end();
-    auto prefix = [n](const auto& v) {
-        return std::decay_t<decltype(v)>(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n));
-    };
-    const auto& p = particles;
-    s.p.x = prefix(p.x);
-    s.p.v = prefix(p.v);
-    s.p.omega = prefix(p.omega);
-    s.p.force = prefix(p.force);
-    s.p.torque = prefix(p.torque);
-    s.p.radius = prefix(p.radius);
-    s.p.inv_mass = prefix(p.inv_mass);
-    s.p.inv_inertia = prefix(p.inv_inertia);
-    s.p.cold.id = prefix(p.cold.id);
-    s.p.cold.material = prefix(p.cold.material);
-    s.p.cold.birth_time = prefix(p.cold.birth_time);
-    s.p.set_next_id(p.next_id());
+    std::vector<std::uint32_t> own(n);
+    std::iota(own.begin(), own.end(), 0u);
+    s.p = particles.pick(own);
     // Pair history by particle ids (the list itself is rebuilt on loading).
     save_pair_history();
     if (ghosts_ > 0) forget_foreign_history();
@@ -941,18 +902,7 @@ std::string World::merge_states(const std::vector<std::string>& states) const {
     KeyIndex seen(entries);
     std::uint32_t next_id = 0;
     for (const State& s : parts) {
-        auto& p = out.p;
-        append(p.x, s.p.x);
-        append(p.v, s.p.v);
-        append(p.omega, s.p.omega);
-        append(p.force, s.p.force);
-        append(p.torque, s.p.torque);
-        append(p.radius, s.p.radius);
-        append(p.inv_mass, s.p.inv_mass);
-        append(p.inv_inertia, s.p.inv_inertia);
-        append(p.cold.id, s.p.cold.id);
-        append(p.cold.material, s.p.cold.material);
-        append(p.cold.birth_time, s.p.cold.birth_time);
+        out.p.append(s.p);
         next_id = std::max(next_id, s.p.next_id());
         append(out.wall_key, s.wall_key);
         append(out.wall_normal, s.wall_normal);

@@ -14,19 +14,6 @@ namespace {
 
 constexpr std::uint64_t no_slot_key = std::numeric_limits<std::uint64_t>::max();
 
-template <class T>
-std::vector<T> pick(const std::vector<T>& a, const std::vector<std::uint32_t>& which) {
-    std::vector<T> out;
-    out.reserve(which.size());
-    for (std::uint32_t k : which) out.push_back(a[k]);
-    return out;
-}
-
-template <class T>
-void append(std::vector<T>& to, const std::vector<T>& from) {
-    to.insert(to.end(), from.begin(), from.end());
-}
-
 }  // namespace
 
 std::vector<std::string> World::pack_particles(const std::vector<std::vector<std::uint32_t>>& lists,
@@ -47,17 +34,7 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
     std::vector<std::string> out;
     for (const auto& which : lists) {
         ByteWriter w;
-        w.vec(pick(p.x, which));
-        w.vec(pick(p.v, which));
-        w.vec(pick(p.omega, which));
-        w.vec(pick(p.force, which));
-        w.vec(pick(p.torque, which));
-        w.vec(pick(p.radius, which));
-        w.vec(pick(p.inv_mass, which));
-        w.vec(pick(p.inv_inertia, which));
-        w.vec(pick(p.cold.id, which));
-        w.vec(pick(p.cold.material, which));
-        w.vec(pick(p.cold.birth_time, which));
+        p.pick(which).write(w);
         w.pod(static_cast<std::uint8_t>(with_wall_history));
         if (with_wall_history) {
             std::vector<std::uint64_t> key(which.size() * wall_slots, no_slot_key);
@@ -108,38 +85,13 @@ void World::append_particles(const std::string& bytes, bool as_ghosts, const std
     require(as_ghosts || ghosts_ == 0, "append_particles: owned particles go before the ghosts");
     ByteReader r(bytes, what);
     auto& p = particles;
-    Particles in;
-    in.x = r.vec<Vec3>();
-    in.v = r.vec<Vec3>();
-    in.omega = r.vec<Vec3>();
-    in.force = r.vec<Vec3>();
-    in.torque = r.vec<Vec3>();
-    in.radius = r.vec<double>();
-    in.inv_mass = r.vec<double>();
-    in.inv_inertia = r.vec<double>();
-    in.cold.id = r.vec<std::uint32_t>();
-    in.cold.material = r.vec<std::uint16_t>();
-    in.cold.birth_time = r.vec<double>();
-    const std::size_t n = in.x.size();
-    for (std::size_t size : {in.v.size(), in.omega.size(), in.force.size(), in.torque.size(),
-                             in.radius.size(), in.inv_mass.size(), in.inv_inertia.size(),
-                             in.cold.id.size(), in.cold.material.size(), in.cold.birth_time.size()})
-        if (size != n) r.fail("particle arrays of different lengths");
+    const Particles in = Particles::read(r);
+    const std::size_t n = in.size();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     resize_per_particle();
     if (as_ghosts && ghosts_ == 0) ghost_begin_ = p.size();
-    append(p.x, in.x);
-    append(p.v, in.v);
-    append(p.omega, in.omega);
-    append(p.force, in.force);
-    append(p.torque, in.torque);
-    append(p.radius, in.radius);
-    append(p.inv_mass, in.inv_mass);
-    append(p.inv_inertia, in.inv_inertia);
-    append(p.cold.id, in.cold.id);
-    append(p.cold.material, in.cold.material);
-    append(p.cold.birth_time, in.cold.birth_time);
+    p.append(in);
     wall_force_.resize(p.size(), Vec3::Zero());
     wall_torque_.resize(p.size(), Vec3::Zero());
     if (r.pod<std::uint8_t>() != 0) {

@@ -433,33 +433,20 @@ Particles gather_particles(const World& w, Decomposition& d) {
     std::vector<std::uint32_t> own;
     for (std::size_t i = 0; i < w.particles.size(); ++i)
         if (!w.is_ghost(i)) own.push_back(static_cast<std::uint32_t>(i));
-    const auto& p = w.particles;
     ByteWriter out;
-    auto put = [&](const auto& a) {
-        std::vector<std::decay_t<decltype(a[0])>> v;
-        for (std::uint32_t i : own) v.push_back(a[i]);
-        out.vec(v);
-    };
-    put(p.x), put(p.v), put(p.omega), put(p.force), put(p.torque), put(p.radius), put(p.inv_mass),
-        put(p.inv_inertia), put(p.cold.id), put(p.cold.material), put(p.cold.birth_time);
+    w.particles.pick(own).write(out);
     Particles all;
     const auto parts = d.gather_to_root(out.bytes());
     for (std::size_t r = 0; r < parts.size(); ++r) {
         ByteReader in(parts[r], "particles of rank " + std::to_string(r));
-        auto take = [&](auto& a) {
-            const auto v = in.vec<std::decay_t<decltype(a[0])>>();
-            a.insert(a.end(), v.begin(), v.end());
-        };
-        take(all.x), take(all.v), take(all.omega), take(all.force), take(all.torque),
-            take(all.radius), take(all.inv_mass), take(all.inv_inertia), take(all.cold.id),
-            take(all.cold.material), take(all.cold.birth_time);
+        all.append(Particles::read(in));
     }
     std::vector<std::uint32_t> order(all.size());
     std::iota(order.begin(), order.end(), 0u);
     std::sort(order.begin(), order.end(),
               [&](std::uint32_t a, std::uint32_t b) { return all.cold.id[a] < all.cold.id[b]; });
     all.permute(order);
-    all.set_next_id(p.next_id());
+    all.set_next_id(w.particles.next_id());
     return all;
 }
 
