@@ -28,13 +28,36 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
         box_lo_ = box_lo_.cwiseMin(v);
         box_hi_ = box_hi_.cwiseMax(v);
     }
+    plane_.reserve(mesh_.triangles.size());
+    for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+        const Vec3 v0 = mesh_.corner(t, 0);
+        const Vec3 across = (mesh_.corner(t, 1) - v0).cross(mesh_.corner(t, 2) - v0);
+        const double a = across.norm();
+        const Vec3 n = a > 0 ? Vec3(across / a) : Vec3::Zero();
+        plane_.push_back({n, n.dot(v0)});
+    }
 }
 
 void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
     const Vec3 xb = pose_.to_body(x);
     // Most particles are far from most walls: a box test spares the BVH query.
     if (((xb - box_lo_).array() < -range).any() || ((xb - box_hi_).array() > range).any()) return;
+    const std::size_t first = out.size();
     search_->query(xb, range, out);
+    // Nearest first: the triangle under a sphere then comes first, and touches()
+    // skips the rest of its plane before their closest points.
+    auto distance2 = [&](std::uint32_t t) {
+        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
+                                                         mesh_.corner(t, 2));
+        return (xb - c.point).squaredNorm();
+    };
+    if (out.size() - first < 2) return;
+    std::vector<std::pair<double, std::uint32_t>> by_distance;
+    by_distance.reserve(out.size() - first);
+    for (std::size_t k = first; k < out.size(); ++k)
+        by_distance.emplace_back(distance2(out[k]), out[k]);
+    std::sort(by_distance.begin(), by_distance.end());
+    for (std::size_t k = 0; k < by_distance.size(); ++k) out[first + k] = by_distance[k].second;
 }
 
 std::string MeshWall::save_state() const {
@@ -85,14 +108,34 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     std::array<Raw, max_raw> raw;
     std::size_t n = 0;
     const Vec3 xb = pose_.to_body(x);
-    const double r2 = r * r;
+    const double tol = 1e-7 * r;
+    // Planes in which the centre projects inside a triangle: that face contact
+    // is the deepest of its plane, and any other triangle of the same plane (a
+    // tessellated wall offers tens) could only add a contact on its edge or
+    // corner, in that plane, which the merge below drops. They are skipped
+    // before their corners are read.
+    constexpr int max_planes = 4;
+    std::array<const Plane*, max_planes> planes;
+    int n_planes = 0;
+    auto in_a_face_plane = [&](const Plane& p) {
+        for (int k = 0; k < n_planes; ++k) {
+            const Plane& q = *planes[static_cast<std::size_t>(k)];
+            const double c = p.normal.dot(q.normal);
+            if (std::abs(c) >= 1 - 1e-12 &&
+                std::abs(p.offset - (c > 0 ? q.offset : -q.offset)) <= tol)
+                return true;
+        }
+        return false;
+    };
     for (const std::uint32_t t : candidates) {
-        const Vec3 v0 = mesh_.corner(t, 0), v1 = mesh_.corner(t, 1), v2 = mesh_.corner(t, 2);
         // Farther than r from the triangle's plane is farther than r from the
         // triangle: most candidates end here, without the closest point.
-        const Vec3 across = (v1 - v0).cross(v2 - v0);
-        const double h = (xb - v0).dot(across), a2 = across.squaredNorm();
-        if (a2 > 0 && h * h >= r2 * a2) continue;
+        const Plane& plane = plane_[t];
+        const bool flat = plane.normal.x() != 0 || plane.normal.y() != 0 || plane.normal.z() != 0;
+        if (flat && (std::abs(plane.normal.dot(xb) - plane.offset) >= r ||
+                     (n_planes > 0 && in_a_face_plane(plane))))
+            continue;
+        const Vec3 v0 = mesh_.corner(t, 0), v1 = mesh_.corner(t, 1), v2 = mesh_.corner(t, 2);
         const ClosestPoint c = closest_point_on_triangle(xb, v0, v1, v2);
         const Vec3 d = xb - c.point;
         const double dist = d.norm();
@@ -108,6 +151,8 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
         if (seen || n == max_raw) continue;
         Vec3 normal = dist > 0 ? Vec3(d / dist) : mesh_.normal(t);
         raw[n++] = {feature, c.region, c.point, normal, r - dist};
+        if (c.region == Region::face && n_planes < max_planes && flat)
+            planes[static_cast<std::size_t>(n_planes++)] = &plane;
     }
     // Deepest first; ties (a sphere over a shared edge) by region then feature id,
     // so the same feature wins on every step.
@@ -117,7 +162,6 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
                   if (a.region != b.region) return a.region < b.region;
                   return a.feature < b.feature;
               });
-    const double tol = 1e-7 * r;
     std::array<std::size_t, max_raw> kept;
     std::size_t nk = 0;
     for (std::size_t k = 0; k < n; ++k) {

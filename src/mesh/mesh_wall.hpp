@@ -54,6 +54,13 @@ class MeshWall : public Wall {
     double cos_merge_;
     double body_radius_ = 0;  // largest distance of a vertex from the body origin
     Vec3 box_lo_, box_hi_;    // the mesh's bounding box in its own frame
+    // Each triangle's plane in the mesh's frame: x . normal = offset (a zero
+    // normal for a degenerate triangle), read before its corners.
+    struct Plane {
+        Vec3 normal;
+        double offset;
+    };
+    std::vector<Plane> plane_;
 };
 
 }  // namespace sinterdem

@@ -7,7 +7,9 @@
 // and normal by different arithmetic, so "exactly" is to 1e-9 relative.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
+#include <random>
 
 #include "mesh/mesh_loader.hpp"
 #include "mesh/mesh_wall.hpp"
@@ -242,4 +244,48 @@ TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
     EXPECT_NEAR(w.particles.v[0].x(), 0.0318, 1e-4);
     EXPECT_NEAR(w.particles.x[0].x(), 0.0318 * 1.0, 2e-3);  // less the start-up slip
     EXPECT_GT(w.rebuilds(), 10u);                           // the moving mesh triggered rebuilds
+}
+
+// MeshWall::touches skips the triangles that lie in the plane of a face contact
+// it already found (they could only add edge or corner contacts in that plane,
+// which the merge drops). What it reports must therefore not depend on the
+// order of the candidates: nearest first (most skipped), reversed (the face
+// found last, nothing skipped) and shuffled must agree, at spheres all over a
+// tessellated box: on faces, along edges, in corners, inside and outside.
+TEST(mesh_contact, touches_do_not_depend_on_the_order_of_candidates) {
+    TriangleMesh box = box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 20, true);
+    LoadReport rep;
+    clean_mesh(box, 1e-9, rep);
+    const MeshWall wall("box", box);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> near(-1.5 * r, 1.5 * r), across(0, 0.1), u(0, 1);
+    int compared = 0, with_two = 0;
+    for (int s = 0; s < 4000; ++s) {
+        Vec3 x;
+        for (int a = 0; a < 3; ++a) {
+            const double pick = u(rng);
+            x[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
+        }
+        std::vector<std::uint32_t> cand;
+        wall.candidates(x, r + 0.002, cand);
+        std::vector<WallTouch> sorted, reversed, shuffled;
+        wall.touches(x, r, cand, sorted);
+        std::vector<std::uint32_t> rev(cand.rbegin(), cand.rend()), mix = cand;
+        std::shuffle(mix.begin(), mix.end(), rng);
+        wall.touches(x, r, rev, reversed);
+        wall.touches(x, r, mix, shuffled);
+        for (const auto* other : {&reversed, &shuffled}) {
+            ASSERT_EQ(sorted.size(), other->size()) << "at " << x.transpose();
+            for (std::size_t k = 0; k < sorted.size(); ++k) {
+                EXPECT_EQ(sorted[k].feature, (*other)[k].feature) << "at " << x.transpose();
+                EXPECT_NEAR(sorted[k].overlap, (*other)[k].overlap, 1e-15);
+                EXPECT_LT((sorted[k].normal - (*other)[k].normal).norm(), 1e-12);
+            }
+        }
+        compared += !sorted.empty();
+        with_two += sorted.size() >= 2;
+    }
+    // The sample reaches faces, and edges or corners with two or more contacts.
+    EXPECT_GT(compared, 1000);
+    EXPECT_GT(with_two, 50);
 }
