@@ -67,6 +67,15 @@ void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
         if (e) std::rethrow_exception(e);
 }
 
+// The same, over the given ranges, one per thread.
+template <class Fn>
+void guarded_ranges(const std::vector<std::size_t>& bounds, Fn&& fn) {
+    const int threads = static_cast<int>(bounds.size()) - 1;
+    guarded_ranges(bounds.back(), threads, [&](Range, int t) {
+        fn(Range{bounds[t], bounds[t + 1]}, t);
+    });
+}
+
 }  // namespace
 
 void World::too_many_touches(std::size_t a, std::size_t n) const {
@@ -512,8 +521,9 @@ void World::contacts() {
                                                            static_cast<std::uint32_t>(end)) -
                                           nbr_.j.begin());
     };
+    const std::vector<std::size_t>& bounds = contact_ranges(nt);
     for (int phase = nt > 1 ? 0 : 1; phase < 2; ++phase)
-        guarded_ranges(n, nt, [&](Range r, int t) {
+        guarded_ranges(bounds, [&](Range r, int t) {
             // Per-thread buffers, kept between steps (no allocation in a step).
             ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
             // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
@@ -618,9 +628,13 @@ void World::contacts() {
             };
 
             if (phase == 0) {
-                for (std::size_t a = r.begin; a < r.end; ++a)
-                    detect_pairs(a, first_crossing(a, r.end), nbr_.row[a + 1], p.x[a], p.v[a],
-                                 p.omega[a], p.radius[a]);
+                // The crossing pairs of all rows, this thread's even share of them.
+                for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
+                     c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
+                    const std::size_t a = crossing_[c].particle;
+                    detect_pairs(a, crossing_[c].first, nbr_.row[a + 1], p.x[a], p.v[a], p.omega[a],
+                                 p.radius[a]);
+                }
                 flush(0);
                 return;
             }
@@ -774,6 +788,54 @@ void World::contacts() {
         wall_touches_ += wall_count[static_cast<std::size_t>(t)];
     }
     forces_valid_ = true;
+}
+
+const std::vector<std::size_t>& World::contact_ranges(int nt) {
+    const std::size_t n = particles.size();
+    if (split_.size() == static_cast<std::size_t>(nt) + 1 && split_.back() == n &&
+        split_rebuild_ == rebuilds_)
+        return split_;
+    // Equal work, not equal counts: a particle costs its listed pairs, and a
+    // wall candidate about four (the closest point and the history slots); a
+    // bed's floor layer is all in one thread's share of the Morton order. Any
+    // split gives the same bits (see contacts()).
+    constexpr double per_wall_candidate = 4;
+    std::vector<double> work(n + 1, 0.0);
+    for (std::size_t a = 0; a < n; ++a)
+        work[a + 1] = work[a] + 1 + (nbr_.row[a + 1] - nbr_.row[a]) +
+                      per_wall_candidate * (wall_row_[a + 1] - wall_row_[a]);
+    split_.assign(static_cast<std::size_t>(nt) + 1, n);
+    split_[0] = 0;
+    for (int t = 1; t < nt; ++t) {
+        const double target = work[n] * t / nt;
+        split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
+            std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    }
+    split_rebuild_ = rebuilds_;
+    // Phase 0 evaluates the crossing pairs (those whose j lies in a later
+    // thread's range). They all belong to the ranges before the last, so they
+    // are shared out again, evenly by count, over every thread: which thread
+    // evaluates a pair does not change its bits.
+    crossing_.clear();
+    std::vector<std::size_t> count{0};
+    for (int t = 0; t + 1 < nt; ++t) {
+        const std::size_t end = split_[static_cast<std::size_t>(t) + 1];
+        for (std::size_t a = split_[static_cast<std::size_t>(t)]; a < end; ++a) {
+            const auto first = static_cast<std::uint32_t>(
+                std::lower_bound(nbr_.j.begin() + nbr_.row[a], nbr_.j.begin() + nbr_.row[a + 1],
+                                 static_cast<std::uint32_t>(end)) -
+                nbr_.j.begin());
+            if (first == nbr_.row[a + 1]) continue;
+            crossing_.push_back({static_cast<std::uint32_t>(a), first});
+            count.push_back(count.back() + nbr_.row[a + 1] - first);
+        }
+    }
+    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, crossing_.size());
+    crossing_split_[0] = 0;
+    for (int t = 1; t < nt; ++t)
+        crossing_split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
+            std::lower_bound(count.begin(), count.end(), count.back() * t / nt) - count.begin());
+    return split_;
 }
 
 void World::prepare_checkpoint() {

@@ -208,6 +208,16 @@ class World {
                    ? 1
                    : std::max(threads, 1);
     }
+    // The particle ranges of the contact stage's threads, by work (redone after
+    // each rebuild).
+    const std::vector<std::size_t>& contact_ranges(int threads);
+    std::vector<std::size_t> split_;
+    std::uint64_t split_rebuild_ = ~std::uint64_t{0};
+    struct CrossingRow {
+        std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
+    };
+    std::vector<CrossingRow> crossing_;
+    std::vector<std::size_t> crossing_split_;     // thread t evaluates [split[t], split[t + 1])
     std::vector<PairResult> pair_result_;         // written for touching pairs only (threads > 1)
     std::vector<Vec3> pair_force_, pair_torque_;  // sum over each particle's pairs
     std::vector<std::uint8_t> pair_touching_;     // 1 while the pair touches (or has history)
