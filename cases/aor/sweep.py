@@ -95,15 +95,24 @@ def plot(rows):
                                           if not l.startswith("#"))]
     fig, ax = plt.subplots(figsize=(7, 4.5))
     colours = {"2": "tab:red", "4": "tab:green", "8": "tab:blue"}
-    for size in sorted({r["diameter_mm"] for r in rows if not r["variant"]}, key=float):
-        pts = [r for r in rows if r["diameter_mm"] == size and not r["variant"]]
+    # The case files' own mass (8 mm: 4 kg, 4 mm: 0.5 kg) and the 0.5 kg runs of 8 mm.
+    series = sorted({(r["diameter_mm"], r["variant"]) for r in rows if r["variant"] in ("", "0.5kg")},
+                    key=lambda k: (float(k[0]), k[1]))
+    for size, variant in series:
+        pts = [r for r in rows if r["diameter_mm"] == size and r["variant"] == variant]
         forces = sorted({float(r["adhesion_mN"]) for r in pts})
         c = colours.get(size, "k")
+        marker = "s" if variant else "o"
         ax.scatter([float(r["adhesion_mN"]) for r in pts], [float(r["aor_deg"]) for r in pts],
-                   color=c, s=14, alpha=0.6)
-        means = [np.mean([float(r["aor_deg"]) for r in pts if float(r["adhesion_mN"]) == f])
-                 for f in forces]
-        ax.plot(forces, means, color=c, label=f"model, {size} mm (mean of seeds)")
+                   color=c, s=14, alpha=0.5, marker=marker)
+        values = [[float(r["aor_deg"]) for r in pts if float(r["adhesion_mN"]) == f] for f in forces]
+        means = [np.mean(v) for v in values]
+        spread = [np.std(v, ddof=1) if len(v) > 1 else 0 for v in values]
+        ax.errorbar(forces, means, yerr=spread, color=c, ls=":" if variant else "-", capsize=3,
+                    label=f"model, {size} mm{', ' + variant.replace('kg', ' kg') if variant else ''}"
+                          " (mean, sd of seeds)")
+    for size in sorted({k[0] for k in series}, key=float):
+        c = colours.get(size, "k")
         meas = [float(m["angle_of_repose_deg"]) for m in measured
                 if m["model_diameter_mm"] == size]
         for k, value in enumerate(meas):
