@@ -49,7 +49,8 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGr
     return order;
 }
 
-void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads) {
+void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
+                          std::size_t rows_end) {
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
     // when they are already in Morton order), so each occupied cell is a run.
@@ -82,7 +83,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         std::array<CellTable::Run, 27> around;
         int n_around = 0;
         std::array<int, 3> around_of = {-1, -1, -1};
-        for (std::size_t a = r.begin; a < r.end; ++a) {
+        for (std::size_t a = r.begin; a < std::min(r.end, rows_end); ++a) {
             const auto c = grid.cell_of(p.x[a]);
             if (c != around_of) {
                 around_of = c;

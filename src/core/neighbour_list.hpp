@@ -60,8 +60,12 @@ struct NeighbourList {
 
     std::size_t pairs() const { return j.size(); }
     // Rebuilds the list for particles in any order; in the grid's Morton order (as
-    // World::rebuild leaves them) it skips sorting them by cell.
-    void build(const Particles& p, const CellGrid& grid, double skin, int threads);
+    // World::rebuild leaves them) it skips sorting them by cell. Particles from
+    // index `rows_end` on get no rows of their own: they are still listed as
+    // partners j of those before them (a decomposed world's ghosts, which
+    // follow its own particles: a pair of two ghosts is no concern of this rank).
+    void build(const Particles& p, const CellGrid& grid, double skin, int threads,
+               std::size_t rows_end = static_cast<std::size_t>(-1));
 };
 
 }  // namespace sinterdem

@@ -417,7 +417,7 @@ void World::rebuild() {
     p.permute(order);
     permute_blocks(wall_entry_, 1, order);
     if (decomposition) decomposition->permuted(order);
-    nbr_.build(p, grid, skin, threads);
+    nbr_.build(p, grid, skin, threads, owned_end());
     restore_pair_history();
     build_wall_candidates();
     x_at_rebuild_ = p.x;
