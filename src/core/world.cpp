@@ -16,8 +16,6 @@
 namespace sinterdem {
 namespace {
 
-constexpr std::uint64_t empty_key = std::numeric_limits<std::uint64_t>::max();
-
 // Copies the strided per-particle blocks of `a` into the new particle order.
 template <class T>
 void permute_blocks(std::vector<T>& a, std::size_t stride,
@@ -465,7 +463,7 @@ void World::compact_wall_slots(const std::vector<std::uint32_t>& candidates) {
     const std::size_t n = particles.size(), hw = static_cast<std::size_t>(history_stride());
     std::size_t kept = 0;
     for (std::size_t a = 0; a < n; ++a) kept += candidates[a] > 0;
-    std::vector<std::uint64_t> key(kept * wall_slots, empty_key);
+    std::vector<std::uint64_t> key(kept * wall_slots, empty_slot);
     std::vector<Vec3> normal(kept * wall_slots, Vec3::Zero());
     std::vector<double> history(kept * wall_slots * hw, 0.0);
     std::uint32_t next = 0;
@@ -515,12 +513,6 @@ void World::contacts() {
     // which it is j (all of them come before its own pairs in pair order), then
     // adds its own pairs as they are made, and each row's crossing pairs, which
     // are the end of the row (a row is sorted by j), after the rest of the row.
-    auto first_crossing = [&](std::size_t a, std::size_t end) {
-        return static_cast<std::uint32_t>(std::lower_bound(nbr_.j.begin() + nbr_.row[a],
-                                                           nbr_.j.begin() + nbr_.row[a + 1],
-                                                           static_cast<std::uint32_t>(end)) -
-                                          nbr_.j.begin());
-    };
     const std::vector<std::size_t>& bounds = contact_ranges(nt);
     for (int phase = nt > 1 ? 0 : 1; phase < 2; ++phase)
         guarded_ranges(bounds, [&](Range r, int t) {
@@ -708,7 +700,7 @@ void World::contacts() {
                 for (std::size_t k = 0; k < touches.size(); ++k) {
                     if (slot_of[k] >= 0) continue;
                     for (int s = 0; s < wall_slots; ++s)
-                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key &&
+                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
                             (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
                             slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
                             slot_of[k] = s;
@@ -718,15 +710,15 @@ void World::contacts() {
                         }
                 }
                 for (int s = 0; s < wall_slots; ++s)
-                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_key) {
-                        keys[s] = empty_key;
+                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
+                        keys[s] = empty_slot;
                         std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
                     }
                 wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
                 for (std::size_t k = 0; k < touches.size(); ++k) {
                     if (slot_of[k] < 0) {
                         int s = 0;
-                        while (s < wall_slots && keys[s] != empty_key) ++s;
+                        while (s < wall_slots && keys[s] != empty_slot) ++s;
                         if (s == wall_slots) too_many_touches(a, touches.size());
                         keys[s] = key_of(k);
                         slot_of[k] = s;
@@ -790,6 +782,35 @@ void World::contacts() {
     forces_valid_ = true;
 }
 
+std::uint32_t World::first_crossing(std::size_t a, std::size_t end) const {
+    return static_cast<std::uint32_t>(std::lower_bound(nbr_.j.begin() + nbr_.row[a],
+                                                       nbr_.j.begin() + nbr_.row[a + 1],
+                                                       static_cast<std::uint32_t>(end)) -
+                                      nbr_.j.begin());
+}
+
+void World::copy_history(const SavedHistory& e, const std::vector<double>& from, std::size_t h,
+                         std::vector<SavedHistory>& to, std::vector<double>& to_values) {
+    to.push_back({e.key, e.low_is_i, static_cast<std::uint32_t>(to_values.size())});
+    to_values.insert(to_values.end(), from.begin() + e.offset,
+                     from.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+}
+
+void World::wall_slots_of(const std::vector<std::uint32_t>& which, std::vector<std::uint64_t>& key,
+                          std::vector<Vec3>& normal, std::vector<double>& history) const {
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    key.assign(which.size() * wall_slots, empty_slot);
+    normal.assign(which.size() * wall_slots, Vec3::Zero());
+    history.assign(which.size() * wall_slots * hw, 0.0);
+    for (std::size_t k = 0; k < which.size(); ++k) {
+        const std::size_t e = wall_entry_[which[k]];
+        if (e == no_wall_entry) continue;
+        copy_block(wall_key_, e, key, k, wall_slots);
+        copy_block(wall_normal_, e, normal, k, wall_slots);
+        copy_block(wall_history_, e, history, k, wall_slots * hw);
+    }
+}
+
 const std::vector<std::size_t>& World::contact_ranges(int nt) {
     const std::size_t n = particles.size();
     if (split_.size() == static_cast<std::size_t>(nt) + 1 && split_.back() == n &&
@@ -821,10 +842,7 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     for (int t = 0; t + 1 < nt; ++t) {
         const std::size_t end = split_[static_cast<std::size_t>(t) + 1];
         for (std::size_t a = split_[static_cast<std::size_t>(t)]; a < end; ++a) {
-            const auto first = static_cast<std::uint32_t>(
-                std::lower_bound(nbr_.j.begin() + nbr_.row[a], nbr_.j.begin() + nbr_.row[a + 1],
-                                 static_cast<std::uint32_t>(end)) -
-                nbr_.j.begin());
+            const std::uint32_t first = first_crossing(a, end);
             if (first == nbr_.row[a + 1]) continue;
             crossing_.push_back({static_cast<std::uint32_t>(a), first});
             count.push_back(count.back() + nbr_.row[a + 1] - first);
@@ -929,17 +947,7 @@ std::string World::save_state() {
     saved_values_.clear();
     resize_per_particle();
     // Wall slots per particle (the format does not depend on the pool).
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
-    s.wall_key.assign(n * wall_slots, empty_key);
-    s.wall_normal.assign(n * wall_slots, Vec3::Zero());
-    s.wall_history.assign(n * wall_slots * hw, 0.0);
-    for (std::size_t a = 0; a < n; ++a) {
-        const std::size_t e = wall_entry_[a];
-        if (e == no_wall_entry) continue;
-        copy_block(wall_key_, e, s.wall_key, a, wall_slots);
-        copy_block(wall_normal_, e, s.wall_normal, a, wall_slots);
-        copy_block(wall_history_, e, s.wall_history, a, wall_slots * hw);
-    }
+    wall_slots_of(own, s.wall_key, s.wall_normal, s.wall_history);
     for (const auto& wall : walls_) s.walls.push_back(wall.wall->save_state());
     return s.bytes();
 }
@@ -974,11 +982,7 @@ std::string World::merge_states(const std::vector<std::string>& states) const {
         for (const SavedHistory& e : s.saved) {
             if (seen.find(e.key) != KeyIndex::not_found) continue;
             seen.insert(e.key, 0);
-            out.saved.push_back(
-                {e.key, e.low_is_i, static_cast<std::uint32_t>(out.saved_values.size())});
-            out.saved_values.insert(
-                out.saved_values.end(), s.saved_values.begin() + e.offset,
-                s.saved_values.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+            copy_history(e, s.saved_values, h, out.saved, out.saved_values);
         }
     }
     out.p.set_next_id(next_id);

@@ -166,6 +166,15 @@ class World {
         bool low_is_i;
         std::uint32_t offset;
     };
+    // Appends entry e (its h values in `from`) to a list of saved histories.
+    static void copy_history(const SavedHistory& e, const std::vector<double>& from, std::size_t h,
+                             std::vector<SavedHistory>& to, std::vector<double>& to_values);
+    // The first pair of row a whose j is at or past `end` (a row is sorted by j).
+    std::uint32_t first_crossing(std::size_t a, std::size_t end) const;
+    // The wall slots of the particles `which`, one block each in that order
+    // (empty slots for a particle with none), as a checkpoint or a message keeps them.
+    void wall_slots_of(const std::vector<std::uint32_t>& which, std::vector<std::uint64_t>& key,
+                       std::vector<Vec3>& normal, std::vector<double>& history) const;
 
     void timed(Stage s, void (World::*stage)());
     void insert_delete();
@@ -231,6 +240,7 @@ class World {
     // Wall contact history: a pool of entries of wall_slots keys, normals and
     // histories each, one entry per particle with wall candidates (wall_entry_).
     static constexpr std::uint32_t no_wall_entry = 0xffffffffu;
+    static constexpr std::uint64_t empty_slot = ~std::uint64_t{0};  // key of an unused slot
     std::vector<std::uint32_t> wall_entry_;
     void compact_wall_slots(const std::vector<std::uint32_t>& candidates);
     std::vector<std::uint64_t> wall_key_;

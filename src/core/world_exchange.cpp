@@ -2,7 +2,6 @@
 // packed with their contact history for another rank, ghosts appended and
 // dropped, and the view of the whole bed that rank 0 shows its observers.
 #include <algorithm>
-#include <limits>
 
 #include "core/error.hpp"
 #include "core/key_index.hpp"
@@ -10,11 +9,6 @@
 #include "core/world.hpp"
 
 namespace sinterdem {
-namespace {
-
-constexpr std::uint64_t no_slot_key = std::numeric_limits<std::uint64_t>::max();
-
-}  // namespace
 
 std::vector<std::string> World::pack_particles(const std::vector<std::vector<std::uint32_t>>& lists,
                                                bool with_wall_history) const {
@@ -29,7 +23,6 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
     }
     std::sort(by_id.begin(), by_id.end());
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
-    const std::size_t hw = static_cast<std::size_t>(history_stride());
     const auto& p = particles;
     std::vector<std::string> out;
     for (const auto& which : lists) {
@@ -37,21 +30,10 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
         p.pick(which).write(w);
         w.pod(static_cast<std::uint8_t>(with_wall_history));
         if (with_wall_history) {
-            std::vector<std::uint64_t> key(which.size() * wall_slots, no_slot_key);
-            std::vector<Vec3> normal(which.size() * wall_slots, Vec3::Zero());
-            std::vector<double> history(which.size() * wall_slots * hw, 0.0);
-            for (std::size_t k = 0; k < which.size(); ++k) {
-                const std::uint32_t e = wall_entry_[which[k]];
-                if (e == no_wall_entry) continue;
-                std::copy_n(wall_key_.begin() + e * wall_slots, wall_slots,
-                            key.begin() + static_cast<std::ptrdiff_t>(k * wall_slots));
-                std::copy_n(wall_normal_.begin() + e * wall_slots, wall_slots,
-                            normal.begin() + static_cast<std::ptrdiff_t>(k * wall_slots));
-                std::copy_n(
-                    wall_history_.begin() + static_cast<std::ptrdiff_t>(e * wall_slots * hw),
-                    wall_slots * hw,
-                    history.begin() + static_cast<std::ptrdiff_t>(k * wall_slots * hw));
-            }
+            std::vector<std::uint64_t> key;
+            std::vector<Vec3> normal;
+            std::vector<double> history;
+            wall_slots_of(which, key, normal, history);
             w.vec(key);
             w.vec(normal);
             w.vec(history);
@@ -67,13 +49,7 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
         entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
         std::vector<SavedHistory> saved;
         std::vector<double> values;
-        for (std::uint32_t e : entries) {
-            saved.push_back(
-                {saved_[e].key, saved_[e].low_is_i, static_cast<std::uint32_t>(values.size())});
-            values.insert(
-                values.end(), saved_values_.begin() + saved_[e].offset,
-                saved_values_.begin() + saved_[e].offset + static_cast<std::ptrdiff_t>(h));
-        }
+        for (std::uint32_t e : entries) copy_history(saved_[e], saved_values_, h, saved, values);
         w.vec(saved);
         w.vec(values);
         out.push_back(w.bytes());
@@ -104,7 +80,7 @@ void World::append_particles(const std::string& bytes, bool as_ghosts, const std
         for (std::size_t k = 0; k < n; ++k) {
             const auto first = key.begin() + static_cast<std::ptrdiff_t>(k * wall_slots);
             if (std::all_of(first, first + wall_slots,
-                            [](std::uint64_t s) { return s == no_slot_key; })) {
+                            [](std::uint64_t s) { return s == empty_slot; })) {
                 wall_entry_.push_back(no_wall_entry);
                 continue;
             }
@@ -134,9 +110,7 @@ void World::append_particles(const std::string& bytes, bool as_ghosts, const std
         if (e.offset + h > values.size()) r.fail("pair history out of range");
         if (have.find(e.key) != KeyIndex::not_found) continue;
         have.insert(e.key, 0);
-        saved_.push_back({e.key, e.low_is_i, static_cast<std::uint32_t>(saved_values_.size())});
-        saved_values_.insert(saved_values_.end(), values.begin() + e.offset,
-                             values.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
+        copy_history(e, values, h, saved_, saved_values_);
     }
     history_saved_ = true;
     forces_valid_ = false;
@@ -157,18 +131,13 @@ void World::forget_foreign_history() {
     for (std::size_t i = 0; i < particles.size(); ++i)
         if (!is_ghost(i)) owned.insert(id[i], 0);
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
-    std::size_t kept = 0;
+    std::vector<SavedHistory> kept;
     std::vector<double> values;
-    for (const SavedHistory& e : saved_) {
-        const bool ours = owned.find(e.key >> 32) != KeyIndex::not_found ||
-                          owned.find(e.key & 0xffffffffu) != KeyIndex::not_found;
-        if (!ours) continue;
-        const std::uint32_t offset = static_cast<std::uint32_t>(values.size());
-        values.insert(values.end(), saved_values_.begin() + e.offset,
-                      saved_values_.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
-        saved_[kept++] = {e.key, e.low_is_i, offset};
-    }
-    saved_.resize(kept);
+    for (const SavedHistory& e : saved_)
+        if (owned.find(e.key >> 32) != KeyIndex::not_found ||
+            owned.find(e.key & 0xffffffffu) != KeyIndex::not_found)
+            copy_history(e, saved_values_, h, kept, values);
+    saved_.swap(kept);
     saved_values_.swap(values);
 }
 
