@@ -52,8 +52,9 @@ void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t
         return (xb - c.point).squaredNorm();
     };
     if (out.size() - first < 2) return;
-    std::vector<std::pair<double, std::uint32_t>> by_distance;
-    by_distance.reserve(out.size() - first);
+    // Kept per thread: candidates() runs for every particle at every rebuild.
+    thread_local std::vector<std::pair<double, std::uint32_t>> by_distance;
+    by_distance.clear();
     for (std::size_t k = first; k < out.size(); ++k)
         by_distance.emplace_back(distance2(out[k]), out[k]);
     std::sort(by_distance.begin(), by_distance.end());
