@@ -33,9 +33,20 @@ def folder(size, force, seed, extra):
     return os.path.join(RESULTS, name + (f"_{extra}" if extra else ""))
 
 
-def finished(path, duration):
+def run_duration(path):
+    """The simulated time the run was asked for, from its case.resolved.toml."""
+    resolved = os.path.join(path, "case.resolved.toml")
+    if not os.path.exists(resolved):
+        return None
+    m = re.search(r"^duration = '([\d.eE+-]+) s'", open(resolved).read(), re.M)
+    return float(m.group(1)) if m else None
+
+
+def finished(path):
+    """Whether the run's probe reached the duration its case asked for."""
     rows = read_rows(os.path.join(path, "probe_aor.csv"))
-    return rows and abs(float(rows[-1]["time_s"]) - duration) < 1e-3
+    duration = run_duration(path)
+    return bool(rows) and duration is not None and float(rows[-1]["time_s"]) >= duration - 1e-3
 
 
 def read_rows(path):
@@ -62,14 +73,14 @@ def run(size, force, seed, extra, sets, threads):
     print(f"{out}: {time.time() - start:.0f} s")
 
 
-def collect(duration):
-    """The last row of every finished run (its probe reached the duration)."""
+def collect():
+    """The last row of every finished run (its probe reached its case's duration)."""
     rows = []
     for path in sorted(glob.glob(os.path.join(RESULTS, "aor_*mm_*mN*"))):
         m = re.match(r"aor_([\d.]+)mm_([\d.]+)mN(?:_seed(\d+))?(?:_(.+))?$", os.path.basename(path))
-        probe = read_rows(os.path.join(path, "probe_aor.csv"))
-        if not m or not probe or float(probe[-1]["time_s"]) < duration - 1e-3:
+        if not m or not finished(path):
             continue
+        probe = read_rows(os.path.join(path, "probe_aor.csv"))
         last = probe[-1]
         speed = ""
         log = os.path.join(path, "run.log")
@@ -90,38 +101,53 @@ def collect(duration):
     return rows
 
 
+LEVERS = {"": "lever: contact radius (the cases' default)", "leverR": "lever: particle radius"}
+
+
+def lever_of(variant):
+    return "leverR" if variant.endswith("leverR") else ""
+
+
+def mass_of(variant):
+    return variant.replace("_leverR", "").replace("leverR", "")
+
+
 def plot(rows):
+    """One panel per rolling-friction lever; per size the case's own mass, and
+    0.5 kg for 8 mm; other variants (stiffness, 1 kg) are in sweep.csv only."""
     measured = [r for r in csv.DictReader(l for l in open(os.path.join(HERE, "measured.csv"))
                                           if not l.startswith("#"))]
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
     colours = {"2": "tab:red", "4": "tab:green", "8": "tab:blue"}
-    # The case files' own mass (8 mm: 4 kg, 4 mm: 0.5 kg) and the 0.5 kg runs of 8 mm.
-    series = sorted({(r["diameter_mm"], r["variant"]) for r in rows if r["variant"] in ("", "0.5kg")},
-                    key=lambda k: (float(k[0]), k[1]))
-    for size, variant in series:
-        pts = [r for r in rows if r["diameter_mm"] == size and r["variant"] == variant]
-        forces = sorted({float(r["adhesion_mN"]) for r in pts})
-        c = colours.get(size, "k")
-        marker = "s" if variant else "o"
-        ax.scatter([float(r["adhesion_mN"]) for r in pts], [float(r["aor_deg"]) for r in pts],
-                   color=c, s=14, alpha=0.5, marker=marker)
-        values = [[float(r["aor_deg"]) for r in pts if float(r["adhesion_mN"]) == f] for f in forces]
-        means = [np.mean(v) for v in values]
-        spread = [np.std(v, ddof=1) if len(v) > 1 else 0 for v in values]
-        ax.errorbar(forces, means, yerr=spread, color=c, ls=":" if variant else "-", capsize=3,
-                    label=f"model, {size} mm{', ' + variant.replace('kg', ' kg') if variant else ''}"
-                          " (mean, sd of seeds)")
-    for size in sorted({k[0] for k in series}, key=float):
-        c = colours.get(size, "k")
-        meas = [float(m["angle_of_repose_deg"]) for m in measured
-                if m["model_diameter_mm"] == size]
-        for k, value in enumerate(meas):
-            ax.axhline(value, color=c, ls="--", lw=1,
-                       label=f"measured, {size} mm (Table 1, two tests)" if k == 0 else None)
-    ax.set_xlabel("adhesion force (mN)")
-    ax.set_ylabel("angle of repose (degrees)")
-    ax.legend(fontsize=8)
-    ax.set_title("Angle of repose against adhesion (seed Figure 2b)")
+    for ax, lever in zip(axes, LEVERS):
+        mine = [r for r in rows if lever_of(r["variant"]) == lever
+                and mass_of(r["variant"]) in ("", "0.5kg")]
+        series = sorted({(r["diameter_mm"], mass_of(r["variant"])) for r in mine},
+                        key=lambda k: (float(k[0]), k[1]))
+        for size, mass in series:
+            pts = [r for r in mine if r["diameter_mm"] == size and mass_of(r["variant"]) == mass]
+            forces = sorted({float(r["adhesion_mN"]) for r in pts})
+            c = colours.get(size, "k")
+            ax.scatter([float(r["adhesion_mN"]) for r in pts], [float(r["aor_deg"]) for r in pts],
+                       color=c, s=14, alpha=0.5, marker="s" if mass else "o")
+            values = [[float(r["aor_deg"]) for r in pts if float(r["adhesion_mN"]) == f]
+                      for f in forces]
+            means = [np.mean(v) for v in values]
+            spread = [np.std(v, ddof=1) if len(v) > 1 else 0 for v in values]
+            ax.errorbar(forces, means, yerr=spread, color=c, ls=":" if mass else "-", capsize=3,
+                        label=f"model, {size} mm{', ' + mass.replace('kg', ' kg') if mass else ''}"
+                              " (mean, sd of seeds)")
+        for size in sorted(colours, key=float):
+            meas = [float(m["angle_of_repose_deg"]) for m in measured
+                    if m["model_diameter_mm"] == size]
+            for k, value in enumerate(meas):
+                ax.axhline(value, color=colours[size], ls="--", lw=1,
+                           label=f"measured, {size} mm (Table 1)" if k == 0 else None)
+        ax.set_xlabel("adhesion force (mN)")
+        ax.set_title(LEVERS[lever], fontsize=10)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("angle of repose (degrees)")
+    fig.suptitle("Angle of repose against adhesion (seed Figure 2b)")
     fig.tight_layout()
     fig.savefig(os.path.join(RESULTS, "aor_vs_adhesion.png"), dpi=140)
 
@@ -133,7 +159,6 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="*", default=[1, 2])
     ap.add_argument("--set", action="append", default=[], help="more --set for every run")
     ap.add_argument("--variant", default="", help="suffix of the run folders (e.g. k10000)")
-    ap.add_argument("--duration", type=float, default=2.5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--collect-only", action="store_true")
     a = ap.parse_args()
@@ -141,9 +166,9 @@ def main():
         for size in a.sizes:
             for force in a.adhesion:
                 for seed in a.seeds:
-                    if not finished(folder(size, force, seed, a.variant), a.duration):
+                    if not finished(folder(size, force, seed, a.variant)):
                         run(size, force, seed, a.variant, a.set, a.threads)
-    rows = collect(a.duration)
+    rows = collect()
     plot(rows)
     print(f"{len(rows)} runs in {os.path.join(RESULTS, 'sweep.csv')}")
 
