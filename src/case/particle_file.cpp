@@ -167,7 +167,7 @@ void check_particles_against_walls(const std::vector<FileParticle>& p, const Wor
         for (int k = 0; k < w.wall_count(); ++k) {
             candidates.clear();
             touches.clear();
-            w.wall(k).candidates(q.x, q.radius, candidates);
+            w.wall(k).candidates(q.x, q.radius, 0.0, candidates);
             w.wall(k).touches(q.x, q.radius, candidates, touches);
             for (const auto& t : touches)
                 if (t.overlap > max_overlap * q.radius) {

@@ -16,8 +16,9 @@ PlaneWall::PlaneWall(std::string name, const Vec3& point, const Vec3& normal,
     surface_velocity_ -= surface_velocity_.dot(normal_) * normal_;
 }
 
-void PlaneWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
-    const double d = distance(x);
+void PlaneWall::candidates(const Vec3& x, double r, double skin,
+                           std::vector<std::uint32_t>& out) const {
+    const double d = distance(x), range = r + skin;
     if (d < range && d > -range) out.push_back(0);
 }
 

@@ -11,7 +11,8 @@ class PlaneWall : public Wall {
     PlaneWall(std::string name, const Vec3& point, const Vec3& normal,
               const Vec3& surface_velocity = Vec3::Zero());
     const std::string& name() const override { return name_; }
-    void candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override;
+    void candidates(const Vec3& x, double r, double skin,
+                    std::vector<std::uint32_t>& out) const override;
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
     Vec3 velocity_at(const Vec3&) const override { return surface_velocity_; }

@@ -24,8 +24,12 @@ class Wall {
   public:
     virtual ~Wall() = default;
     virtual const std::string& name() const = 0;
-    // Appends the features within `range` of point x.
-    virtual void candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const = 0;
+    // Appends the features within r + skin of point x, for a sphere of radius r
+    // that moves less than skin / 2 against the wall before it asks again (the
+    // neighbour-list rule): a wall may leave out features that such a sphere can
+    // neither touch nor feel (MeshWall leaves out inner triangles of flat patches).
+    virtual void candidates(const Vec3& x, double r, double skin,
+                            std::vector<std::uint32_t>& out) const = 0;
     // Appends the contacts of a sphere (centre x, radius r) with the given candidates.
     virtual void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                          std::vector<WallTouch>& out) const = 0;

@@ -437,7 +437,7 @@ void World::build_wall_candidates() {
             const std::size_t before = of.size();
             // A ghost's wall contacts are its owner's to compute.
             for (std::size_t w = 0; w < walls_.size() && !is_ghost(a); ++w) {
-                walls_[w].wall->candidates(particles.x[a], particles.radius[a] + skin, of);
+                walls_[w].wall->candidates(particles.x[a], particles.radius[a], skin, of);
                 ow.resize(of.size(), static_cast<std::uint32_t>(w));
             }
             count[a] = static_cast<std::uint32_t>(of.size() - before);

@@ -28,6 +28,7 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
         box_lo_ = box_lo_.cwiseMin(v);
         box_hi_ = box_hi_.cwiseMax(v);
     }
+    flat_ = find_flat_regions(mesh_);
     plane_.reserve(mesh_.triangles.size());
     for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
         const Vec3 v0 = mesh_.corner(t, 0);
@@ -38,27 +39,84 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
     }
 }
 
-void MeshWall::candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const {
+void MeshWall::candidates(const Vec3& x, double r, double skin,
+                          std::vector<std::uint32_t>& out) const {
+    const double range = r + skin;
     const Vec3 xb = pose_.to_body(x);
     // Most particles are far from most walls: a box test spares the BVH query.
     if (((xb - box_lo_).array() < -range).any() || ((xb - box_hi_).array() > range).any()) return;
     const std::size_t first = out.size();
     search_->query(xb, range, out);
-    // Nearest first: the triangle under a sphere then comes first, and touches()
-    // skips the rest of its plane before their closest points.
-    auto distance2 = [&](std::uint32_t t) {
-        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
-                                                         mesh_.corner(t, 2));
-        return (xb - c.point).squaredNorm();
-    };
     if (out.size() - first < 2) return;
     // Kept per thread: candidates() runs for every particle at every rebuild.
-    thread_local std::vector<std::pair<double, std::uint32_t>> by_distance;
-    by_distance.clear();
-    for (std::size_t k = first; k < out.size(); ++k)
-        by_distance.emplace_back(distance2(out[k]), out[k]);
-    std::sort(by_distance.begin(), by_distance.end());
-    for (std::size_t k = 0; k < by_distance.size(); ++k) out[first + k] = by_distance[k].second;
+    thread_local std::vector<Candidate> found;
+    found.clear();
+    for (std::size_t k = first; k < out.size(); ++k) {
+        const std::uint32_t t = out[k];
+        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
+                                                         mesh_.corner(t, 2));
+        const double d2 = (xb - c.point).squaredNorm();
+        const double h = plane_[t].normal.dot(xb) - plane_[t].offset;
+        found.push_back({d2, std::max(0.0, d2 - h * h), t, c.region == Region::face});
+    }
+    // Nearest first: the triangle under a sphere then comes first, and touches()
+    // skips the rest of its plane before their closest points.
+    std::sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) {
+        return a.distance2 != b.distance2 ? a.distance2 < b.distance2 : a.triangle < b.triangle;
+    });
+    leave_out_unreachable_inner(found, r, skin);
+    for (std::size_t k = 0; k < found.size(); ++k) out[first + k] = found[k].triangle;
+    out.resize(first + found.size());
+}
+
+// Within a flat patch, a sphere whose centre projects into the patch feels one
+// face contact: that of the triangle under its centre, which touches() meets
+// first (nearest first) and which makes it skip the rest of the patch. Until the
+// next rebuild the centre moves less than skin / 2 against the wall, so the
+// triangle under it is within skin / 2 of where it projects now. An inner
+// triangle farther than that (the margin) is therefore never the one under the
+// centre, and is skipped anyway while the centre stays inside the patch. It
+// does when it projects inside the patch now and no triangle at the patch's edge
+// is within the margin (all those are among the candidates, within r + skin,
+// when skin <= 4 r). Such triangles are left out here; on a finely tessellated
+// wall they are most of the candidates. On a wall that moves, the margin is the
+// whole skin: moved_since_rebuild bounds the motion of its vertices, which is
+// that of a nearby sphere's place in the wall's frame only up to the lever of
+// the rotation.
+void MeshWall::leave_out_unreachable_inner(std::vector<Candidate>& found, double r,
+                                           double skin) const {
+    if (!(skin <= 4 * r)) return;
+    struct Patch {
+        std::uint32_t region;
+        bool centre_inside, edge_near;
+    };
+    constexpr std::size_t max_patches = 8;
+    std::array<Patch, max_patches> patches;
+    std::size_t n = 0;
+    const RigidMotionSpec& m = motion_.spec();
+    const bool fixed = m.velocity == Vec3::Zero() && m.angular_velocity == Vec3::Zero();
+    const double margin = fixed ? 0.5 * skin * (1 + 1e-9) : skin, margin2 = margin * margin;
+    auto patch_of = [&](std::uint32_t region) -> Patch* {
+        for (std::size_t k = 0; k < n; ++k)
+            if (patches[k].region == region) return &patches[k];
+        if (n == max_patches) return nullptr;
+        patches[n] = {region, false, false};
+        return &patches[n++];
+    };
+    for (const Candidate& c : found) {
+        const std::uint32_t region = flat_.region[c.triangle];
+        if (region == FlatRegions::none) continue;
+        Patch* p = patch_of(region);
+        if (!p) return;  // too many patches around one sphere: keep them all
+        p->centre_inside = p->centre_inside || c.centre_above;
+        p->edge_near = p->edge_near || (!flat_.inner[c.triangle] && c.in_plane2 <= margin2);
+    }
+    auto unreachable = [&](const Candidate& c) {
+        if (!flat_.inner[c.triangle] || c.in_plane2 <= margin2) return false;
+        const Patch* p = patch_of(flat_.region[c.triangle]);
+        return p->centre_inside && !p->edge_near;
+    };
+    found.erase(std::remove_if(found.begin(), found.end(), unreachable), found.end());
 }
 
 std::string MeshWall::save_state() const {

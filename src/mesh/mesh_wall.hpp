@@ -20,6 +20,7 @@
 
 #include "core/wall.hpp"
 #include "mesh/candidate_search.hpp"
+#include "mesh/flat_regions.hpp"
 #include "mesh/rigid_motion.hpp"
 #include "mesh/triangle_mesh.hpp"
 
@@ -30,7 +31,8 @@ class MeshWall : public Wall {
     MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend = SearchBackend::embree,
              const RigidMotionSpec& motion = {}, double merge_angle_deg = 20.0);
     const std::string& name() const override { return name_; }
-    void candidates(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override;
+    void candidates(const Vec3& x, double r, double skin,
+                    std::vector<std::uint32_t>& out) const override;
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
     Vec3 velocity_at(const Vec3& point) const override { return motion_.velocity_at(point, time_); }
@@ -61,6 +63,15 @@ class MeshWall : public Wall {
         double offset;
     };
     std::vector<Plane> plane_;
+    FlatRegions flat_;
+
+    struct Candidate {
+        double distance2;  // from the centre to the triangle
+        double in_plane2;  // the same within the triangle's plane
+        std::uint32_t triangle;
+        bool centre_above;  // the centre projects inside the triangle
+    };
+    void leave_out_unreachable_inner(std::vector<Candidate>& found, double r, double skin) const;
 };
 
 }  // namespace sinterdem

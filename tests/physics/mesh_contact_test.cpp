@@ -267,7 +267,7 @@ TEST(mesh_contact, touches_do_not_depend_on_the_order_of_candidates) {
             x[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
         }
         std::vector<std::uint32_t> cand;
-        wall.candidates(x, r + 0.002, cand);
+        wall.candidates(x, r, 0.002, cand);
         std::vector<WallTouch> sorted, reversed, shuffled;
         wall.touches(x, r, cand, sorted);
         std::vector<std::uint32_t> rev(cand.rbegin(), cand.rend()), mix = cand;
@@ -288,4 +288,66 @@ TEST(mesh_contact, touches_do_not_depend_on_the_order_of_candidates) {
     // The sample reaches faces, and edges or corners with two or more contacts.
     EXPECT_GT(compared, 1000);
     EXPECT_GT(with_two, 50);
+}
+
+// MeshWall::candidates leaves out the inner triangles of a flat patch that a
+// sphere moving less than skin / 2 cannot have under its centre. Whatever the
+// sphere does within that move, its contacts must be those it finds with every
+// triangle within r + skin; and on a finely tessellated box most candidates must
+// go (the test fails if the filter leaves out nothing, or too much).
+TEST(mesh_contact, candidates_leave_out_only_triangles_the_sphere_cannot_feel) {
+    TriangleMesh box = box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 50, true);  // 2 mm squares
+    LoadReport rep;
+    clean_mesh(box, 1e-9, rep);
+    const MeshWall wall("box", box);
+    constexpr double skin = 0.002;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> near(-1.5 * r, 1.5 * r), across(0, 0.1), u(0, 1),
+        step(-1, 1);
+    std::size_t kept = 0, all = 0, kept_mid = 0, all_mid = 0;
+    int compared = 0, with_two = 0;
+    for (int s = 0; s < 3000; ++s) {
+        Vec3 x0;
+        for (int a = 0; a < 3; ++a) {
+            const double pick = u(rng);
+            x0[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
+        }
+        std::vector<std::uint32_t> cand, every;
+        wall.candidates(x0, r, skin, cand);
+        // The same range with a skin over 4 r turns the filter off: every
+        // triangle within r + skin, nearest first.
+        wall.candidates(x0, (r + skin) / 6, 5 * (r + skin) / 6, every);
+        kept += cand.size();
+        all += every.size();
+        // Over the floor, 10 mm or more from the walls: the patch all around.
+        const bool mid_floor = x0.z() > 0 && x0.z() < r && x0.x() > 0.01 && x0.x() < 0.09 &&
+                               x0.y() > 0.01 && x0.y() < 0.09;
+        kept_mid += mid_floor ? cand.size() : 0;
+        all_mid += mid_floor ? every.size() : 0;
+        for (int m = 0; m < 4; ++m) {
+            Vec3 dx(step(rng), step(rng), step(rng));
+            const Vec3 x = x0 + dx * (0.5 * skin / std::max(dx.norm(), 1.0) * 0.999);
+            std::vector<WallTouch> from_kept, from_every;
+            wall.touches(x, r, cand, from_kept);
+            wall.touches(x, r, every, from_every);
+            ASSERT_EQ(from_kept.size(), from_every.size()) << "at " << x.transpose();
+            for (std::size_t k = 0; k < from_kept.size(); ++k) {
+                EXPECT_EQ(from_kept[k].feature, from_every[k].feature) << "at " << x.transpose();
+                EXPECT_EQ(from_kept[k].overlap, from_every[k].overlap);
+                EXPECT_EQ(from_kept[k].normal, from_every[k].normal);
+            }
+            compared += !from_kept.empty();
+            with_two += from_kept.size() >= 2;
+        }
+    }
+    EXPECT_GT(compared, 3000);
+    EXPECT_GT(with_two, 200);
+    // Over the middle of the floor (2 mm squares, r = 4 mm, skin 2 mm) a sphere
+    // keeps the few triangles within skin / 2 of its centre's foot, of about 30
+    // within r + skin (measured: 9%); near the box's edges and corners it keeps
+    // whole patches (56% overall).
+    EXPECT_GT(all_mid, 1000u);
+    EXPECT_LT(static_cast<double>(kept_mid), 0.2 * static_cast<double>(all_mid));
+    EXPECT_GT(kept_mid, 0u);
+    EXPECT_LT(static_cast<double>(kept), 0.8 * static_cast<double>(all));
 }
