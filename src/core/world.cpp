@@ -762,14 +762,13 @@ void World::contacts() {
                 }
                 wall_force_[a] = f;
                 wall_torque_[a] = tq;
+                // Gravity, the walls, and the pairs: every pair term of a particle
+                // in this range was added by this thread (see above), so the sum
+                // is complete here, without another pass of the team.
+                p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
+                p.torque[a] = tq + pair_torque_[a];
             }
         });
-
-    // Gravity, the walls, and the pairs summed above.
-    for_each_index(n, nt, [&](std::size_t a) {
-        p.force[a] = gravity / p.inv_mass[a] + wall_force_[a] + pair_force_[a];
-        p.torque[a] = wall_torque_[a] + pair_torque_[a];
-    });
     deepest_wall_ = {};
     for (const auto& d : deepest)
         if (d.fraction > deepest_wall_.fraction) deepest_wall_ = d;
