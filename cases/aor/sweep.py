@@ -8,6 +8,9 @@ draws results/aor_vs_adhesion.png with the measurements of measured.csv.
 
   /usr/bin/python3 cases/aor/sweep.py --sizes 8 --adhesion 0 3 6 9 12 15 --seeds 1 2
   /usr/bin/python3 cases/aor/sweep.py --collect-only
+
+Also writes results/summary.csv: the mean and seed-to-seed sd per size,
+variant and force.
 """
 import argparse
 import csv
@@ -152,6 +155,27 @@ def plot(rows):
     fig.savefig(os.path.join(RESULTS, "aor_vs_adhesion.png"), dpi=140)
 
 
+def summarise(rows):
+    """Mean and seed-to-seed sd of the angle per size, variant and force:
+    results/summary.csv, printed too."""
+    groups = {}
+    for r in rows:
+        groups.setdefault((float(r["diameter_mm"]), r["variant"], float(r["adhesion_mN"])), []).append(r)
+    out = []
+    for (size, variant, force), rs in sorted(groups.items()):
+        angles = [float(r["aor_deg"]) for r in rs]
+        out.append({"diameter_mm": f"{size:g}", "variant": variant, "adhesion_mN": f"{force:g}",
+                    "seeds": len(angles), "mean_deg": f"{np.mean(angles):.1f}",
+                    "sd_deg": f"{np.std(angles, ddof=1):.1f}" if len(angles) > 1 else "",
+                    "heap_particles": "/".join(r["heap_particles"] for r in rs)})
+    with open(os.path.join(RESULTS, "summary.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(out[0]) if out else ["diameter_mm"])
+        w.writeheader()
+        w.writerows(out)
+    for o in out:
+        print(",".join(str(v) for v in o.values()))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=float, nargs="*", default=[])
@@ -170,6 +194,7 @@ def main():
                         run(size, force, seed, a.variant, a.set, a.threads)
     rows = collect()
     plot(rows)
+    summarise(rows)
     print(f"{len(rows)} runs in {os.path.join(RESULTS, 'sweep.csv')}")
 
 

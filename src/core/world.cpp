@@ -262,11 +262,23 @@ void World::kick_drift() {
     auto& p = particles;
     const double h = 0.5 * dt;
     const std::size_t n = owned_end();  // ghosts move with their owners' updates
-    for_each_index(n, team(n), [&](std::size_t i) {
-        p.v[i] += h * p.inv_mass[i] * p.force[i];
-        p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
-        p.x[i] += dt * p.v[i];
+    const int nt = team(n);
+    // The drift since the last rebuild is measured in the same pass (the
+    // neighbours stage needs its largest), not in a pass of its own.
+    const bool known = x_at_rebuild_.size() >= n;
+    drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
+    for_each_range(n, nt, [&](Range r, int t) {
+        double worst = 0;
+        for (std::size_t i = r.begin; i < r.end; ++i) {
+            p.v[i] += h * p.inv_mass[i] * p.force[i];
+            p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
+            p.x[i] += dt * p.v[i];
+            const double d2 = known ? (p.x[i] - x_at_rebuild_[i]).squaredNorm() : HUGE_VAL;
+            worst = std::max(worst, std::isfinite(d2) ? d2 : HUGE_VAL);
+        }
+        drift_of_[static_cast<std::size_t>(t)] = worst;
     });
+    max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
 }
 
 void World::kick() {
@@ -279,32 +291,16 @@ void World::kick() {
     });
 }
 
-double World::max_displacement() const {
+void World::throw_if_blown_up() const {
     const auto& p = particles;
-    // Each rank checks its own particles; the decision is then taken by all.
-    const std::size_t n = owned_end();
-    const int nt = team(n);
-    std::vector<double> worst_of(static_cast<std::size_t>(nt), 0.0);
-    for_each_range(n, nt, [&](Range r, int t) {
-        double w = 0;
-        for (std::size_t i = r.begin; i < r.end; ++i) {
-            const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
-            w = std::max(w, std::isfinite(d2) ? d2 : std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (!p.x[i].allFinite() || !p.v[i].allFinite()) {
+            std::ostringstream msg;
+            msg << "step " << steps << ", t = " << time << " s: particle id " << p.cold.id[i]
+                << " has a position or velocity that is not a finite number (the run blew "
+                   "up; try a smaller run.dt)";
+            throw SimulationError(msg.str());
         }
-        worst_of[static_cast<std::size_t>(t)] = w;
-    });
-    const double worst = *std::max_element(worst_of.begin(), worst_of.end());
-    if (std::isinf(worst)) {
-        for (std::size_t i = 0; i < p.size(); ++i)
-            if (!p.x[i].allFinite() || !p.v[i].allFinite()) {
-                std::ostringstream msg;
-                msg << "step " << steps << ", t = " << time << " s: particle id " << p.cold.id[i]
-                    << " has a position or velocity that is not a finite number (the run blew "
-                       "up; try a smaller run.dt)";
-                throw SimulationError(msg.str());
-            }
-    }
-    return std::sqrt(worst);
 }
 
 void World::neighbours() {
@@ -314,7 +310,9 @@ void World::neighbours() {
         double wall_moved = 0;
         for (const auto& w : walls_)
             wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
-        need = max_displacement() + wall_moved > 0.5 * skin;
+        // Each rank checks its own particles; the decision is then taken by all.
+        if (std::isinf(max_drift_)) throw_if_blown_up();
+        need = max_drift_ + wall_moved > 0.5 * skin;
     }
     if (decomposition) need = decomposition->any(need);
     if (need)

@@ -190,8 +190,8 @@ class World {
     void save_pair_history();
     void restore_pair_history();
     void build_wall_candidates();
-    double max_displacement() const;
-    void check_health() const;  // throws SimulationError (see max_overlap)
+    void throw_if_blown_up() const;  // names the first particle that is not finite
+    void check_health() const;       // throws SimulationError (see max_overlap)
     [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
     int history_stride() const;
 
@@ -256,6 +256,8 @@ class World {
     } view_saved_{};
 
     std::vector<Vec3> x_at_rebuild_;
+    double max_drift_ = HUGE_VAL;   // m, the largest move since the rebuild (kick_drift)
+    std::vector<double> drift_of_;  // per thread
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;
     std::uint64_t rebuilds_ = 0;
