@@ -61,6 +61,19 @@ double rel(const Vec3& a, const Vec3& b) {
     return (a - b).norm() / std::max(1e-12, b.norm());
 }
 
+// A place near the 100 mm box of the tests below: on each axis near one of its
+// two walls (within 1.5 r, inside or out) or anywhere across it, so that faces,
+// edges, corners, inside and outside are all met.
+Vec3 place_near_box(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> near(-1.5 * r, 1.5 * r), across(0, 0.1), u(0, 1);
+    Vec3 x;
+    for (int a = 0; a < 3; ++a) {
+        const double pick = u(rng);
+        x[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
+    }
+    return x;
+}
+
 }  // namespace
 
 TEST(sphere_on_tessellated_plane, bounces_like_the_analytic_plane) {
@@ -258,14 +271,9 @@ TEST(mesh_contact, touches_do_not_depend_on_the_order_of_candidates) {
     clean_mesh(box, 1e-9, rep);
     const MeshWall wall("box", box);
     std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> near(-1.5 * r, 1.5 * r), across(0, 0.1), u(0, 1);
     int compared = 0, with_two = 0;
     for (int s = 0; s < 4000; ++s) {
-        Vec3 x;
-        for (int a = 0; a < 3; ++a) {
-            const double pick = u(rng);
-            x[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
-        }
+        const Vec3 x = place_near_box(rng);
         std::vector<std::uint32_t> cand;
         wall.candidates(x, r, 0.002, cand);
         std::vector<WallTouch> sorted, reversed, shuffled;
@@ -302,16 +310,11 @@ TEST(mesh_contact, candidates_leave_out_only_triangles_the_sphere_cannot_feel) {
     const MeshWall wall("box", box);
     constexpr double skin = 0.002;
     std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> near(-1.5 * r, 1.5 * r), across(0, 0.1), u(0, 1),
-        step(-1, 1);
+    std::uniform_real_distribution<double> step(-1, 1);
     std::size_t kept = 0, all = 0, kept_mid = 0, all_mid = 0;
     int compared = 0, with_two = 0;
     for (int s = 0; s < 3000; ++s) {
-        Vec3 x0;
-        for (int a = 0; a < 3; ++a) {
-            const double pick = u(rng);
-            x0[a] = pick < 0.3 ? near(rng) : pick < 0.6 ? 0.1 + near(rng) : across(rng);
-        }
+        const Vec3 x0 = place_near_box(rng);
         std::vector<std::uint32_t> cand, every;
         wall.candidates(x0, r, skin, cand);
         // The same range with a skin over 4 r turns the filter off: every
