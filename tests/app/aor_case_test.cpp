@@ -1,51 +1,85 @@
-// A scaled-down angle-of-repose case (0.3 kg instead of 4 kg, the gate opened
-// earlier): the whole chain runs (fill, gate, discharge, heap on the pipe,
-// spill over the rim), a heap is measured at the end, and no mass is lost:
-// every inserted sphere is still in the domain or counted out by it.
+// A scaled-down angle-of-repose case (0.3 kg of 8 mm instead of 4 kg, the gate
+// opened earlier), run once without adhesion and once with 15 mN: the whole
+// chain runs (fill, gate, discharge, heap on the pipe, spill over the rim), a
+// heap is measured at the end, no mass is lost (every inserted sphere is still
+// in the domain or counted out of it), and adhesion steepens the heap.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <numbers>
-#include <sstream>
 
 #include "../csv.hpp"
 #include "../read_file.hpp"
 
 namespace fs = std::filesystem;
-using sinterdem::testing::read_file;
-
 using sinterdem::testing::last_line;
+using sinterdem::testing::read_file;
 using sinterdem::testing::split;
 
-TEST(aor_case, scaled_down_heap_forms_on_the_pipe_and_no_mass_is_lost) {
-    const fs::path dir = fs::temp_directory_path() / "sinterdem_aor_small";
+namespace {
+
+struct SmallHeap {
+    double angle = NAN;
+    int heap = 0;
+    double particles = 0, inserted = 0, mass_out = 0;
+};
+
+// Runs the scaled-down case with the given adhesion, and reads the last rows of
+// probe_aor.csv (time, angle, spread, four sides, heap particles) and stats.csv
+// (time, particles, inserted, mass_out_kg, ...).
+SmallHeap run_small_heap(int adhesion_mN) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("sinterdem_aor_small_" + std::to_string(adhesion_mN));
     fs::remove_all(dir);
     const std::string cmd =
         std::string(SINTERDEM_BINARY) + " run " + SINTERDEM_SOURCE_DIR +
         "/cases/aor/aor_8mm.toml --quiet --set insertions[0].mass=\"0.3 kg\" "
         "--set walls[2].motion.start=\"0.2 s\" --set walls[2].motion.stop=\"0.5 s\" "
-        "--set run.duration=\"1.4 s\" --set output.vtk_every=\"1.4 s\" --out " +
-        dir.string() + " > " + dir.string() + ".log 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir.string() + ".log");
-
-    // probe_aor.csv: time, angle, spread, four sides, heap particles.
+        "--set run.duration=\"1.4 s\" --set output.vtk_every=\"1.4 s\" "
+        "--set contact.adhesion.force=\"" +
+        std::to_string(adhesion_mN) + " mN\" --out " + dir.string() + " > " + dir.string() +
+        ".log 2>&1";
+    SmallHeap h;
+    if (std::system(cmd.c_str()) != 0) {
+        ADD_FAILURE() << read_file(dir.string() + ".log");
+        return h;
+    }
     const auto aor = split(last_line(read_file(dir / "probe_aor.csv")));
-    ASSERT_EQ(aor.size(), 8u);
-    const double angle = std::stod(aor[1]);
-    const int heap = std::stoi(aor[7]);
-    EXPECT_GE(heap, 20) << "no heap on the pipe";
-    EXPECT_TRUE(std::isfinite(angle));
-    EXPECT_GT(angle, 5.0);  // a heap, not a flat layer
-    EXPECT_LT(angle, 60.0);
-
-    // stats.csv: time, particles, inserted, mass_out_kg, ...
     const auto stats = split(last_line(read_file(dir / "stats.csv")));
-    const double particles = std::stod(stats[1]), inserted = std::stod(stats[2]),
-                 out = std::stod(stats[3]);
-    const double sphere = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.004, 3);
-    EXPECT_GE(inserted * sphere, 0.3);
-    EXPECT_NEAR(particles + out / sphere, inserted, 1e-6);
+    EXPECT_EQ(aor.size(), 8u);
+    if (aor.size() == 8u) {
+        h.angle = std::stod(aor[1]);
+        h.heap = std::stoi(aor[7]);
+    }
+    h.particles = std::stod(stats[1]);
+    h.inserted = std::stod(stats[2]);
+    h.mass_out = std::stod(stats[3]);
     fs::remove_all(dir);
+    return h;
+}
+
+}  // namespace
+
+// Seeds 1-3 of this scaled-down case gave 14.3, 12.1 and 15.8 degrees without
+// adhesion and 24.4, 20.0 and 23.0 with 15 mN (cases/aor/results/README.md,
+// stop 7): a rise of 8.4 degrees in the means, where one seed's angle scatters
+// by about 2. Half the mean rise, 4 degrees, is asked of seed 1. (One test, so
+// that the two runs are made once: ctest runs each test in a process of its own.)
+TEST(aor_case, scaled_down_heap_forms_keeps_its_mass_and_steepens_with_adhesion) {
+    const std::map<int, SmallHeap> heaps{{0, run_small_heap(0)}, {15, run_small_heap(15)}};
+    const double sphere = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.004, 3);
+    for (const auto& [force, h] : heaps) {
+        EXPECT_GE(h.heap, 20) << "no heap on the pipe at " << force << " mN";
+        EXPECT_TRUE(std::isfinite(h.angle));
+        EXPECT_GT(h.angle, 5.0);  // a heap, not a flat layer
+        EXPECT_LT(h.angle, 60.0);
+        EXPECT_GE(h.inserted * sphere, 0.3);
+        EXPECT_NEAR(h.particles + h.mass_out / sphere, h.inserted, 1e-6) << force << " mN";
+    }
+    const SmallHeap &dry = heaps.at(0), &wet = heaps.at(15);
+    EXPECT_GT(wet.angle - dry.angle, 4.0) << "0 mN: " << dry.angle << ", 15 mN: " << wet.angle;
+    EXPECT_GT(wet.heap, dry.heap);  // a steeper heap holds more spheres on the pipe
 }
