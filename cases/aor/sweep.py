@@ -104,6 +104,8 @@ def collect():
     return rows
 
 
+# The case files whose stiffness differs from the others' 5000 N/m.
+STIFFNESS_NOTE = {"2": ", K 1250 N/m"}
 LEVERS = {"": "lever: contact radius (the cases' default)", "leverR": "lever: particle radius"}
 
 
@@ -139,7 +141,7 @@ def plot(rows):
             spread = [np.std(v, ddof=1) if len(v) > 1 else 0 for v in values]
             ax.errorbar(forces, means, yerr=spread, color=c, ls=":" if mass else "-", capsize=3,
                         label=f"model, {size} mm{', ' + mass.replace('kg', ' kg') if mass else ''}"
-                              " (mean, sd of seeds)")
+                              f"{STIFFNESS_NOTE.get(size, '')} (mean, sd of seeds)")
         for size in sorted(colours, key=float):
             meas = [float(m["angle_of_repose_deg"]) for m in measured
                     if m["model_diameter_mm"] == size]
