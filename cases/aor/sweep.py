@@ -91,12 +91,17 @@ def collect():
             s = re.search(r"simulated \S+ s in ([\d.]+) s wall clock: (\S+) particle-steps/s",
                           open(log).read())
             speed = f"{s.group(1)},{s.group(2)}" if s else ","
+        # A run whose folder holds no_heap.txt (written after looking at it:
+        # why its pile is not an angle of repose) stays in sweep.csv, marked,
+        # and out of the plot and the means.
+        heap = not os.path.exists(os.path.join(path, "no_heap.txt"))
         rows.append({"diameter_mm": m.group(1), "adhesion_mN": m.group(2),
                      "seed": m.group(3) or "1", "variant": m.group(4) or "",
                      "time_s": last["time_s"], "aor_deg": last[list(last)[1]],
                      "spread_deg": last[list(last)[2]], "heap_particles": last[list(last)[-1]],
                      "wall_s": speed.split(",")[0] if speed else "",
-                     "particle_steps_per_s": speed.split(",")[1] if speed else ""})
+                     "particle_steps_per_s": speed.split(",")[1] if speed else "",
+                     "heap_formed": int(heap)})
     with open(os.path.join(RESULTS, "sweep.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["diameter_mm"])
         w.writeheader()
@@ -125,7 +130,7 @@ def plot(rows):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
     colours = {"2": "tab:red", "4": "tab:green", "8": "tab:blue"}
     for ax, lever in zip(axes, LEVERS):
-        mine = [r for r in rows if lever_of(r["variant"]) == lever
+        mine = [r for r in rows if lever_of(r["variant"]) == lever and r["heap_formed"]
                 and mass_of(r["variant"]) in ("", "0.5kg")]
         series = sorted({(r["diameter_mm"], mass_of(r["variant"])) for r in mine},
                         key=lambda k: (float(k[0]), k[1]))
@@ -161,7 +166,7 @@ def summarise(rows):
     """Mean and seed-to-seed sd of the angle per size, variant and force:
     results/summary.csv, printed too."""
     groups = {}
-    for r in rows:
+    for r in (r for r in rows if r["heap_formed"]):
         groups.setdefault((float(r["diameter_mm"]), r["variant"], float(r["adhesion_mN"])), []).append(r)
     out = []
     for (size, variant, force), rs in sorted(groups.items()):
