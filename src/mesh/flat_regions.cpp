@@ -13,12 +13,8 @@ struct Plane {
 };
 
 Plane plane_of(const TriangleMesh& m, std::uint32_t t) {
-    const Vec3 v0 = m.corner(t, 0);
-    const Vec3 across = (m.corner(t, 1) - v0).cross(m.corner(t, 2) - v0);
-    const double a = across.norm();
-    if (!(a > 0)) return {Vec3::Zero(), 0, false};
-    const Vec3 n = across / a;
-    return {n, n.dot(v0), true};
+    const Vec3 n = m.normal(t);  // zero for a degenerate triangle
+    return {n, n.dot(m.corner(t, 0)), n != Vec3::Zero()};
 }
 
 }  // namespace

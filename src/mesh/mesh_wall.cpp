@@ -31,11 +31,8 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
     flat_ = find_flat_regions(mesh_);
     plane_.reserve(mesh_.triangles.size());
     for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
-        const Vec3 v0 = mesh_.corner(t, 0);
-        const Vec3 across = (mesh_.corner(t, 1) - v0).cross(mesh_.corner(t, 2) - v0);
-        const double a = across.norm();
-        const Vec3 n = a > 0 ? Vec3(across / a) : Vec3::Zero();
-        plane_.push_back({n, n.dot(v0)});
+        const Vec3 n = mesh_.normal(t);  // zero for a degenerate triangle
+        plane_.push_back({n, n.dot(mesh_.corner(t, 0))});
     }
 }
 
