@@ -45,7 +45,9 @@ class RollingFriction : public Effect {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
         const double dt = ctx.step.dt, mu_r = mu_r_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
-        const double w_adh = adhesion_weight(ctx.limit_force);
+        const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
+        // Divisions and square roots set the pace of this loop: each is taken
+        // once per contact and reused as a product.
         // A double, not a bool: a loop-invariant bool select does not vectorise.
         const double contact_lever = contact_lever_ ? 1.0 : 0.0;
         auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
@@ -62,9 +64,9 @@ class RollingFriction : public Effect {
             px += wx * dt;
             py += wy * dt;
             pz += wz * dt;
-            const double r = b.r_eff[k], inv_i = b.inv_inertia_sum[k];
+            const double r = b.r_eff[k], inertia = 1.0 / b.inv_inertia_sum[k];  // I*
             const double kr = ratio * b.kn[k] * r * r;
-            const double eta = 2 * damping * std::sqrt(kr / inv_i);
+            const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
             const double contact_radius = std::sqrt(r * b.overlap[k]);
             const double lever = contact_lever > 0 ? contact_radius : r;
@@ -74,13 +76,13 @@ class RollingFriction : public Effect {
             const bool rolls = mn2 > m_max * m_max;
             const double mn = std::sqrt(mn2), wn = std::sqrt(wx * wx + wy * wy + wz * wz);
             const double safe_wn = wn > 0 ? wn : 1.0, safe_mn = mn > 0 ? mn : 1.0;
-            const double m_stop = wn / (dt * inv_i);
+            const double m_stop = wn * inertia * inv_dt, inv_wn = 1.0 / safe_wn;
             // Rolling, the contact either stops within this step (it stops with no
             // torque stored in the spring, which would reverse w) or rolls on at
             // the cap, Eq. (5), with the spring reset to hold it. Every select
             // below tests one comparison of doubles: that is what vectorises.
             const double m_stop_if_moving = wn > 0 ? m_stop : HUGE_VAL;
-            const double to_stop = -(m_stop / safe_wn), to_cap = -(m_max / safe_wn);
+            const double to_stop = -(m_stop * inv_wn), to_cap = -(m_max * inv_wn);
             const double keep = m_max / safe_mn;
             const double cap_x = wn > 0 ? to_cap * wx : mx * keep;
             const double cap_y = wn > 0 ? to_cap * wy : my * keep;
@@ -88,10 +90,9 @@ class RollingFriction : public Effect {
             const double roll_x = m_stop_if_moving < m_max ? to_stop * wx : cap_x;
             const double roll_y = m_stop_if_moving < m_max ? to_stop * wy : cap_y;
             const double roll_z = m_stop_if_moving < m_max ? to_stop * wz : cap_z;
-            const double safe_kr = kr > 0 ? kr : 1.0;
-            const double hold_x = kr > 0 ? -roll_x / safe_kr : 0.0;
-            const double hold_y = kr > 0 ? -roll_y / safe_kr : 0.0;
-            const double hold_z = kr > 0 ? -roll_z / safe_kr : 0.0;
+            const double inv_kr = kr > 0 ? 1.0 / (kr > 0 ? kr : 1.0) : 0.0;
+            const double hold_x = -roll_x * inv_kr, hold_y = -roll_y * inv_kr,
+                         hold_z = -roll_z * inv_kr;
             const double roll_hx = m_stop_if_moving < m_max ? 0.0 : hold_x;
             const double roll_hy = m_stop_if_moving < m_max ? 0.0 : hold_y;
             const double roll_hz = m_stop_if_moving < m_max ? 0.0 : hold_z;

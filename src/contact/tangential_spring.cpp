@@ -29,6 +29,7 @@ class TangentialSpring : public Effect {
         // The parameters as locals, and `ivdep` (no lane depends on another): the
         // compiler then knows that no store in the loop changes them, and vectorises it.
         const double dt = ctx.step.dt, kt = k_, eta = eta_, mu = mu_;
+        const double inv_kt = 1.0 / kt;  // a product in the loop: a division costs ten
         const double w_adh = adhesion_weight(ctx.limit_force);
         auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
         const int n = b.size;
@@ -52,7 +53,7 @@ class TangentialSpring : public Effect {
             fx *= scale;
             fy *= scale;
             fz *= scale;
-            const double hold_x = -fx / kt, hold_y = -fy / kt, hold_z = -fz / kt;
+            const double hold_x = -fx * inv_kt, hold_y = -fy * inv_kt, hold_z = -fz * inv_kt;
             hx[k] = slides ? hold_x : xx;
             hy[k] = slides ? hold_y : xy;
             hz[k] = slides ? hold_z : xz;

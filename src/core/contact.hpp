@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "core/vec3.hpp"
 
@@ -56,8 +57,9 @@ struct ContactBatch {
     alignas(64) Lane arm_i;            // lever arm from the centre of i to the contact point, m
     alignas(64) Lane arm_j;            // the same for j (0 for a wall)
     alignas(64) Lane inv_inertia_sum;  // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)
+    Lane3 scratch_v, scratch_w;        // the detector's own (see pair_kinematics.hpp)
     // The law's history of each contact (zero at first touch), copied in by
-    // add() and back by store_history(); effects read and write it here.
+    // load_history() and back by store_history(); effects read and write it here.
     std::array<Lane, max_history> history;
 
     // Results, accumulated by the effects in stage order.
@@ -90,7 +92,6 @@ struct ContactBatch {
         const int k = size++;
         slot[k] = where;
         history_home[k] = home;
-        for (int e = 0; e < history_size; ++e) history[e][k] = home[e];
         fn_repulsive[k] = 0;
         fn_adhesion[k] = 0;
         kn[k] = 0;
@@ -99,9 +100,31 @@ struct ContactBatch {
         torque_j.set(k, Vec3::Zero());
         return k;
     }
+    // Copies each contact's history in from its home, before the effects run.
+    void load_history() {
+        with_history_size([&]<int h>() {
+            for (int k = 0; k < size; ++k)
+                for (int e = 0; e < h; ++e) history[e][k] = history_home[k][e];
+        });
+    }
+    // Copies each contact's history back to its home.
     void store_history() {
-        for (int k = 0; k < size; ++k)
-            for (int e = 0; e < history_size; ++e) history_home[k][e] = history[e][k];
+        with_history_size([&]<int h>() {
+            for (int k = 0; k < size; ++k)
+                for (int e = 0; e < h; ++e) history_home[k][e] = history[e][k];
+        });
+    }
+
+  private:
+    // Calls f.template operator()<h>() with h = history_size as a constant, so
+    // that the per-contact copies are unrolled: a loop over a run-time count of
+    // a few doubles cost more than the copies themselves.
+    template <class F>
+    void with_history_size(F&& f) const {
+        [&]<int... h>(std::integer_sequence<int, h...>) {
+            ((history_size == h ? (f.template operator()<h>(), true) : false) || ...);
+        }
+        (std::make_integer_sequence<int, max_history + 1>{});
     }
 };
 

@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/key_index.hpp"
+#include "core/pair_kinematics.hpp"
 #include "core/parallel.hpp"
 #include "core/serial.hpp"
 
@@ -533,6 +534,8 @@ void World::contacts() {
             auto flush = [&](std::size_t k) {
                 ContactBatch& b = batches[k];
                 if (b.size == 0) return;
+                if (k == 0) complete_pair_kinematics(b);
+                b.load_history();
                 models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
                 b.store_history();
                 if (k == 0 && phase == 1) {
@@ -559,59 +562,53 @@ void World::contacts() {
                 b.size = 0;
             };
 
-            // Adds the pairs [q0, q1) of particle a (at xa, moving at va and wa, radius
-            // ra) that touch to the batch, in two passes over a chunk of the row: the
-            // first finds the touching pairs without a branch on it (half the listed
-            // pairs of a bed touch, so such a branch is mispredicted half the time),
-            // the second fills their lanes. Inlined into the loops over the rows: as
-            // a call per pair it cost a tenth of the time of the settled bed.
-            auto detect_pairs = [&](std::size_t a, std::uint32_t q0, std::uint32_t q1,
-                                    const Vec3& xa, const Vec3& va, const Vec3& wa, double ra)
+            auto sphere_state = [&](std::size_t a) {
+                return SphereState{p.x[a],      p.v[a],        p.omega[a],
+                                   p.radius[a], p.inv_mass[a], p.inv_inertia[a]};
+            };
+            // Adds the pairs [q0, q1) of particle sa that touch to the batch, in two passes over a
+            // chunk of the row: the first finds the touching pairs without a branch on it (half the
+            // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
+            // second fills their lanes. Inlined into the loops over the rows: as a call per pair it
+            // cost a tenth of the time of the settled bed.
+            auto detect_pairs = [&](std::uint32_t q0, std::uint32_t q1, const SphereState& sa)
                 __attribute__((always_inline)) {
+                const Vec3& xa = sa.x;
+                const double ra = sa.radius;
                 constexpr std::uint32_t chunk = 32;
                 std::array<std::uint32_t, chunk> touching;
+                // The arrays as local pointers: a store of a byte (the touching
+                // flag) may alias anything, so the compiler would otherwise load
+                // every vector's data pointer again after each one.
+                const std::uint32_t* const partner = nbr_.j.data();
+                const Vec3* const x = p.x.data();
+                const double* const radius = p.radius.data();
+                double* const history = pair_history_.data();
+                std::uint8_t* const was_touching = pair_touching_.data();
                 for (std::uint32_t from = q0; from < q1; from += chunk) {
                     const std::uint32_t to = std::min(q1, from + chunk);
                     int n_touching = 0;
                     for (std::uint32_t q = from; q < to; ++q) {
-                        const std::uint32_t b = nbr_.j[q];
-                        const double reach = ra + p.radius[b];
-                        const bool touch = !((xa - p.x[b]).squaredNorm() >= reach * reach);
+                        const std::uint32_t b = partner[q];
+                        const double reach = ra + radius[b];
+                        const bool touch = !((xa - x[b]).squaredNorm() >= reach * reach);
                         touching[static_cast<std::size_t>(n_touching)] = q;
                         n_touching += touch;
                         // The history of the pairs ahead: the hardware does not fetch
                         // it in time.
                         if (q + prefetch_pairs < n_pairs)
-                            __builtin_prefetch(pair_history_.data() + (q + prefetch_pairs) * hp, 1);
-                        if (pair_touching_[q] && !touch)  // the contact ended: clear it once
-                            std::fill_n(pair_history_.data() + q * hp, hp, 0.0);
-                        pair_touching_[q] = touch;
+                            __builtin_prefetch(history + (q + prefetch_pairs) * hp, 1);
+                        if (was_touching[q] && !touch)  // the contact ended: clear it once
+                            std::fill_n(history + q * hp, hp, 0.0);
+                        was_touching[q] = touch;
                     }
                     for (int k = 0; k < n_touching; ++k) {
                         const std::uint32_t q = touching[static_cast<std::size_t>(k)];
-                        const std::uint32_t b = nbr_.j[q];
-                        const Vec3 dx = xa - p.x[b];
-                        const double reach = ra + p.radius[b];
-                        const double dist = std::sqrt(dx.squaredNorm());
+                        const std::uint32_t b = partner[q];
                         ContactBatch& bt = batches[0];
-                        const int c = bt.add(q, pair_history_.data() + q * hp);
-                        const Vec3 normal = dx * (1.0 / dist);
-                        const double overlap = reach - dist;
-                        const double arm_i = ra - 0.5 * overlap,
-                                     arm_j = p.radius[b] - 0.5 * overlap;
-                        const Vec3 v_rel = (va - arm_i * wa.cross(normal)) -
-                                           (p.v[b] + arm_j * p.omega[b].cross(normal));
-                        const double vn = v_rel.dot(normal);
-                        bt.normal.set(c, normal);
-                        bt.overlap[c] = overlap;
-                        bt.arm_i[c] = arm_i;
-                        bt.arm_j[c] = arm_j;
-                        bt.overlap_rate[c] = -vn;
-                        bt.v_tangential.set(c, v_rel - vn * normal);
-                        bt.omega_relative.set(c, wa - p.omega[b]);
-                        bt.r_eff[c] = ra * p.radius[b] / reach;
-                        bt.m_eff[c] = 1.0 / (p.inv_mass[a] + p.inv_mass[b]);
-                        bt.inv_inertia_sum[c] = p.inv_inertia[a] + p.inv_inertia[b];
+                        const int c = bt.add(q, history + q * hp);
+                        add_pair_state(bt, c, sa, p.x[b], p.v[b], p.omega[b], p.radius[b],
+                                       p.inv_mass[b], p.inv_inertia[b]);
                         if (bt.full()) flush(0);
                     }
                 }
@@ -622,15 +619,15 @@ void World::contacts() {
                 for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
                      c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
                     const std::size_t a = crossing_[c].particle;
-                    detect_pairs(a, crossing_[c].first, nbr_.row[a + 1], p.x[a], p.v[a], p.omega[a],
-                                 p.radius[a]);
+                    detect_pairs(crossing_[c].first, nbr_.row[a + 1], sphere_state(a));
                 }
                 flush(0);
                 return;
             }
             for (std::size_t a = r.begin; a < r.end; ++a) {
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-                for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
+                // (On one thread no pair crosses: the loop is skipped.)
+                for (std::uint32_t s = nbr_.trow[a]; nt > 1 && s < nbr_.trow[a + 1]; ++s) {
                     const std::uint32_t q = nbr_.pair_by_j[s];
                     if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
                     if (!pair_touching_[q]) continue;
@@ -641,10 +638,11 @@ void World::contacts() {
                 pair_torque_[a] = tq;
             }
             for (std::size_t a = r.begin; a < r.end; ++a) {
-                const Vec3 xa = p.x[a], va = p.v[a], wa = p.omega[a];
-                const double ra = p.radius[a];
+                const SphereState sa = sphere_state(a);
+                const Vec3 &xa = sa.x, &va = sa.v, &wa = sa.omega;
+                const double ra = sa.radius;
                 const std::uint32_t crossing = nt > 1 ? first_crossing(a, r.end) : nbr_.row[a + 1];
-                detect_pairs(a, nbr_.row[a], crossing, xa, va, wa, ra);
+                detect_pairs(nbr_.row[a], crossing, sa);
                 if (crossing < nbr_.row[a + 1]) {
                     flush(0);  // the row's own pairs first, then its crossing ones
                     for (std::uint32_t q = crossing; q < nbr_.row[a + 1]; ++q) {

@@ -1,0 +1,85 @@
+#pragma once
+// The kinematics of sphere-sphere contacts, a batch at a time.
+//
+// The detector puts each touching pair's raw state in its lane with
+// add_pair_state(): the separation x_i - x_j, the radii, the velocities and the
+// inverse masses and inertias. complete_pair_kinematics() then turns the lanes
+// of the whole batch into what the effects read (the unit normal, the overlap,
+// the lever arms, the relative velocities, R* and m*), in one loop that the
+// compiler vectorises: the square root and the three divisions per contact run
+// several lanes at once, where one contact at a time they were a sixth of the
+// detector's time.
+//
+// Until complete_pair_kinematics() has run, the lanes hold:
+//   normal          x_i - x_j (not unit)
+//   overlap         R_i + R_j
+//   arm_i, arm_j    R_i, R_j
+//   v_tangential    v_i          scratch_v  v_j
+//   omega_relative  omega_i      scratch_w  omega_j
+//   m_eff           1/m_i + 1/m_j
+#include "core/contact.hpp"
+
+namespace sinterdem {
+
+struct SphereState {
+    Vec3 x, v, omega;
+    double radius, inv_mass, inv_inertia;
+};
+
+inline void add_pair_state(ContactBatch& b, int c, const SphereState& i, const Vec3& xj,
+                           const Vec3& vj, const Vec3& wj, double rj, double inv_mj,
+                           double inv_ij) {
+    b.normal.set(c, i.x - xj);
+    b.overlap[c] = i.radius + rj;
+    b.arm_i[c] = i.radius;
+    b.arm_j[c] = rj;
+    b.v_tangential.set(c, i.v);
+    b.scratch_v.set(c, vj);
+    b.omega_relative.set(c, i.omega);
+    b.scratch_w.set(c, wj);
+    b.m_eff[c] = i.inv_mass + inv_mj;
+    b.inv_inertia_sum[c] = i.inv_inertia + inv_ij;
+}
+
+// The contact point lies midway in the overlap: arm = R - d/2 on each side.
+inline void complete_pair_kinematics(ContactBatch& b) {
+    const int n = b.size;
+#pragma GCC ivdep
+    for (int k = 0; k < n; ++k) {
+        const double dx = b.normal.x[k], dy = b.normal.y[k], dz = b.normal.z[k];
+        const double reach = b.overlap[k], ri = b.arm_i[k], rj = b.arm_j[k];
+        const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double inv_dist = 1.0 / dist;
+        const double nx = dx * inv_dist, ny = dy * inv_dist, nz = dz * inv_dist;
+        const double overlap = reach - dist;
+        const double arm_i = ri - 0.5 * overlap, arm_j = rj - 0.5 * overlap;
+        const double wix = b.omega_relative.x[k], wiy = b.omega_relative.y[k],
+                     wiz = b.omega_relative.z[k];
+        const double wjx = b.scratch_w.x[k], wjy = b.scratch_w.y[k], wjz = b.scratch_w.z[k];
+        // v_rel = (v_i - arm_i omega_i x n) - (v_j + arm_j omega_j x n)
+        const double vx = (b.v_tangential.x[k] - arm_i * (wiy * nz - wiz * ny)) -
+                          (b.scratch_v.x[k] + arm_j * (wjy * nz - wjz * ny));
+        const double vy = (b.v_tangential.y[k] - arm_i * (wiz * nx - wix * nz)) -
+                          (b.scratch_v.y[k] + arm_j * (wjz * nx - wjx * nz));
+        const double vz = (b.v_tangential.z[k] - arm_i * (wix * ny - wiy * nx)) -
+                          (b.scratch_v.z[k] + arm_j * (wjx * ny - wjy * nx));
+        const double vn = vx * nx + vy * ny + vz * nz;
+        b.normal.x[k] = nx;
+        b.normal.y[k] = ny;
+        b.normal.z[k] = nz;
+        b.overlap[k] = overlap;
+        b.arm_i[k] = arm_i;
+        b.arm_j[k] = arm_j;
+        b.overlap_rate[k] = -vn;
+        b.v_tangential.x[k] = vx - vn * nx;
+        b.v_tangential.y[k] = vy - vn * ny;
+        b.v_tangential.z[k] = vz - vn * nz;
+        b.omega_relative.x[k] = wix - wjx;
+        b.omega_relative.y[k] = wiy - wjy;
+        b.omega_relative.z[k] = wiz - wjz;
+        b.r_eff[k] = ri * rj / reach;
+        b.m_eff[k] = 1.0 / b.m_eff[k];
+    }
+}
+
+}  // namespace sinterdem
