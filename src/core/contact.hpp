@@ -45,7 +45,8 @@ struct ContactBatch {
     static constexpr int max_history = 12;
     int size = 0;
 
-    // Filled by the detector.
+    // Filled by the detector (for particle pairs, by complete_pair_kinematics()
+    // from the raw state the detector put in; see pair_kinematics.hpp).
     Lane3 normal;                      // unit, from j to i
     alignas(64) Lane overlap;          // d, m
     alignas(64) Lane overlap_rate;     // dd/dt, m/s (> 0 while approaching)
