@@ -147,12 +147,22 @@ def plot(rows):
             ax.errorbar(forces, means, yerr=spread, color=c, ls=":" if mass else "-", capsize=3,
                         label=f"model, {size} mm{', ' + mass.replace('kg', ' kg') if mass else ''}"
                               f"{STIFFNESS_NOTE.get(size, '')} (mean, sd of seeds)")
+        # Runs without a heap (the hopper arched): an x on the axis, so that the
+        # forces tried are seen.
+        arched = [r for r in rows if lever_of(r["variant"]) == lever and not r["heap_formed"]
+                  and mass_of(r["variant"]) in ("", "0.5kg")]
+        for size in sorted({r["diameter_mm"] for r in arched}, key=float):
+            ax.scatter([float(r["adhesion_mN"]) for r in arched if r["diameter_mm"] == size],
+                       [12 for r in arched if r["diameter_mm"] == size], marker="x", s=40,
+                       color=colours.get(size, "k"),
+                       label=f"model, {size} mm: no heap, the hopper arched")
         for size in sorted(colours, key=float):
             meas = [float(m["angle_of_repose_deg"]) for m in measured
                     if m["model_diameter_mm"] == size]
             for k, value in enumerate(meas):
                 ax.axhline(value, color=colours[size], ls="--", lw=1,
                            label=f"measured, {size} mm (Table 1)" if k == 0 else None)
+        ax.set_ylim(bottom=10)
         ax.set_xlabel("adhesion force (mN)")
         ax.set_title(LEVERS[lever], fontsize=10)
         ax.legend(fontsize=7)
