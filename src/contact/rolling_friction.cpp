@@ -90,7 +90,8 @@ class RollingFriction : public Effect {
             const double roll_x = m_stop_if_moving < m_max ? to_stop * wx : cap_x;
             const double roll_y = m_stop_if_moving < m_max ? to_stop * wy : cap_y;
             const double roll_z = m_stop_if_moving < m_max ? to_stop * wz : cap_z;
-            const double inv_kr = kr > 0 ? 1.0 / (kr > 0 ? kr : 1.0) : 0.0;
+            const double safe_kr = kr > 0 ? kr : 1.0;
+            const double inv_kr = kr > 0 ? 1.0 / safe_kr : 0.0;
             const double hold_x = -roll_x * inv_kr, hold_y = -roll_y * inv_kr,
                          hold_z = -roll_z * inv_kr;
             const double roll_hx = m_stop_if_moving < m_max ? 0.0 : hold_x;

@@ -7,8 +7,8 @@
 // of the whole batch into what the effects read (the unit normal, the overlap,
 // the lever arms, the relative velocities, R* and m*), in one loop that the
 // compiler vectorises: the square root and the three divisions per contact run
-// several lanes at once, where one contact at a time they were a sixth of the
-// detector's time.
+// several lanes at once (one contact at a time, the line that divided by the
+// distance alone took 7% of the contact stage's samples in perf).
 //
 // Until complete_pair_kinematics() has run, the lanes hold:
 //   normal          x_i - x_j (not unit)
@@ -26,19 +26,17 @@ struct SphereState {
     double radius, inv_mass, inv_inertia;
 };
 
-inline void add_pair_state(ContactBatch& b, int c, const SphereState& i, const Vec3& xj,
-                           const Vec3& vj, const Vec3& wj, double rj, double inv_mj,
-                           double inv_ij) {
-    b.normal.set(c, i.x - xj);
-    b.overlap[c] = i.radius + rj;
+inline void add_pair_state(ContactBatch& b, int c, const SphereState& i, const SphereState& j) {
+    b.normal.set(c, i.x - j.x);
+    b.overlap[c] = i.radius + j.radius;
     b.arm_i[c] = i.radius;
-    b.arm_j[c] = rj;
+    b.arm_j[c] = j.radius;
     b.v_tangential.set(c, i.v);
-    b.scratch_v.set(c, vj);
+    b.scratch_v.set(c, j.v);
     b.omega_relative.set(c, i.omega);
-    b.scratch_w.set(c, wj);
-    b.m_eff[c] = i.inv_mass + inv_mj;
-    b.inv_inertia_sum[c] = i.inv_inertia + inv_ij;
+    b.scratch_w.set(c, j.omega);
+    b.m_eff[c] = i.inv_mass + j.inv_mass;
+    b.inv_inertia_sum[c] = i.inv_inertia + j.inv_inertia;
 }
 
 // The contact point lies midway in the overlap: arm = R - d/2 on each side.

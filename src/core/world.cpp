@@ -607,8 +607,7 @@ void World::contacts() {
                         const std::uint32_t b = partner[q];
                         ContactBatch& bt = batches[0];
                         const int c = bt.add(q, history + q * hp);
-                        add_pair_state(bt, c, sa, p.x[b], p.v[b], p.omega[b], p.radius[b],
-                                       p.inv_mass[b], p.inv_inertia[b]);
+                        add_pair_state(bt, c, sa, sphere_state(b));
                         if (bt.full()) flush(0);
                     }
                 }
