@@ -59,6 +59,23 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
+# The mass each case file inserts (kg), for the length of a stream release.
+CASE_MASS = {2: 0.3, 4: 0.5, 8: 4.0}
+
+
+def stream_release(size, rate):
+    """--set values that feed the pipe from a stream instead of the hopper: the
+    case's mass is inserted at `rate` kg/s in a cylinder just below the closed
+    gate, as wide as the outlet, moving down at 1 m/s, as it would leave a
+    hopper that discharges at that rate. The hopper and the gate stay in place,
+    untouched. The run lasts the stream plus 0.7 s for the heap to come to rest."""
+    mass = CASE_MASS[int(size)]
+    region = ('{ type = "cylinder", base = [0, 0, "315 mm"], radius = "49 mm", '
+              'height = "30 mm" }')
+    return [f"insertions[0].region={region}", f'insertions[0].mass_rate="{rate:g} kg/s"',
+            f'run.duration="{mass / rate + 0.7:g} s"']
+
+
 def run(size, force, seed, extra, sets, threads):
     out = folder(size, force, seed, extra)
     case = os.path.join(HERE, f"aor_{size:g}mm.toml")
@@ -111,27 +128,37 @@ def collect():
 
 # The case files whose stiffness differs from the others' 5000 N/m.
 STIFFNESS_NOTE = {"2": ", K 1250 N/m"}
-LEVERS = {"": "lever: contact radius (the cases' default)", "leverR": "lever: particle radius"}
+LEVERS = {"": "contact radius (the cases' default)", "leverR": "particle radius"}
+# The panels of the plot: (lever, release).
+PANELS = [("", "hopper"), ("leverR", "hopper"), ("", "stream")]
 
 
 def lever_of(variant):
     return "leverR" if variant.endswith("leverR") else ""
 
 
+def release_of(variant):
+    """'stream' for runs fed from a stream (variant 'stream<rate>...'), else 'hopper'."""
+    return "stream" if variant.startswith("stream") else "hopper"
+
+
 def mass_of(variant):
-    return variant.replace("_leverR", "").replace("leverR", "")
+    parts = [v for v in variant.split("_") if v and v != "leverR" and not v.startswith("stream")]
+    return "_".join(parts)
 
 
 def plot(rows):
-    """One panel per rolling-friction lever; per size the case's own mass, and
-    0.5 kg for 8 mm; other variants (stiffness, 1 kg) are in sweep.csv only."""
+    """One panel per PANELS entry (rolling-friction lever, release); per size the
+    case's own mass, and 0.5 kg for 8 mm; other variants (stiffness, 1 or 4 kg)
+    are in sweep.csv only."""
     measured = [r for r in csv.DictReader(l for l in open(os.path.join(HERE, "measured.csv"))
                                           if not l.startswith("#"))]
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(6 * len(PANELS), 4.8), sharey=True)
     colours = {"2": "tab:red", "4": "tab:green", "8": "tab:blue"}
-    for ax, lever in zip(axes, LEVERS):
-        mine = [r for r in rows if lever_of(r["variant"]) == lever and r["heap_formed"]
-                and mass_of(r["variant"]) in ("", "0.5kg")]
+    for ax, (lever, release) in zip(axes, PANELS):
+        in_panel = [r for r in rows if lever_of(r["variant"]) == lever
+                    and release_of(r["variant"]) == release]
+        mine = [r for r in in_panel if r["heap_formed"] and mass_of(r["variant"]) in ("", "0.5kg")]
         series = sorted({(r["diameter_mm"], mass_of(r["variant"])) for r in mine},
                         key=lambda k: (float(k[0]), k[1]))
         for size, mass in series:
@@ -149,7 +176,7 @@ def plot(rows):
                               f"{STIFFNESS_NOTE.get(size, '')} (mean, sd of seeds)")
         # Runs without a heap (the hopper arched): an x on the axis, so that the
         # forces tried are seen.
-        arched = [r for r in rows if lever_of(r["variant"]) == lever and not r["heap_formed"]
+        arched = [r for r in in_panel if not r["heap_formed"]
                   and mass_of(r["variant"]) in ("", "0.5kg")]
         for size in sorted({r["diameter_mm"] for r in arched}, key=float):
             ax.scatter([float(r["adhesion_mN"]) for r in arched if r["diameter_mm"] == size],
@@ -164,7 +191,8 @@ def plot(rows):
                            label=f"measured, {size} mm (Table 1)" if k == 0 else None)
         ax.set_ylim(bottom=10)
         ax.set_xlabel("adhesion force (mN)")
-        ax.set_title(LEVERS[lever], fontsize=10)
+        ax.set_title(f"{'hopper' if release == 'hopper' else 'stream at the outlet'}; "
+                     f"lever: {LEVERS[lever]}", fontsize=10)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("angle of repose (degrees)")
     fig.suptitle("Angle of repose against adhesion (seed Figure 2b)")
@@ -201,14 +229,20 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="more --set for every run")
     ap.add_argument("--variant", default="", help="suffix of the run folders (e.g. k10000)")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--stream", type=float, default=0, metavar="KG_PER_S",
+                    help="feed the pipe from a stream at this rate instead of the hopper "
+                         "(variant 'stream<rate>')")
     ap.add_argument("--collect-only", action="store_true")
     a = ap.parse_args()
+    if a.stream > 0:
+        a.variant = f"stream{a.stream:g}" + (f"_{a.variant}" if a.variant else "")
     if not a.collect_only:
         for size in a.sizes:
             for force in a.adhesion:
                 for seed in a.seeds:
                     if not finished(folder(size, force, seed, a.variant)):
-                        run(size, force, seed, a.variant, a.set, a.threads)
+                        sets = a.set + (stream_release(size, a.stream) if a.stream > 0 else [])
+                        run(size, force, seed, a.variant, sets, a.threads)
     rows = collect()
     plot(rows)
     summarise(rows)
