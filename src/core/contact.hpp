@@ -14,6 +14,7 @@
 // another lane could change: the compiler then vectorises it, and the result of
 // a contact does not depend on its place in the batch (see -ffp-contract=off in
 // CMakeLists.txt), which keeps runs bitwise repeatable for any thread count.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -88,18 +89,21 @@ struct ContactBatch {
 
     bool full() const { return size == capacity; }
     // Adds a contact whose history (history_size doubles) lives at `home`; the
-    // detector then fills the inputs of lane size - 1. Returns the lane.
+    // detector then fills the inputs of lane size - 1. Returns the lane. Its
+    // results are zeroed by clear_results(), before the law runs.
     int add(std::uint32_t where, double* home) {
         const int k = size++;
         slot[k] = where;
         history_home[k] = home;
-        fn_repulsive[k] = 0;
-        fn_adhesion[k] = 0;
-        kn[k] = 0;
-        force.set(k, Vec3::Zero());
-        torque_i.set(k, Vec3::Zero());
-        torque_j.set(k, Vec3::Zero());
         return k;
+    }
+    // Sets the results of every lane to zero, before the effects add to them
+    // (a pass over whole lanes, not twelve scalar stores per contact in add()).
+    void clear_results() {
+        for (Lane* lane : {&fn_repulsive, &fn_adhesion, &kn, &force.x, &force.y, &force.z,
+                           &torque_i.x, &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y,
+                           &torque_j.z})
+            std::fill_n(lane->begin(), size, 0.0);
     }
     // Copies each contact's history in from its home, before the effects run.
     void load_history() {

@@ -13,6 +13,7 @@
 #include "core/pair_kinematics.hpp"
 #include "core/parallel.hpp"
 #include "core/serial.hpp"
+#include "core/verlet.hpp"
 
 namespace sinterdem {
 namespace {
@@ -268,16 +269,10 @@ void World::kick_drift() {
     // neighbours stage needs its largest), not in a pass of its own.
     const bool known = x_at_rebuild_.size() >= n;
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
+    const Vec3* reference = known ? x_at_rebuild_.data() : nullptr;
     for_each_range(n, nt, [&](Range r, int t) {
-        double worst = 0;
-        for (std::size_t i = r.begin; i < r.end; ++i) {
-            p.v[i] += h * p.inv_mass[i] * p.force[i];
-            p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
-            p.x[i] += dt * p.v[i];
-            const double d2 = known ? (p.x[i] - x_at_rebuild_[i]).squaredNorm() : HUGE_VAL;
-            worst = std::max(worst, std::isfinite(d2) ? d2 : HUGE_VAL);
-        }
-        drift_of_[static_cast<std::size_t>(t)] = worst;
+        half_kick(p, r.begin, r.end, h);
+        drift_of_[static_cast<std::size_t>(t)] = drift(p, r.begin, r.end, dt, reference);
     });
     max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
 }
@@ -286,10 +281,7 @@ void World::kick() {
     auto& p = particles;
     const double h = 0.5 * dt;
     const std::size_t n = owned_end();
-    for_each_index(n, team(n), [&](std::size_t i) {
-        p.v[i] += h * p.inv_mass[i] * p.force[i];
-        p.omega[i] += h * p.inv_inertia[i] * p.torque[i];
-    });
+    for_each_range(n, team(n), [&](Range r, int) { half_kick(p, r.begin, r.end, h); });
 }
 
 void World::throw_if_blown_up() const {
@@ -536,6 +528,7 @@ void World::contacts() {
                 if (b.size == 0) return;
                 if (k == 0) complete_pair_kinematics(b);
                 b.load_history();
+                b.clear_results();
                 models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
                 b.store_history();
                 if (k == 0 && phase == 1) {

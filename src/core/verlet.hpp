@@ -1,0 +1,71 @@
+#pragma once
+// The velocity-Verlet updates of the particles over a range of them, written on
+// the raw arrays (the x, y and z of one particle after another) through restrict
+// pointers, so that the compiler vectorises them. Through Eigen's 3-vectors, one
+// particle at a time, the two kicks and the drift took 9% of the instructions of
+// the settled bed (tools/results/settled_bed.md). Each component is computed
+// as before (v + (h/m) F, x + dt v), so the results are the same bits.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include "core/particles.hpp"
+
+namespace sinterdem {
+
+namespace verlet_detail {
+inline double* raw(std::vector<Vec3>& a) { return reinterpret_cast<double*>(a.data()); }
+inline const double* raw(const std::vector<Vec3>& a) {
+    return reinterpret_cast<const double*>(a.data());
+}
+}  // namespace verlet_detail
+
+// v += h F / m and omega += h T / I for the particles [begin, end).
+inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h) {
+    using verlet_detail::raw;
+    double* __restrict v = raw(p.v);
+    double* __restrict w = raw(p.omega);
+    const double* __restrict f = raw(p.force);
+    const double* __restrict t = raw(p.torque);
+    const double* __restrict inv_mass = p.inv_mass.data();
+    const double* __restrict inv_inertia = p.inv_inertia.data();
+    for (std::size_t i = begin; i < end; ++i) {
+        const double a = h * inv_mass[i], b = h * inv_inertia[i];
+        const std::size_t k = 3 * i;
+        v[k] += a * f[k];
+        v[k + 1] += a * f[k + 1];
+        v[k + 2] += a * f[k + 2];
+        w[k] += b * t[k];
+        w[k + 1] += b * t[k + 1];
+        w[k + 2] += b * t[k + 2];
+    }
+}
+
+// x += dt v for the particles [begin, end). Returns the largest squared distance
+// of a particle from its place in `reference` (infinite where one is not finite,
+// and where there is no reference, a null one).
+inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
+                    const Vec3* reference) {
+    using verlet_detail::raw;
+    double* __restrict x = raw(p.x);
+    const double* __restrict v = raw(p.v);
+    if (reference == nullptr) {
+        for (std::size_t k = 3 * begin; k < 3 * end; ++k) x[k] += dt * v[k];
+        return HUGE_VAL;
+    }
+    const double* __restrict x0 = reinterpret_cast<const double*>(reference);
+    double worst = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t k = 3 * i;
+        x[k] += dt * v[k];
+        x[k + 1] += dt * v[k + 1];
+        x[k + 2] += dt * v[k + 2];
+        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        // A NaN compares false and so counts as infinite.
+        worst = std::max(worst, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
+    }
+    return worst;
+}
+
+}  // namespace sinterdem
