@@ -180,7 +180,7 @@ def plot(rows):
                   and mass_of(r["variant"]) in ("", "0.5kg")]
         for size in sorted({r["diameter_mm"] for r in arched}, key=float):
             ax.scatter([float(r["adhesion_mN"]) for r in arched if r["diameter_mm"] == size],
-                       [12 for r in arched if r["diameter_mm"] == size], marker="x", s=40,
+                       [2 for r in arched if r["diameter_mm"] == size], marker="x", s=40,
                        color=colours.get(size, "k"),
                        label=f"model, {size} mm: no heap, the hopper arched")
         for size in sorted(colours, key=float):
@@ -189,7 +189,7 @@ def plot(rows):
             for k, value in enumerate(meas):
                 ax.axhline(value, color=colours[size], ls="--", lw=1,
                            label=f"measured, {size} mm (Table 1)" if k == 0 else None)
-        ax.set_ylim(bottom=10)
+        ax.set_ylim(0, 52)
         ax.set_xlabel("adhesion force (mN)")
         ax.set_title(f"{'hopper' if release == 'hopper' else 'stream at the outlet'}; "
                      f"lever: {LEVERS[lever]}", fontsize=10)

@@ -100,9 +100,9 @@ struct ContactBatch {
     // Sets the results of every lane to zero, before the effects add to them
     // (a pass over whole lanes, not twelve scalar stores per contact in add()).
     void clear_results() {
-        for (Lane* lane : {&fn_repulsive, &fn_adhesion, &kn, &force.x, &force.y, &force.z,
-                           &torque_i.x, &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y,
-                           &torque_j.z})
+        for (Lane* lane :
+             {&fn_repulsive, &fn_adhesion, &kn, &force.x, &force.y, &force.z, &torque_i.x,
+              &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z})
             std::fill_n(lane->begin(), size, 0.0);
     }
     // Copies each contact's history in from its home, before the effects run.

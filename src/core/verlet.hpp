@@ -14,7 +14,9 @@
 namespace sinterdem {
 
 namespace verlet_detail {
-inline double* raw(std::vector<Vec3>& a) { return reinterpret_cast<double*>(a.data()); }
+inline double* raw(std::vector<Vec3>& a) {
+    return reinterpret_cast<double*>(a.data());
+}
 inline const double* raw(const std::vector<Vec3>& a) {
     return reinterpret_cast<const double*>(a.data());
 }
