@@ -130,7 +130,7 @@ def collect():
 STIFFNESS_NOTE = {"2": ", K 1250 N/m"}
 LEVERS = {"": "contact radius (the cases' default)", "leverR": "particle radius"}
 # The panels of the plot: (lever, release).
-PANELS = [("", "hopper"), ("leverR", "hopper"), ("", "stream")]
+PANELS = [("", "hopper"), ("leverR", "hopper"), ("", "stream2")]
 
 
 def lever_of(variant):
@@ -138,8 +138,8 @@ def lever_of(variant):
 
 
 def release_of(variant):
-    """'stream' for runs fed from a stream (variant 'stream<rate>...'), else 'hopper'."""
-    return "stream" if variant.startswith("stream") else "hopper"
+    """'stream<rate>' for runs fed from a stream (variant 'stream<rate>...'), else 'hopper'."""
+    return variant.split("_")[0] if variant.startswith("stream") else "hopper"
 
 
 def mass_of(variant):
@@ -189,11 +189,11 @@ def plot(rows):
             for k, value in enumerate(meas):
                 ax.axhline(value, color=colours[size], ls="--", lw=1,
                            label=f"measured, {size} mm (Table 1)" if k == 0 else None)
-        ax.set_ylim(0, 52)
+        ax.set_ylim(0, 72)
         ax.set_xlabel("adhesion force (mN)")
-        ax.set_title(f"{'hopper' if release == 'hopper' else 'stream at the outlet'}; "
+        ax.set_title(f"{'hopper' if release == 'hopper' else 'stream at the outlet, ' + release[6:] + ' kg/s'}; "
                      f"lever: {LEVERS[lever]}", fontsize=10)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, loc="upper left", ncol=2)
     axes[0].set_ylabel("angle of repose (degrees)")
     fig.suptitle("Angle of repose against adhesion (seed Figure 2b)")
     fig.tight_layout()
