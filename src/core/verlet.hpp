@@ -8,12 +8,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "core/particles.hpp"
 
 namespace sinterdem {
 
 namespace verlet_detail {
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "a Vec3 array must be x, y, z, x, y, z, ...");
 inline double* raw(std::vector<Vec3>& a) {
     return reinterpret_cast<double*>(a.data());
 }
