@@ -30,16 +30,4 @@ void for_each_range(std::size_t n, int threads, Fn&& fn) {
     }
 }
 
-// Calls fn(i) for every i in [0, n), split as by thread_range; serially, with
-// no OpenMP region at all, for one thread.
-template <class Fn>
-void for_each_index(std::size_t n, int threads, Fn&& fn) {
-    if (threads <= 1) {
-        for (std::size_t i = 0; i < n; ++i) fn(i);
-        return;
-    }
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) fn(i);
-}
-
 }  // namespace sinterdem

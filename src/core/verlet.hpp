@@ -49,7 +49,7 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
 // of a particle from its place in `reference` (infinite where one is not finite,
 // and where there is no reference, a null one).
 inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
-                    const Vec3* reference) {
+                    const std::vector<Vec3>* reference) {
     using verlet_detail::raw;
     double* __restrict x = raw(p.x);
     const double* __restrict v = raw(p.v);
@@ -57,7 +57,7 @@ inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
         for (std::size_t k = 3 * begin; k < 3 * end; ++k) x[k] += dt * v[k];
         return HUGE_VAL;
     }
-    const double* __restrict x0 = reinterpret_cast<const double*>(reference);
+    const double* __restrict x0 = raw(*reference);
     double worst = 0;
     for (std::size_t i = begin; i < end; ++i) {
         const std::size_t k = 3 * i;

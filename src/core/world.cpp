@@ -269,7 +269,7 @@ void World::kick_drift() {
     // neighbours stage needs its largest), not in a pass of its own.
     const bool known = x_at_rebuild_.size() >= n;
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
-    const Vec3* reference = known ? x_at_rebuild_.data() : nullptr;
+    const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
     for_each_range(n, nt, [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] = drift(p, r.begin, r.end, dt, reference);
