@@ -19,6 +19,7 @@ import os
 import re
 import subprocess
 import time
+import tomllib
 
 import matplotlib
 
@@ -59,17 +60,29 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
-# The mass each case file inserts (kg), for the length of a stream release.
-CASE_MASS = {2: 0.3, 4: 0.5, 8: 4.0}
+def case_mass(size, sets):
+    """The mass (kg) the run inserts: its case file's insertions[0].mass, or the
+    value a --set of it gives."""
+    text = None
+    for s in sets:
+        if s.startswith("insertions[0].mass="):
+            text = s.split("=", 1)[1].strip('"\'')
+    if text is None:
+        with open(os.path.join(HERE, f"aor_{size:g}mm.toml"), "rb") as f:
+            text = tomllib.load(f)["insertions"][0]["mass"]
+    m = re.fullmatch(r"\s*([\d.eE+-]+)\s*kg\s*", text)
+    if not m:
+        raise SystemExit(f"aor_{size:g}mm.toml: insertions[0].mass = {text!r}: expected a mass in kg")
+    return float(m.group(1))
 
 
-def stream_release(size, rate):
+def stream_release(size, rate, sets):
     """--set values that feed the pipe from a stream instead of the hopper: the
     case's mass is inserted at `rate` kg/s in a cylinder just below the closed
     gate, as wide as the outlet, moving down at 1 m/s, as it would leave a
     hopper that discharges at that rate. The hopper and the gate stay in place,
     untouched. The run lasts the stream plus 0.7 s for the heap to come to rest."""
-    mass = CASE_MASS[int(size)]
+    mass = case_mass(size, sets)
     region = ('{ type = "cylinder", base = [0, 0, "315 mm"], radius = "49 mm", '
               'height = "30 mm" }')
     return [f"insertions[0].region={region}", f'insertions[0].mass_rate="{rate:g} kg/s"',
@@ -241,7 +254,8 @@ def main():
             for force in a.adhesion:
                 for seed in a.seeds:
                     if not finished(folder(size, force, seed, a.variant)):
-                        sets = a.set + (stream_release(size, a.stream) if a.stream > 0 else [])
+                        sets = a.set + (stream_release(size, a.stream, a.set)
+                                        if a.stream > 0 else [])
                         run(size, force, seed, a.variant, sets, a.threads)
     rows = collect()
     plot(rows)
