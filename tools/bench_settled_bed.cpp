@@ -7,9 +7,13 @@
 //
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
-//                               [--liggghts-ranks R] [--liggghts-only]
+//                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
+// --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
+// CPUs: the cores of a virtual machine need not run at one speed (on this
+// project's machine one ran the bed 16% slower than the other), so a ratio of
+// two codes is taken on the same core.
 // --tessellate N replaces the 10-triangle box by the same box of 10 N^2 triangles.
 // --tiles N lays N x N copies of the bed side by side in one box N times as wide
 // and long (17,251 N^2 spheres; LIGGGHTS is then not run), for the cost per
@@ -19,6 +23,8 @@
 // Under `mpirun -np R` the bed is split among the ranks (parallel/mpi_domain.hpp)
 // and the figures are those of the whole bed; LIGGGHTS is then not run (it is
 // compared on one process), and the memory is that of rank 0.
+#include <sched.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -49,7 +55,24 @@ struct Options {
     bool liggghts = true;
     int liggghts_ranks = 1;  // > 1: LIGGGHTS under mpirun -np liggghts_ranks
     bool sinterdem = true;   // false: LIGGGHTS only
+    std::string cpus;        // empty: wherever the system runs it
 };
+
+// Pins this process (and the threads and processes it starts) to the CPUs of a
+// comma-separated list; false if the list is not one or the system refuses it.
+bool pin_to_cpus(const std::string& list) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    std::stringstream in(list);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        char* end = nullptr;
+        const long cpu = std::strtol(item.c_str(), &end, 10);
+        if (item.empty() || *end != '\0' || cpu < 0 || cpu >= CPU_SETSIZE) return false;
+        CPU_SET(static_cast<int>(cpu), &set);
+    }
+    return CPU_COUNT(&set) > 0 && sched_setaffinity(0, sizeof set, &set) == 0;
+}
 
 // Resident and peak memory of this process, bytes (/proc/self/status).
 std::size_t memory_kb(const char* key) {
@@ -254,6 +277,8 @@ int main(int argc, char** argv) {
             o.sinterdem = false;
         else if (a == "--liggghts-ranks")
             o.liggghts_ranks = std::max(1, std::atoi(next().c_str()));
+        else if (a == "--cpus")
+            o.cpus = next();
         else {
             std::fprintf(stderr, "bench_settled_bed: unknown option %s\n", a.c_str());
             return 2;
@@ -262,6 +287,11 @@ int main(int argc, char** argv) {
     if (!fs::exists(o.bench + "/data.bed.gz")) {
         std::fprintf(stderr, "bench_settled_bed: %s/data.bed.gz not found (use --bench DIR)\n",
                      o.bench.c_str());
+        return 2;
+    }
+    if (!o.cpus.empty() && !pin_to_cpus(o.cpus)) {
+        std::fprintf(stderr, "bench_settled_bed: --cpus %s: not a list of this machine's CPUs\n",
+                     o.cpus.c_str());
         return 2;
     }
     const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();

@@ -483,12 +483,13 @@ void World::contacts() {
     const StepContext ctx{dt};
     const std::size_t hp = static_cast<std::size_t>(models_[0]->history_size());
     const std::size_t hw = static_cast<std::size_t>(history_stride());
-    std::vector<std::size_t> pp_count(static_cast<std::size_t>(nt), 0),
-        wall_count(static_cast<std::size_t>(nt), 0);
-    std::vector<WallOverlap> deepest(static_cast<std::size_t>(nt));
-
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
+    for (int t = 0; t < nt; ++t) {
+        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        sc.pair_contacts = sc.wall_contacts = 0;
+        sc.deepest = {};
+    }
     // Pair results are kept only on several threads (for the pairs that cross
     // into another thread's range); rebuild() frees them.
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
@@ -550,8 +551,7 @@ void World::contacts() {
                         out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
                     }
                 }
-                (k == 0 ? pp_count : wall_count)[static_cast<std::size_t>(t)] +=
-                    static_cast<std::size_t>(b.size);
+                (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
                 b.size = 0;
             };
 
@@ -616,6 +616,7 @@ void World::contacts() {
                 flush(0);
                 return;
             }
+            const auto started = std::chrono::steady_clock::now();
             for (std::size_t a = r.begin; a < r.end; ++a) {
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
                 // (On one thread no pair crosses: the loop is skipped.)
@@ -719,8 +720,7 @@ void World::contacts() {
                     const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
                                          hist + static_cast<std::size_t>(slot_of[k]) * hw);
                     wall_results.emplace_back();
-                    if (auto& d = deepest[static_cast<std::size_t>(t)];
-                        tw.overlap > d.fraction * ra)
+                    if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
                         d = {tw.overlap / ra, a, touch_wall[k]};
                     const double arm_i = ra - tw.overlap;
                     const Vec3 v_rel =
@@ -756,15 +756,21 @@ void World::contacts() {
                 p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
                 p.torque[a] = tq + pair_torque_[a];
             }
+            if (nt > 1)
+                balance_.record(
+                    t, split_work_[static_cast<std::size_t>(t)],
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
+                        .count());
         });
+    if (nt > 1 && balance_.update()) split_stale_ = true;
     deepest_wall_ = {};
-    for (const auto& d : deepest)
-        if (d.fraction > deepest_wall_.fraction) deepest_wall_ = d;
     pp_contacts_ = 0;
     wall_touches_ = 0;
     for (int t = 0; t < nt; ++t) {
-        pp_contacts_ += pp_count[static_cast<std::size_t>(t)];
-        wall_touches_ += wall_count[static_cast<std::size_t>(t)];
+        const ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        if (sc.deepest.fraction > deepest_wall_.fraction) deepest_wall_ = sc.deepest;
+        pp_contacts_ += sc.pair_contacts;
+        wall_touches_ += sc.wall_contacts;
     }
     forces_valid_ = true;
 }
@@ -800,9 +806,17 @@ void World::wall_slots_of(const std::vector<std::uint32_t>& which, std::vector<s
 
 const std::vector<std::size_t>& World::contact_ranges(int nt) {
     const std::size_t n = particles.size();
+    if (balance_.threads() != nt) {
+        if (contact_shares.size() == static_cast<std::size_t>(nt))
+            balance_.set(contact_shares, false);
+        else
+            balance_.reset(nt);
+        split_stale_ = true;
+    }
     if (split_.size() == static_cast<std::size_t>(nt) + 1 && split_.back() == n &&
-        split_rebuild_ == rebuilds_)
+        split_rebuild_ == rebuilds_ && !split_stale_)
         return split_;
+    split_stale_ = false;
     // Equal work, not equal counts: a particle costs its listed pairs, and a
     // wall candidate about four (the closest point and the history slots); a
     // bed's floor layer is all in one thread's share of the Morton order. Any
@@ -815,10 +829,13 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     split_.assign(static_cast<std::size_t>(nt) + 1, n);
     split_[0] = 0;
     for (int t = 1; t < nt; ++t) {
-        const double target = work[n] * t / nt;
+        const double target = work[n] * balance_.share_before(t);
         split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
             std::lower_bound(work.begin(), work.end(), target) - work.begin());
     }
+    split_work_.resize(static_cast<std::size_t>(nt));
+    for (std::size_t t = 0; t < split_work_.size(); ++t)
+        split_work_[t] = work[split_[t + 1]] - work[split_[t]];
     split_rebuild_ = rebuilds_;
     // Phase 0 evaluates the crossing pairs (those whose j lies in a later
     // thread's range). They all belong to the ranges before the last, so they

@@ -28,6 +28,7 @@
 #include "core/decomposition.hpp"
 #include "core/neighbour_list.hpp"
 #include "core/particles.hpp"
+#include "core/thread_balance.hpp"
 #include "core/wall.hpp"
 
 namespace sinterdem {
@@ -56,6 +57,10 @@ class World {
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
     std::size_t min_particles_per_thread = 1024;
+    // The shares of the contact stage's work per thread, fixed (one per thread,
+    // for a study of the scaling or a test of the bits); empty, the default: the
+    // shares follow the threads' measured times (thread_balance.hpp).
+    std::vector<double> contact_shares;
     // Blow-up guards, checked every health_every steps: a run stops with a
     // SimulationError naming the step, the particle and the contact when two
     // spheres overlap by more than max_overlap of the smaller radius, or a
@@ -202,12 +207,17 @@ class World {
     struct PairResult {
         Vec3 force, torque_i, torque_j;
     };
-    struct ContactScratch {
+    // Aligned to a cache line: the threads write their vectors' ends (a wall
+    // touch, a result) all through the stage, and a line shared by two threads'
+    // scratch would move between their cores at each write (false sharing).
+    struct alignas(64) ContactScratch {
         std::vector<ContactBatch> batches;
         std::vector<WallTouch> touches;
         std::vector<int> touch_wall;
         std::vector<PairResult> wall_results;
         std::vector<std::uint32_t> wall_first;
+        std::size_t pair_contacts = 0, wall_contacts = 0;  // counted in this stage
+        WallOverlap deepest;
     };
     std::vector<ContactScratch> scratch_;  // one per thread of the contact stage
     // Threads for a pass over n particles: one for small passes (a team costs
@@ -217,11 +227,14 @@ class World {
                    ? 1
                    : std::max(threads, 1);
     }
-    // The particle ranges of the contact stage's threads, by work (redone after
-    // each rebuild).
+    // The particle ranges of the contact stage's threads, by work and the
+    // balance's shares (redone after each rebuild and when the shares move).
     const std::vector<std::size_t>& contact_ranges(int threads);
     std::vector<std::size_t> split_;
+    std::vector<double> split_work_;  // the model work of each thread's range
     std::uint64_t split_rebuild_ = ~std::uint64_t{0};
+    bool split_stale_ = false;
+    ThreadBalance balance_;
     struct CrossingRow {
         std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
     };

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <utility>
+#include <vector>
 
 #include "../physics/test_world.hpp"
 #include "core/insertion.hpp"
@@ -14,9 +16,10 @@ using namespace sinterdem::testing;
 
 namespace {
 
-World pour(int threads, int steps) {
+World pour(int threads, int steps, std::vector<double> shares = {}) {
     World w;
     w.threads = threads;
+    w.contact_shares = std::move(shares);
     w.min_particles_per_thread = 1;  // two threads really share every pass
     w.dt = 2e-5;
     w.skin = 0.002;
@@ -52,4 +55,20 @@ TEST(determinism, one_and_two_threads_agree_bitwise) {
     World a = pour(1, 5000), b = pour(2, 5000);
     EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
     EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
+}
+
+// The contact stage's ranges follow the threads' measured times (thread_balance.hpp),
+// so a run's split changes from run to run; fixed uneven splits, one thread's
+// share six times the other's and a team of three, must still give the bits of
+// one thread.
+TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
+    World one = pour(1, 3000);
+    for (const std::vector<double>& shares :
+         {std::vector<double>{0.15, 0.85}, std::vector<double>{0.85, 0.15},
+          std::vector<double>{0.5, 0.1, 0.4}}) {
+        World w = pour(static_cast<int>(shares.size()), 3000, shares);
+        EXPECT_TRUE(same_bits(one.particles.x, w.particles.x)) << shares.size() << " threads";
+        EXPECT_TRUE(same_bits(one.particles.v, w.particles.v));
+        EXPECT_TRUE(same_bits(one.particles.omega, w.particles.omega));
+    }
 }
