@@ -21,22 +21,40 @@
 
 namespace sinterdem {
 
-struct SphereState {
-    Vec3 x, v, omega;
-    double radius, inv_mass, inv_inertia;
+// The particles' arrays, read by the detector's inner loop element by element
+// (a struct of each sphere's state, copied through Eigen's packets before it
+// went into the lanes, cost more than the lanes themselves).
+struct SphereArrays {
+    const Vec3 *x, *v, *omega;
+    const double *radius, *inv_mass, *inv_inertia;
 };
 
-inline void add_pair_state(ContactBatch& b, int c, const SphereState& i, const SphereState& j) {
-    b.normal.set(c, i.x - j.x);
-    b.overlap[c] = i.radius + j.radius;
-    b.arm_i[c] = i.radius;
-    b.arm_j[c] = j.radius;
-    b.v_tangential.set(c, i.v);
-    b.scratch_v.set(c, j.v);
-    b.omega_relative.set(c, i.omega);
-    b.scratch_w.set(c, j.omega);
-    b.m_eff[c] = i.inv_mass + j.inv_mass;
-    b.inv_inertia_sum[c] = i.inv_inertia + j.inv_inertia;
+inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::uint32_t i,
+                           std::uint32_t j) {
+    const double *xi = s.x[i].data(), *xj = s.x[j].data();
+    const double *vi = s.v[i].data(), *vj = s.v[j].data();
+    const double *wi = s.omega[i].data(), *wj = s.omega[j].data();
+    const double ri = s.radius[i], rj = s.radius[j];
+    b.normal.x[c] = xi[0] - xj[0];
+    b.normal.y[c] = xi[1] - xj[1];
+    b.normal.z[c] = xi[2] - xj[2];
+    b.overlap[c] = ri + rj;
+    b.arm_i[c] = ri;
+    b.arm_j[c] = rj;
+    b.v_tangential.x[c] = vi[0];
+    b.v_tangential.y[c] = vi[1];
+    b.v_tangential.z[c] = vi[2];
+    b.scratch_v.x[c] = vj[0];
+    b.scratch_v.y[c] = vj[1];
+    b.scratch_v.z[c] = vj[2];
+    b.omega_relative.x[c] = wi[0];
+    b.omega_relative.y[c] = wi[1];
+    b.omega_relative.z[c] = wi[2];
+    b.scratch_w.x[c] = wj[0];
+    b.scratch_w.y[c] = wj[1];
+    b.scratch_w.z[c] = wj[2];
+    b.m_eff[c] = s.inv_mass[i] + s.inv_mass[j];
+    b.inv_inertia_sum[c] = s.inv_inertia[i] + s.inv_inertia[j];
 }
 
 // The contact point lies midway in the overlap: arm = R - d/2 on each side.

@@ -1,6 +1,7 @@
 #include "core/world.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -67,13 +68,35 @@ void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
         if (e) std::rethrow_exception(e);
 }
 
-// The same, over the given ranges, one per thread.
+// Calls fn(phase, range, thread) over the given ranges, one per thread: phase 0
+// on every thread, then, once all have finished it, phase 1 (phase 0 only when
+// `two_phases`). One team with a barrier, not a team per phase: starting a team
+// costs tens of microseconds on a virtual machine, a few percent of a bed's
+// step. An exception on any thread is rethrown after the team has finished;
+// one in phase 0 skips phase 1.
 template <class Fn>
-void guarded_ranges(const std::vector<std::size_t>& bounds, Fn&& fn) {
+void guarded_phases(const std::vector<std::size_t>& bounds, bool two_phases, Fn&& fn) {
     const int threads = static_cast<int>(bounds.size()) - 1;
-    guarded_ranges(bounds.back(), threads, [&](Range, int t) {
-        fn(Range{bounds[t], bounds[t + 1]}, t);
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(threads, 1)));
+    std::atomic<bool> failed{false};
+    for_each_range(bounds.back(), threads, [&](Range, int t) {
+        const Range r{bounds[t], bounds[t + 1]};
+        auto guarded = [&](int phase) {
+            try {
+                fn(phase, r, t);
+            } catch (...) {
+                errors[static_cast<std::size_t>(t)] = std::current_exception();
+                failed = true;
+            }
+        };
+        if (two_phases) {
+            guarded(0);
+#pragma omp barrier
+        }
+        if (!failed) guarded(1);
     });
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -506,262 +529,271 @@ void World::contacts() {
     // adds its own pairs as they are made, and each row's crossing pairs, which
     // are the end of the row (a row is sorted by j), after the rest of the row.
     const std::vector<std::size_t>& bounds = contact_ranges(nt);
-    for (int phase = nt > 1 ? 0 : 1; phase < 2; ++phase)
-        guarded_ranges(bounds, [&](Range r, int t) {
-            // Per-thread buffers, kept between steps (no allocation in a step).
-            ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
-            // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
-            auto& batches = sc.batches;
-            batches.resize(1 + models_.size());
-            for (std::size_t k = 0; k < batches.size(); ++k) {
-                batches[k].size = 0;
-                batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
+    guarded_phases(bounds, nt > 1, [&](int phase, Range r, int t) {
+        // Per-thread buffers, kept between steps (no allocation in a step).
+        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
+        auto& batches = sc.batches;
+        batches.resize(1 + models_.size());
+        for (std::size_t k = 0; k < batches.size(); ++k) {
+            batches[k].size = 0;
+            batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
+        }
+        auto& touches = sc.touches;
+        auto& touch_wall = sc.touch_wall;
+        auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
+        wall_results.clear();
+        auto& wall_first = sc.wall_first;
+        wall_first.assign(r.end - r.begin + 1, 0);
+
+        auto flush = [&](std::size_t k) {
+            ContactBatch& b = batches[k];
+            if (b.size == 0) return;
+            if (k == 0) complete_pair_kinematics(b);
+            b.load_history();
+            b.clear_results();
+            models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
+            b.store_history();
+            if (k == 0 && phase == 1) {
+                // Add each pair's force to both particles now, in pair order.
+                for (int c = 0; c < b.size; ++c) {
+                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
+                    const Vec3 f = b.force.at(c);
+                    pair_force_[i] += f;
+                    pair_torque_[i] += b.torque_i.at(c);
+                    pair_force_[j] -= f;
+                    pair_torque_[j] += b.torque_j.at(c);
+                }
+            } else {
+                for (int c = 0; c < b.size; ++c) {
+                    PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
+                                             : wall_results[b.slot[static_cast<std::size_t>(c)]];
+                    out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
+                }
             }
-            auto& touches = sc.touches;
-            auto& touch_wall = sc.touch_wall;
-            auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
-            wall_results.clear();
-            auto& wall_first = sc.wall_first;
-            wall_first.assign(r.end - r.begin + 1, 0);
+            (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
+            b.size = 0;
+        };
 
-            auto flush = [&](std::size_t k) {
-                ContactBatch& b = batches[k];
-                if (b.size == 0) return;
-                if (k == 0) complete_pair_kinematics(b);
-                b.load_history();
-                b.clear_results();
-                models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
-                b.store_history();
-                if (k == 0 && phase == 1) {
-                    // Add each pair's force to both particles now, in pair order.
-                    for (int c = 0; c < b.size; ++c) {
-                        const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
-                        const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
-                        const Vec3 f = b.force.at(c);
-                        pair_force_[i] += f;
-                        pair_torque_[i] += b.torque_i.at(c);
-                        pair_force_[j] -= f;
-                        pair_torque_[j] += b.torque_j.at(c);
-                    }
-                } else {
-                    for (int c = 0; c < b.size; ++c) {
-                        PairResult& out = k == 0
-                                              ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
-                                              : wall_results[b.slot[static_cast<std::size_t>(c)]];
-                        out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
-                    }
+        // Adds the listed pairs [q0, q1) that touch to the batch, in two passes over a chunk
+        // of 32 pairs: the first finds the touching pairs without a branch on it (half the
+        // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
+        // second fills their lanes. The chunks run across rows (each pair reads its own i): a
+        // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
+        // as a call per pair it cost a tenth of the time of the settled bed.
+        auto detect_pairs = [&](std::uint32_t q0, std::uint32_t q1) __attribute__((always_inline)) {
+            // Locals, not references: a store of a byte (the touching flag) may
+            // alias anything, so the compiler would otherwise load every captured
+            // value and every vector's data pointer again after each one.
+            const std::size_t h = hp;
+            const std::size_t prefetch_end =
+                n_pairs > prefetch_pairs ? n_pairs - prefetch_pairs : 0;
+            constexpr std::uint32_t chunk = 32;
+            std::array<std::uint32_t, chunk> touching;
+            const std::uint32_t* const owner = nbr_.i.data();
+            const std::uint32_t* const partner = nbr_.j.data();
+            const Vec3* const x = p.x.data();
+            const double* const xyz = x->data();  // x, y, z of one particle after another
+            const double* const radius = p.radius.data();
+            double* const history = pair_history_.data();
+            std::uint8_t* const was_touching = pair_touching_.data();
+            const SphereArrays arrays{x,      p.v.data(),        p.omega.data(),
+                                      radius, p.inv_mass.data(), p.inv_inertia.data()};
+            for (std::uint32_t from = q0; from < q1; from += chunk) {
+                const std::uint32_t to = std::min(q1, from + chunk);
+                int n_touching = 0;
+                for (std::uint32_t q = from; q < to; ++q) {
+                    const std::uint32_t a = owner[q], b = partner[q];
+                    const double reach = radius[a] + radius[b];
+                    const double *const xa = xyz + 3 * std::size_t{a}, *const xb =
+                                                                           xyz + 3 * std::size_t{b};
+                    const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
+                    const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
+                    touching[static_cast<std::size_t>(n_touching)] = q;
+                    n_touching += touch;
+                    // The history of the pairs ahead: the hardware does not fetch
+                    // it in time.
+                    if (q < prefetch_end) __builtin_prefetch(history + (q + prefetch_pairs) * h, 1);
+                    // The contact ended: clear its history once. One branch on both
+                    // flags, rarely taken: `was_touching[q] && !touch` branched on the
+                    // flag alone, which is one for half the pairs in no order a
+                    // predictor learns.
+                    const unsigned ended = was_touching[q] & static_cast<unsigned>(!touch);
+                    if (ended) std::fill_n(history + q * h, h, 0.0);
+                    was_touching[q] = touch;
                 }
-                (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
-                b.size = 0;
-            };
-
-            auto sphere_state = [&](std::size_t a) {
-                return SphereState{p.x[a],      p.v[a],        p.omega[a],
-                                   p.radius[a], p.inv_mass[a], p.inv_inertia[a]};
-            };
-            // Adds the pairs [q0, q1) of particle sa that touch to the batch, in two passes over a
-            // chunk of the row: the first finds the touching pairs without a branch on it (half the
-            // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
-            // second fills their lanes. Inlined into the loops over the rows: as a call per pair it
-            // cost a tenth of the time of the settled bed.
-            auto detect_pairs = [&](std::uint32_t q0, std::uint32_t q1, const SphereState& sa)
-                __attribute__((always_inline)) {
-                const Vec3& xa = sa.x;
-                const double ra = sa.radius;
-                constexpr std::uint32_t chunk = 32;
-                std::array<std::uint32_t, chunk> touching;
-                // The arrays as local pointers: a store of a byte (the touching
-                // flag) may alias anything, so the compiler would otherwise load
-                // every vector's data pointer again after each one.
-                const std::uint32_t* const partner = nbr_.j.data();
-                const Vec3* const x = p.x.data();
-                const double* const radius = p.radius.data();
-                double* const history = pair_history_.data();
-                std::uint8_t* const was_touching = pair_touching_.data();
-                for (std::uint32_t from = q0; from < q1; from += chunk) {
-                    const std::uint32_t to = std::min(q1, from + chunk);
-                    int n_touching = 0;
-                    for (std::uint32_t q = from; q < to; ++q) {
-                        const std::uint32_t b = partner[q];
-                        const double reach = ra + radius[b];
-                        const bool touch = !((xa - x[b]).squaredNorm() >= reach * reach);
-                        touching[static_cast<std::size_t>(n_touching)] = q;
-                        n_touching += touch;
-                        // The history of the pairs ahead: the hardware does not fetch
-                        // it in time.
-                        if (q + prefetch_pairs < n_pairs)
-                            __builtin_prefetch(history + (q + prefetch_pairs) * hp, 1);
-                        if (was_touching[q] && !touch)  // the contact ended: clear it once
-                            std::fill_n(history + q * hp, hp, 0.0);
-                        was_touching[q] = touch;
-                    }
-                    for (int k = 0; k < n_touching; ++k) {
-                        const std::uint32_t q = touching[static_cast<std::size_t>(k)];
-                        const std::uint32_t b = partner[q];
-                        ContactBatch& bt = batches[0];
-                        const int c = bt.add(q, history + q * hp);
-                        add_pair_state(bt, c, sa, sphere_state(b));
-                        if (bt.full()) flush(0);
-                    }
+                for (int k = 0; k < n_touching; ++k) {
+                    const std::uint32_t q = touching[static_cast<std::size_t>(k)];
+                    ContactBatch& bt = batches[0];
+                    const int c = bt.add(q, history + q * h);
+                    add_pair_state(bt, c, arrays, owner[q], partner[q]);
+                    if (bt.full()) flush(0);
                 }
-            };
-
-            if (phase == 0) {
-                // The crossing pairs of all rows, this thread's even share of them.
-                for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
-                     c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
-                    const std::size_t a = crossing_[c].particle;
-                    detect_pairs(crossing_[c].first, nbr_.row[a + 1], sphere_state(a));
-                }
-                flush(0);
-                return;
             }
-            const auto started = std::chrono::steady_clock::now();
-            for (std::size_t a = r.begin; a < r.end; ++a) {
-                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-                // (On one thread no pair crosses: the loop is skipped.)
-                for (std::uint32_t s = nbr_.trow[a]; nt > 1 && s < nbr_.trow[a + 1]; ++s) {
-                    const std::uint32_t q = nbr_.pair_by_j[s];
-                    if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
-                    if (!pair_touching_[q]) continue;
-                    f -= pair_result_[q].force;
-                    tq += pair_result_[q].torque_j;
-                }
-                pair_force_[a] = f;
-                pair_torque_[a] = tq;
-            }
-            for (std::size_t a = r.begin; a < r.end; ++a) {
-                const SphereState sa = sphere_state(a);
-                const Vec3 &xa = sa.x, &va = sa.v, &wa = sa.omega;
-                const double ra = sa.radius;
-                const std::uint32_t crossing = nt > 1 ? first_crossing(a, r.end) : nbr_.row[a + 1];
-                detect_pairs(nbr_.row[a], crossing, sa);
-                if (crossing < nbr_.row[a + 1]) {
-                    flush(0);  // the row's own pairs first, then its crossing ones
-                    for (std::uint32_t q = crossing; q < nbr_.row[a + 1]; ++q) {
-                        if (!pair_touching_[q]) continue;
-                        pair_force_[a] += pair_result_[q].force;
-                        pair_torque_[a] += pair_result_[q].torque_i;
-                    }
-                }
+        };
 
-                // Wall contacts: candidates are grouped by wall. A particle with no
-                // candidates has no wall slots in use (cleared at the rebuild).
-                if (wall_row_[a] == wall_row_[a + 1]) {
-                    wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-                    continue;
-                }
-                touches.clear();
-                touch_wall.clear();
-                for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
-                    const std::uint32_t w = wall_cand_wall_[k];
-                    std::uint32_t e = k;
-                    while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
-                    walls_[w].wall->touches(
-                        xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
-                        touches);
-                    touch_wall.resize(touches.size(), static_cast<int>(w));
-                    k = e;
-                }
-                // Match touches with the particle's wall history slots: the same
-                // feature keeps its slot; a new feature of the same wall whose normal is
-                // close to a lost one takes over its history (a sphere rolling from one
-                // triangle to the next keeps its tangential spring); the rest start at zero.
-                const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
-                std::uint64_t* keys = &wall_key_[entry * wall_slots];
-                Vec3* slot_normal = &wall_normal_[entry * wall_slots];
-                double* hist = wall_history_.data() + entry * wall_slots * hw;
-                std::array<int, 64> slot_of;  // set below for every touch
-                std::array<bool, wall_slots> used{};
-                if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
-                auto key_of = [&](std::size_t k) {
-                    return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
-                };
-                for (std::size_t k = 0; k < touches.size(); ++k) {
-                    slot_of[k] = -1;
-                    for (int s = 0; s < wall_slots; ++s)
-                        if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
-                            slot_of[k] = s;
-                            used[static_cast<std::size_t>(s)] = true;
-                            break;
-                        }
-                }
-                for (std::size_t k = 0; k < touches.size(); ++k) {
-                    if (slot_of[k] >= 0) continue;
-                    for (int s = 0; s < wall_slots; ++s)
-                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
-                            (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
-                            slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
-                            slot_of[k] = s;
-                            used[static_cast<std::size_t>(s)] = true;
-                            keys[s] = key_of(k);
-                            break;
-                        }
-                }
-                for (int s = 0; s < wall_slots; ++s)
-                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
-                        keys[s] = empty_slot;
-                        std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
-                    }
+        if (phase == 0) {
+            // The crossing pairs of all rows, this thread's even share of them.
+            for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
+                 c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
+                const std::size_t a = crossing_[c].particle;
+                detect_pairs(crossing_[c].first, nbr_.row[a + 1]);
+            }
+            flush(0);
+            return;
+        }
+        const auto started = std::chrono::steady_clock::now();
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+            // (On one thread no pair crosses: the loop is skipped.)
+            for (std::uint32_t s = nbr_.trow[a]; nt > 1 && s < nbr_.trow[a + 1]; ++s) {
+                const std::uint32_t q = nbr_.pair_by_j[s];
+                if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
+                if (!pair_touching_[q]) continue;
+                f -= pair_result_[q].force;
+                tq += pair_result_[q].torque_j;
+            }
+            pair_force_[a] = f;
+            pair_torque_[a] = tq;
+        }
+        // The range's own pairs, in pair order, in stretches between the rows with
+        // crossing pairs (at a row's end; none on one thread): such a row's own pairs
+        // are added first, then its crossing ones.
+        std::uint32_t from = nbr_.row[r.begin];
+        for (auto row = std::lower_bound(
+                 crossing_.begin(), crossing_.end(), r.begin,
+                 [](const CrossingRow&c, std::size_t a) { return c.particle < a; });
+             row != crossing_.end() && row->particle < r.end; ++row) {
+            const std::size_t a = row->particle;
+            detect_pairs(from, row->first);
+            flush(0);
+            for (std::uint32_t q = row->first; q < nbr_.row[a + 1]; ++q) {
+                if (!pair_touching_[q]) continue;
+                pair_force_[a] += pair_result_[q].force;
+                pair_torque_[a] += pair_result_[q].torque_i;
+            }
+            from = nbr_.row[a + 1];
+        }
+        detect_pairs(from, nbr_.row[r.end]);
+
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
+            const double ra = p.radius[a];
+            // Wall contacts: candidates are grouped by wall. A particle with no
+            // candidates has no wall slots in use (cleared at the rebuild).
+            if (wall_row_[a] == wall_row_[a + 1]) {
                 wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-                for (std::size_t k = 0; k < touches.size(); ++k) {
-                    if (slot_of[k] < 0) {
-                        int s = 0;
-                        while (s < wall_slots && keys[s] != empty_slot) ++s;
-                        if (s == wall_slots) too_many_touches(a, touches.size());
-                        keys[s] = key_of(k);
+                continue;
+            }
+            touches.clear();
+            touch_wall.clear();
+            for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
+                const std::uint32_t w = wall_cand_wall_[k];
+                std::uint32_t e = k;
+                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
+                walls_[w].wall->touches(
+                    xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k), touches);
+                touch_wall.resize(touches.size(), static_cast<int>(w));
+                k = e;
+            }
+            // Match touches with the particle's wall history slots: the same
+            // feature keeps its slot; a new feature of the same wall whose normal is
+            // close to a lost one takes over its history (a sphere rolling from one
+            // triangle to the next keeps its tangential spring); the rest start at zero.
+            const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
+            std::uint64_t* keys = &wall_key_[entry * wall_slots];
+            Vec3* slot_normal = &wall_normal_[entry * wall_slots];
+            double* hist = wall_history_.data() + entry * wall_slots * hw;
+            std::array<int, 64> slot_of;  // set below for every touch
+            std::array<bool, wall_slots> used{};
+            if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
+            auto key_of = [&](std::size_t k) {
+                return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+            };
+            for (std::size_t k = 0; k < touches.size(); ++k) {
+                slot_of[k] = -1;
+                for (int s = 0; s < wall_slots; ++s)
+                    if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
                         slot_of[k] = s;
+                        used[static_cast<std::size_t>(s)] = true;
+                        break;
                     }
-                    slot_normal[slot_of[k]] = touches[k].normal;
-                    const WallTouch& tw = touches[k];
-                    const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
-                    const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
-                    ContactBatch& bt = batches[bi];
-                    const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
-                                         hist + static_cast<std::size_t>(slot_of[k]) * hw);
-                    wall_results.emplace_back();
-                    if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
-                        d = {tw.overlap / ra, a, touch_wall[k]};
-                    const double arm_i = ra - tw.overlap;
-                    const Vec3 v_rel =
-                        va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
-                    const double vn = v_rel.dot(tw.normal);
-                    bt.normal.set(c, tw.normal);
-                    bt.overlap[c] = tw.overlap;
-                    bt.arm_i[c] = arm_i;
-                    bt.arm_j[c] = 0;
-                    bt.overlap_rate[c] = -vn;
-                    bt.v_tangential.set(c, v_rel - vn * tw.normal);
-                    bt.omega_relative.set(c, wa);
-                    bt.r_eff[c] = ra;
-                    bt.m_eff[c] = 1.0 / p.inv_mass[a];
-                    bt.inv_inertia_sum[c] = p.inv_inertia[a];
-                    if (bt.full()) flush(bi);
-                }
             }
-            for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
-            wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-            for (std::size_t a = r.begin; a < r.end; ++a) {
-                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-                for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1];
-                     ++k) {
-                    f += wall_results[k].force;
-                    tq += wall_results[k].torque_i;
-                }
-                wall_force_[a] = f;
-                wall_torque_[a] = tq;
-                // Gravity, the walls, and the pairs: every pair term of a particle
-                // in this range was added by this thread (see above), so the sum
-                // is complete here, without another pass of the team.
-                p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
-                p.torque[a] = tq + pair_torque_[a];
+            for (std::size_t k = 0; k < touches.size(); ++k) {
+                if (slot_of[k] >= 0) continue;
+                for (int s = 0; s < wall_slots; ++s)
+                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
+                        (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
+                        slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+                        slot_of[k] = s;
+                        used[static_cast<std::size_t>(s)] = true;
+                        keys[s] = key_of(k);
+                        break;
+                    }
             }
-            if (nt > 1)
-                balance_.record(
-                    t, split_work_[static_cast<std::size_t>(t)],
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
-                        .count());
-        });
+            for (int s = 0; s < wall_slots; ++s)
+                if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
+                    keys[s] = empty_slot;
+                    std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+                }
+            wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+            for (std::size_t k = 0; k < touches.size(); ++k) {
+                if (slot_of[k] < 0) {
+                    int s = 0;
+                    while (s < wall_slots && keys[s] != empty_slot) ++s;
+                    if (s == wall_slots) too_many_touches(a, touches.size());
+                    keys[s] = key_of(k);
+                    slot_of[k] = s;
+                }
+                slot_normal[slot_of[k]] = touches[k].normal;
+                const WallTouch& tw = touches[k];
+                const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
+                const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
+                ContactBatch& bt = batches[bi];
+                const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
+                                     hist + static_cast<std::size_t>(slot_of[k]) * hw);
+                wall_results.emplace_back();
+                if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
+                    d = {tw.overlap / ra, a, touch_wall[k]};
+                const double arm_i = ra - tw.overlap;
+                const Vec3 v_rel =
+                    va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
+                const double vn = v_rel.dot(tw.normal);
+                bt.normal.set(c, tw.normal);
+                bt.overlap[c] = tw.overlap;
+                bt.arm_i[c] = arm_i;
+                bt.arm_j[c] = 0;
+                bt.overlap_rate[c] = -vn;
+                bt.v_tangential.set(c, v_rel - vn * tw.normal);
+                bt.omega_relative.set(c, wa);
+                bt.r_eff[c] = ra;
+                bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                bt.inv_inertia_sum[c] = p.inv_inertia[a];
+                if (bt.full()) flush(bi);
+            }
+        }
+        for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+        wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
+        for (std::size_t a = r.begin; a < r.end; ++a) {
+            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+            for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1]; ++k) {
+                f += wall_results[k].force;
+                tq += wall_results[k].torque_i;
+            }
+            wall_force_[a] = f;
+            wall_torque_[a] = tq;
+            // Gravity, the walls, and the pairs: every pair term of a particle
+            // in this range was added by this thread (see above), so the sum
+            // is complete here, without another pass of the team.
+            p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
+            p.torque[a] = tq + pair_torque_[a];
+        }
+        if (nt > 1)
+            balance_.record(
+                t, split_work_[static_cast<std::size_t>(t)],
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    });
     if (nt > 1 && balance_.update()) split_stale_ = true;
     deepest_wall_ = {};
     pp_contacts_ = 0;
@@ -856,7 +888,9 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     crossing_split_[0] = 0;
     for (int t = 1; t < nt; ++t)
         crossing_split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
-            std::lower_bound(count.begin(), count.end(), count.back() * t / nt) - count.begin());
+            std::lower_bound(count.begin(), count.end(),
+                             static_cast<double>(count.back()) * balance_.share_before(t)) -
+            count.begin());
     return split_;
 }
 
