@@ -13,6 +13,7 @@ option(SINTERDEM_WERROR "Treat warnings as errors" ON)
 option(SINTERDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SINTERDEM_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(SINTERDEM_NATIVE "Compile for this machine's CPU (-march=native): wider SIMD in the contact loops" ON)
+option(SINTERDEM_AVX512 "With SINTERDEM_NATIVE, use AVX-512 where the CPU has it (valgrind cannot run such a binary)" ON)
 
 # Floating point: no fused multiply-add contraction, so that a contact gives the
 # same bits in a SIMD lane as in the scalar remainder of a batch loop (runs stay
@@ -22,9 +23,20 @@ option(SINTERDEM_NATIVE "Compile for this machine's CPU (-march=native): wider S
 # changes the value of any IEEE operation.
 add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(SINTERDEM_NATIVE)
-  # AVX-512 off: GCC 12 warns falsely inside Eigen's AVX-512 code, and on the
-  # CPUs at hand 512-bit lanes gain little over AVX2's 256.
-  add_compile_options(-march=native $<$<STREQUAL:${CMAKE_SYSTEM_PROCESSOR},x86_64>:-mno-avx512f>)
+  # With AVX-512 the contact loops run eight lanes at once: on the AMD host of
+  # 2026-12-17 the settled bed ran 1.2 times as fast as with AVX2's four
+  # (tools/results/settled_bed.md). Valgrind has no AVX-512, so profile with
+  # -DSINTERDEM_AVX512=OFF. The bits are the same either way (no contraction).
+  add_compile_options(-march=native)
+  if(NOT SINTERDEM_AVX512 AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
+    add_compile_options(-mno-avx512f)
+  endif()
+endif()
+# GCC 12 warns falsely (maybe-uninitialized, inside its own intrinsics) in
+# Eigen's AVX-512 dense products; targets that use them add these options.
+set(SINTERDEM_DENSE_EIGEN_OPTIONS "")
+if(SINTERDEM_NATIVE AND SINTERDEM_AVX512)
+  set(SINTERDEM_DENSE_EIGEN_OPTIONS -Wno-maybe-uninitialized)
 endif()
 
 # The chosen dependencies, all from Debian's packages.
