@@ -25,6 +25,7 @@
 // compared on one process), and the memory is that of rank 0.
 #include <sched.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +35,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "analysis/bed_statistics.hpp"
 #include "contact/contact_law.hpp"
@@ -295,14 +297,13 @@ int main(int argc, char** argv) {
         return 2;
     }
     const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();
-    double best_ours = 0, best_lig = 0;
+    std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
         for (int r = 0; r < o.rounds; ++r) {
             if (root) std::printf("round %d\n", r + 1);
-            if (o.sinterdem) best_ours = std::max(best_ours, run_sinterdem(o, d).rate);
+            if (o.sinterdem) ours.push_back(run_sinterdem(o, d).rate);
             if (lig)
-                best_lig = std::max(
-                    best_lig,
+                theirs.push_back(
                     run_liggghts(o, fs::temp_directory_path() / "sinterdem_bench_liggghts").rate);
         }
     } catch (const std::exception& e) {
@@ -311,12 +312,26 @@ int main(int argc, char** argv) {
         return 1;
     }
     if (!root) return 0;
+    auto best = [](const std::vector<double>& v) {
+        return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+    };
     if (!o.sinterdem) {
-        std::printf("best: LIGGGHTS %.3g particle-steps/s\n", best_lig);
+        std::printf("best: LIGGGHTS %.3g particle-steps/s\n", best(theirs));
         return 0;
     }
-    std::printf("best: sinterdem %.3g particle-steps/s", best_ours);
-    if (lig) std::printf(", LIGGGHTS %.3g, ratio %.2f", best_lig, best_ours / best_lig);
+    std::printf("best: sinterdem %.3g particle-steps/s", best(ours));
+    if (lig && !ours.empty()) {
+        // The host's speed drifts from minute to minute (a shared virtual
+        // machine): the ratio of each round's pair, run back to back, is steadier
+        // than the ratio of the bests.
+        std::vector<double> ratio;
+        for (std::size_t r = 0; r < ours.size(); ++r) ratio.push_back(ours[r] / theirs[r]);
+        std::sort(ratio.begin(), ratio.end());
+        const std::size_t m = ratio.size();
+        const double median = m % 2 ? ratio[m / 2] : 0.5 * (ratio[m / 2 - 1] + ratio[m / 2]);
+        std::printf(", LIGGGHTS %.3g, ratio %.2f; rounds' ratios %.2f to %.2f, median %.2f",
+                    best(theirs), best(ours) / best(theirs), ratio.front(), ratio.back(), median);
+    }
     std::printf("\n");
     return 0;
 }
