@@ -595,6 +595,8 @@ void World::contacts() {
             const std::uint32_t* const partner = nbr_.j.data();
             const Vec3* const x = p.x.data();
             const double* const xyz = x->data();  // x, y, z of one particle after another
+            const double* const vel = p.v.data()->data();
+            const double* const spin = p.omega.data()->data();
             const double* const radius = p.radius.data();
             double* const history = pair_history_.data();
             std::uint8_t* const was_touching = pair_touching_.data();
@@ -614,7 +616,16 @@ void World::contacts() {
                     n_touching += touch;
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
-                    if (q < prefetch_end) __builtin_prefetch(history + (q + prefetch_pairs) * h, 1);
+                    if (q < prefetch_end) {
+                        __builtin_prefetch(history + (q + prefetch_pairs) * h, 1);
+                        // The state of the partner ahead: in a bed of a million spheres
+                        // it is often out of cache (a Morton neighbour above is far
+                        // in the order), and the lanes' stores waited on its loads.
+                        const std::size_t ahead = 3 * std::size_t{partner[q + prefetch_pairs]};
+                        __builtin_prefetch(xyz + ahead);
+                        __builtin_prefetch(vel + ahead);
+                        __builtin_prefetch(spin + ahead);
+                    }
                     // The contact ended: clear its history once. One branch on both
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
                     // flag alone, which is one for half the pairs in no order a
