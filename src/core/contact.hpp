@@ -33,10 +33,11 @@ struct Lane3 {
     alignas(64) Lane y;
     alignas(64) Lane z;
     Vec3 at(int k) const { return {x[k], y[k], z[k]}; }
-    void set(int k, const Vec3& v) {
-        x[k] = v.x();
-        y[k] = v.y();
-        z[k] = v.z();
+    void set(int k, const Vec3& v) { set(k, v.data()); }
+    void set(int k, const double* v) {  // from x, y, z in a row
+        x[k] = v[0];
+        y[k] = v[1];
+        z[k] = v[2];
     }
 };
 

@@ -41,18 +41,10 @@ inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::u
     b.overlap[c] = ri + rj;
     b.arm_i[c] = ri;
     b.arm_j[c] = rj;
-    b.v_tangential.x[c] = vi[0];
-    b.v_tangential.y[c] = vi[1];
-    b.v_tangential.z[c] = vi[2];
-    b.scratch_v.x[c] = vj[0];
-    b.scratch_v.y[c] = vj[1];
-    b.scratch_v.z[c] = vj[2];
-    b.omega_relative.x[c] = wi[0];
-    b.omega_relative.y[c] = wi[1];
-    b.omega_relative.z[c] = wi[2];
-    b.scratch_w.x[c] = wj[0];
-    b.scratch_w.y[c] = wj[1];
-    b.scratch_w.z[c] = wj[2];
+    b.v_tangential.set(c, vi);
+    b.scratch_v.set(c, vj);
+    b.omega_relative.set(c, wi);
+    b.scratch_w.set(c, wj);
     b.m_eff[c] = s.inv_mass[i] + s.inv_mass[j];
     b.inv_inertia_sum[c] = s.inv_inertia[i] + s.inv_inertia[j];
 }
