@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace sinterdem {
@@ -40,11 +42,18 @@ class ThreadBalance {
         for (int u = 0; u < t; ++u) s += share_[static_cast<std::size_t>(u)];
         return s;
     }
-    // Fixed shares (normalised); `adapt` false keeps them.
+    // Fixed shares (normalised); `adapt` false keeps them. Each must be a
+    // positive number: a zero or negative share would give a thread no range
+    // or an inverted one.
     void set(const std::vector<double>& shares, bool adapt) {
-        reset(static_cast<int>(shares.size()));
         double total = 0;
-        for (double s : shares) total += s;
+        for (double s : shares) {
+            if (!(s > 0) || !std::isfinite(s))
+                throw std::invalid_argument("contact_shares: each share must be positive, got " +
+                                            std::to_string(s));
+            total += s;
+        }
+        reset(static_cast<int>(shares.size()));
         for (std::size_t t = 0; t < shares.size(); ++t) share_[t] = shares[t] / total;
         adapt_ = adapt;
     }

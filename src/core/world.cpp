@@ -70,10 +70,9 @@ void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
 
 // Calls fn(phase, range, thread) over the given ranges, one per thread: phase 0
 // on every thread, then, once all have finished it, phase 1 (phase 0 only when
-// `two_phases`). One team with a barrier, not a team per phase: starting a team
-// costs tens of microseconds on a virtual machine, a few percent of a bed's
-// step. An exception on any thread is rethrown after the team has finished;
-// one in phase 0 skips phase 1.
+// `two_phases`). One team with a barrier, not a team per phase: one start and
+// one join of the team fewer per step. An exception on any thread is rethrown
+// after the team has finished; one in phase 0 skips phase 1.
 template <class Fn>
 void guarded_phases(const std::vector<std::size_t>& bounds, bool two_phases, Fn&& fn) {
     const int threads = static_cast<int>(bounds.size()) - 1;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -71,4 +72,9 @@ TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
         EXPECT_TRUE(same_bits(one.particles.v, w.particles.v));
         EXPECT_TRUE(same_bits(one.particles.omega, w.particles.omega));
     }
+}
+
+TEST(determinism, a_share_that_is_not_positive_is_refused) {
+    EXPECT_THROW(pour(2, 10, {0.5, 0.0}), std::invalid_argument);
+    EXPECT_THROW(pour(2, 10, {1.0, -0.5}), std::invalid_argument);
 }
