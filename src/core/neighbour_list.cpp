@@ -99,19 +99,26 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                             if (run.begin < run.end) around[n_around++] = run;
                         }
             }
-            mine.clear();
+            // Every candidate is written and the count moves only for a partner,
+            // without a branch on either test (a flowing case rebuilds every few
+            // tens of steps, and those branches went either way).
+            std::size_t candidates = 0;
+            for (int k = 0; k < n_around; ++k) candidates += around[k].end - around[k].begin;
+            mine.resize(candidates);
+            std::size_t found = 0;
             const Vec3 xa = p.x[a];
             const double ra = p.radius[a];
             for (int k = 0; k < n_around; ++k)
                 for (std::uint32_t s = around[k].begin; s < around[k].end; ++s) {
                     const std::uint32_t b = in_cell[s];
-                    if (b <= a) continue;
                     const double reach = ra + p.radius[b] + skin;
-                    if ((xa - p.x[b]).squaredNorm() < reach * reach) mine.push_back(b);
+                    const bool near = (xa - p.x[b]).squaredNorm() < reach * reach;
+                    mine[found] = b;
+                    found += static_cast<std::size_t>(near & (b > a));
                 }
-            std::sort(mine.begin(), mine.end());
-            count[a] = static_cast<std::uint32_t>(mine.size());
-            out.insert(out.end(), mine.begin(), mine.end());
+            std::sort(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(found));
+            count[a] = static_cast<std::uint32_t>(found);
+            out.insert(out.end(), mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(found));
         }
     });
     row.assign(n + 1, 0);
