@@ -13,7 +13,7 @@
 // this changes only the time.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>

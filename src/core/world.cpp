@@ -644,7 +644,8 @@ void World::contacts() {
         };
 
         if (phase == 0) {
-            // The crossing pairs of all rows, this thread's even share of them.
+            // The crossing pairs of all rows, this thread's share of them (by the balance's
+            // shares).
             for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
                  c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
                 const std::size_t a = crossing_[c].particle;
@@ -881,8 +882,8 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     split_rebuild_ = rebuilds_;
     // Phase 0 evaluates the crossing pairs (those whose j lies in a later
     // thread's range). They all belong to the ranges before the last, so they
-    // are shared out again, evenly by count, over every thread: which thread
-    // evaluates a pair does not change its bits.
+    // are shared out again, by count and the balance's shares, over every
+    // thread: which thread evaluates a pair does not change its bits.
     crossing_.clear();
     std::vector<std::size_t> count{0};
     for (int t = 0; t + 1 < nt; ++t) {
