@@ -8,6 +8,7 @@
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
+//                               [--open-tiles] [--system-malloc]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -15,10 +16,15 @@
 // project's machine one ran the bed 16% slower than the other), so a ratio of
 // two codes is taken on the same core.
 // --tessellate N replaces the 10-triangle box by the same box of 10 N^2 triangles.
-// --tiles N lays N x N copies of the bed side by side in one box N times as wide
-// and long (17,251 N^2 spheres; LIGGGHTS is then not run), for the cost per
-// particle-step and the peak memory per particle against the bed's size;
+// --tiles N lays N x N copies of the bed side by side, each in its own box, 1 mm
+// apart (17,251 N^2 spheres; LIGGGHTS is then not run): the same settled bed N^2
+// times over, for the cost per particle-step and the peak memory per particle
+// against the bed's size. --open-tiles puts them in one box N times as wide and
+// long instead, so the sides of every tile but the outer ones slump (the bed
+// flows, and rebuilds its lists far more often than the settled bed);
 // --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
+// --system-malloc leaves glibc's default, which hands large freed blocks back to
+// the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
 // Under `mpirun -np R` the bed is split among the ranks (parallel/mpi_domain.hpp)
 // and the figures are those of the whole bed; LIGGGHTS is then not run (it is
@@ -26,6 +32,7 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +46,7 @@
 
 #include "analysis/bed_statistics.hpp"
 #include "contact/contact_law.hpp"
+#include "core/memory_policy.hpp"
 #include "core/world.hpp"
 #include "mesh/mesh_loader.hpp"
 #include "mesh/mesh_wall.hpp"
@@ -55,9 +63,11 @@ struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
     int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1, tiles_y = 1;
     bool liggghts = true;
-    int liggghts_ranks = 1;  // > 1: LIGGGHTS under mpirun -np liggghts_ranks
-    bool sinterdem = true;   // false: LIGGGHTS only
-    std::string cpus;        // empty: wherever the system runs it
+    int liggghts_ranks = 1;   // > 1: LIGGGHTS under mpirun -np liggghts_ranks
+    bool sinterdem = true;    // false: LIGGGHTS only
+    std::string cpus;         // empty: wherever the system runs it
+    bool keep_memory = true;  // keep_freed_memory(), as the sinterdem binary does
+    bool open_tiles = false;  // one box around all tiles, not one box each
 };
 
 // Pins this process (and the threads and processes it starts) to the CPUs of a
@@ -113,6 +123,24 @@ void read_bed(const std::string& gz, World& w, int tiles, int tiles_y) {
     pclose(f);
 }
 
+// The bench's box, generated: one box per tile (tessellated into 10 N^2
+// triangles each), or with --open-tiles one box around all the tiles.
+TriangleMesh tiled_boxes(const Options& o) {
+    const int n = std::max(o.tessellate, 1);
+    if (o.open_tiles) {
+        const double wide = tile_pitch * (o.tiles - 1), long_ = tile_pitch * (o.tiles_y - 1);
+        return box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + long_, 0.4), n, true);
+    }
+    TriangleMesh boxes;
+    for (int i = 0; i < o.tiles; ++i)
+        for (int j = 0; j < o.tiles_y; ++j) {
+            const Vec3 at(tile_pitch * i, tile_pitch * j, 0);
+            append_mesh(boxes,
+                        box_mesh(Vec3(-0.1, -0.1, 0) + at, Vec3(0.1, 0.1, 0.4) + at, n, true));
+        }
+    return boxes;
+}
+
 struct Result {
     double rate, seconds, height, coordination, kinetic;
 };
@@ -129,11 +157,8 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
         {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
-    const double wide = tile_pitch * (o.tiles - 1), long_ = tile_pitch * (o.tiles_y - 1);
     const bool generated = o.tessellate > 0 || o.tiles > 1 || o.tiles_y > 1;
-    TriangleMesh box = generated ? box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + long_, 0.4),
-                                            std::max(o.tessellate, 1), true)
-                                 : load_mesh(o.bench + "/box.stl", {});
+    TriangleMesh box = generated ? tiled_boxes(o) : load_mesh(o.bench + "/box.stl", {});
     if (generated) {
         LoadReport r;
         clean_mesh(box, 1e-9, r);
@@ -144,6 +169,8 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
     read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y);
     if (d) d->keep_owned(w);
     w.run(100);  // builds lists, settles the restart transient
+    const std::array<double, stage_count> stages_before = w.stage_seconds();
+    const std::uint64_t rebuilds_before = w.rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
     w.run(static_cast<std::uint64_t>(o.steps));
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -169,18 +196,20 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         "  sinterdem: %zu particles, %zu triangles, %d thread(s): %d steps in %.2f s = %.3g "
         "particle-steps/s\n",
         static_cast<std::size_t>(n), triangles, o.threads, o.steps, s, result.rate);
-    std::printf("    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu\n",
-                b.bed_height, b.coordination, b.kinetic_energy,
-                static_cast<unsigned long long>(w.rebuilds()));
+    std::printf(
+        "    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu in the "
+        "timed steps\n",
+        b.bed_height, b.coordination, b.kinetic_energy,
+        static_cast<unsigned long long>(w.rebuilds() - rebuilds_before));
     std::printf("    pairs listed %zu (rank 0), touching %.0f, wall contacts %zu\n", pairs_listed,
                 b.coordination * n / 2, b.wall_contacts);
     std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
                 double(memory_kb("VmHWM:")) / 1024,
                 1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.owned_count()));
-    std::printf("    stages (s):");
-    for (int k = 0; k < stage_count; ++k)
+    std::printf("    stages of the timed steps (s):");
+    for (std::size_t k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
-                    w.stage_seconds()[static_cast<std::size_t>(k)]);
+                    w.stage_seconds()[k] - stages_before[k]);
     std::printf("\n");
     return result;
 }
@@ -275,6 +304,10 @@ int main(int argc, char** argv) {
                 x == std::string::npos ? o.tiles : std::max(1, std::atoi(t.c_str() + x + 1));
         } else if (a == "--no-liggghts")
             o.liggghts = false;
+        else if (a == "--open-tiles")
+            o.open_tiles = true;
+        else if (a == "--system-malloc")
+            o.keep_memory = false;
         else if (a == "--liggghts-only")
             o.sinterdem = false;
         else if (a == "--liggghts-ranks")
@@ -291,6 +324,7 @@ int main(int argc, char** argv) {
                      o.bench.c_str());
         return 2;
     }
+    if (o.keep_memory && !keep_freed_memory()) std::fprintf(stderr, "keep_freed_memory refused\n");
     if (!o.cpus.empty() && !pin_to_cpus(o.cpus)) {
         std::fprintf(stderr, "bench_settled_bed: --cpus %s: not a list of this machine's CPUs\n",
                      o.cpus.c_str());

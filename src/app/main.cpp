@@ -8,6 +8,7 @@
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/memory_policy.hpp"
 #include "core/world.hpp"
 #include "parallel/mpi_domain.hpp"
 
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
     // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which is
     // reported as an I/O error naming the file, instead of killing the run.
     std::signal(SIGXFSZ, SIG_IGN);
+    // Rebuilds free and reallocate the large arrays; reusing mapped pages spares
+    // their page faults (core/memory_policy.hpp). A refusal only costs time.
+    keep_freed_memory();
     MpiSession mpi(argc, argv);
     CLI::App app{
         "sinterdem: DEM of spheres among triangle-mesh equipment, for sinter-bed charging"};

@@ -176,15 +176,19 @@ void World::resize_per_particle() {
 
 void World::timed(Stage s, void (World::*stage)()) {
     // Every timing_every-th step is timed and counts for that many: reading the
-    // clock twice per stage and step costs more than a small case's step.
+    // clock twice per stage and step costs more than a small case's step. A
+    // rebuild times itself (it may fall on any step), so it is left out here.
     if (steps % timing_every != 0) {
         (this->*stage)();
         return;
     }
+    const double rebuilt_before = rebuild_seconds_;
     const auto t0 = std::chrono::steady_clock::now();
     (this->*stage)();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stage_seconds_[static_cast<int>(s)] +=
-        timing_every * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        timing_every * (seconds - (rebuild_seconds_ - rebuilt_before));
 }
 
 void World::step() {
@@ -401,6 +405,7 @@ void World::remove_particles(const std::vector<char>& flag) {
 }
 
 void World::rebuild() {
+    const auto t0 = std::chrono::steady_clock::now();
     save_pair_history();
     // The list's history now lives in saved_ until restore_pair_history() fills
     // the new list's: freeing it here lowers the peak memory of a rebuild.
@@ -435,6 +440,10 @@ void World::rebuild() {
     n_at_rebuild_ = p.size();
     for (auto& w : walls_) w.wall->mark_rebuilt();
     ++rebuilds_;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rebuild_seconds_ += seconds;
+    stage_seconds_[static_cast<int>(Stage::neighbours)] += seconds;
 }
 
 void World::build_wall_candidates() {
@@ -519,6 +528,7 @@ void World::contacts() {
     pair_torque_.resize(n);
     const std::size_t n_pairs = nbr_.pairs();
     constexpr std::size_t prefetch_pairs = 16;
+    constexpr std::size_t contact_block = 2048;  // particles; see the blocks below
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
@@ -541,9 +551,7 @@ void World::contacts() {
         auto& touches = sc.touches;
         auto& touch_wall = sc.touch_wall;
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
-        wall_results.clear();
         auto& wall_first = sc.wall_first;
-        wall_first.assign(r.end - r.begin + 1, 0);
 
         auto flush = [&](std::size_t k) {
             ContactBatch& b = batches[k];
@@ -597,10 +605,13 @@ void World::contacts() {
             const double* const vel = p.v.data()->data();
             const double* const spin = p.omega.data()->data();
             const double* const radius = p.radius.data();
+            const double* const inv_mass = p.inv_mass.data();
+            const double* const inv_inertia = p.inv_inertia.data();
             double* const history = pair_history_.data();
             std::uint8_t* const was_touching = pair_touching_.data();
-            const SphereArrays arrays{x,      p.v.data(),        p.omega.data(),
-                                      radius, p.inv_mass.data(), p.inv_inertia.data()};
+            const Vec3* const force_sum = pair_force_.data();
+            const Vec3* const torque_sum = pair_torque_.data();
+            const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
             for (std::uint32_t from = q0; from < q1; from += chunk) {
                 const std::uint32_t to = std::min(q1, from + chunk);
                 int n_touching = 0;
@@ -620,10 +631,14 @@ void World::contacts() {
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a Morton neighbour above is far
                         // in the order), and the lanes' stores waited on its loads.
-                        const std::size_t ahead = 3 * std::size_t{partner[q + prefetch_pairs]};
+                        const std::size_t b_ahead = partner[q + prefetch_pairs];
+                        const std::size_t ahead = 3 * b_ahead;
                         __builtin_prefetch(xyz + ahead);
                         __builtin_prefetch(vel + ahead);
                         __builtin_prefetch(spin + ahead);
+                        __builtin_prefetch(radius + b_ahead);
+                        __builtin_prefetch(inv_mass + b_ahead);
+                        __builtin_prefetch(inv_inertia + b_ahead);
                     }
                     // The contact ended: clear its history once. One branch on both
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
@@ -638,6 +653,10 @@ void World::contacts() {
                     ContactBatch& bt = batches[0];
                     const int c = bt.add(q, history + q * h);
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
+                    // The partner's sums, which the flush adds to up to a batch
+                    // later: a partner beyond the block is often out of cache.
+                    __builtin_prefetch(force_sum + partner[q], 1);
+                    __builtin_prefetch(torque_sum + partner[q], 1);
                     if (bt.full()) flush(0);
                 }
             }
@@ -668,137 +687,158 @@ void World::contacts() {
             pair_force_[a] = f;
             pair_torque_[a] = tq;
         }
-        // The range's own pairs, in pair order, in stretches between the rows with
-        // crossing pairs (at a row's end; none on one thread): such a row's own pairs
-        // are added first, then its crossing ones.
-        std::uint32_t from = nbr_.row[r.begin];
-        for (auto row = std::lower_bound(
-                 crossing_.begin(), crossing_.end(), r.begin,
-                 [](const CrossingRow&c, std::size_t a) { return c.particle < a; });
-             row != crossing_.end() && row->particle < r.end; ++row) {
-            const std::size_t a = row->particle;
-            detect_pairs(from, row->first);
-            flush(0);
-            for (std::uint32_t q = row->first; q < nbr_.row[a + 1]; ++q) {
-                if (!pair_touching_[q]) continue;
-                pair_force_[a] += pair_result_[q].force;
-                pair_torque_[a] += pair_result_[q].torque_i;
-            }
-            from = nbr_.row[a + 1];
-        }
-        detect_pairs(from, nbr_.row[r.end]);
-
-        for (std::size_t a = r.begin; a < r.end; ++a) {
-            const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
-            const double ra = p.radius[a];
-            // Wall contacts: candidates are grouped by wall. A particle with no
-            // candidates has no wall slots in use (cleared at the rebuild).
-            if (wall_row_[a] == wall_row_[a + 1]) {
-                wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-                continue;
-            }
-            touches.clear();
-            touch_wall.clear();
-            for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
-                const std::uint32_t w = wall_cand_wall_[k];
-                std::uint32_t e = k;
-                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
-                walls_[w].wall->touches(
-                    xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k), touches);
-                touch_wall.resize(touches.size(), static_cast<int>(w));
-                k = e;
-            }
-            // Match touches with the particle's wall history slots: the same
-            // feature keeps its slot; a new feature of the same wall whose normal is
-            // close to a lost one takes over its history (a sphere rolling from one
-            // triangle to the next keeps its tangential spring); the rest start at zero.
-            const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
-            std::uint64_t* keys = &wall_key_[entry * wall_slots];
-            Vec3* slot_normal = &wall_normal_[entry * wall_slots];
-            double* hist = wall_history_.data() + entry * wall_slots * hw;
-            std::array<int, 64> slot_of;  // set below for every touch
-            std::array<bool, wall_slots> used{};
-            if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
-            auto key_of = [&](std::size_t k) {
-                return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
-            };
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                slot_of[k] = -1;
+        // The wall contacts of the particles [b0, b1), into their batches; their
+        // results are kept in wall_results, one run per particle from wall_first.
+        auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
+            wall_results.clear();
+            wall_first.assign(b1 - b0 + 1, 0);
+            for (std::size_t a = b0; a < b1; ++a) {
+                const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
+                const double ra = p.radius[a];
+                // Wall contacts: candidates are grouped by wall. A particle with no
+                // candidates has no wall slots in use (cleared at the rebuild).
+                if (wall_row_[a] == wall_row_[a + 1]) {
+                    wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
+                    continue;
+                }
+                touches.clear();
+                touch_wall.clear();
+                for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
+                    const std::uint32_t w = wall_cand_wall_[k];
+                    std::uint32_t e = k;
+                    while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
+                    walls_[w].wall->touches(
+                        xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
+                        touches);
+                    touch_wall.resize(touches.size(), static_cast<int>(w));
+                    k = e;
+                }
+                // Match touches with the particle's wall history slots: the same
+                // feature keeps its slot; a new feature of the same wall whose normal is
+                // close to a lost one takes over its history (a sphere rolling from one
+                // triangle to the next keeps its tangential spring); the rest start at zero.
+                const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
+                std::uint64_t* keys = &wall_key_[entry * wall_slots];
+                Vec3* slot_normal = &wall_normal_[entry * wall_slots];
+                double* hist = wall_history_.data() + entry * wall_slots * hw;
+                std::array<int, 64> slot_of;  // set below for every touch
+                std::array<bool, wall_slots> used{};
+                if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
+                auto key_of = [&](std::size_t k) {
+                    return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+                };
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    slot_of[k] = -1;
+                    for (int s = 0; s < wall_slots; ++s)
+                        if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
+                            slot_of[k] = s;
+                            used[static_cast<std::size_t>(s)] = true;
+                            break;
+                        }
+                }
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    if (slot_of[k] >= 0) continue;
+                    for (int s = 0; s < wall_slots; ++s)
+                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
+                            (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
+                            slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+                            slot_of[k] = s;
+                            used[static_cast<std::size_t>(s)] = true;
+                            keys[s] = key_of(k);
+                            break;
+                        }
+                }
                 for (int s = 0; s < wall_slots; ++s)
-                    if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
-                        slot_of[k] = s;
-                        used[static_cast<std::size_t>(s)] = true;
-                        break;
+                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
+                        keys[s] = empty_slot;
+                        std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
                     }
-            }
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                if (slot_of[k] >= 0) continue;
-                for (int s = 0; s < wall_slots; ++s)
-                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
-                        (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
-                        slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
-                        slot_of[k] = s;
-                        used[static_cast<std::size_t>(s)] = true;
+                wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    if (slot_of[k] < 0) {
+                        int s = 0;
+                        while (s < wall_slots && keys[s] != empty_slot) ++s;
+                        if (s == wall_slots) too_many_touches(a, touches.size());
                         keys[s] = key_of(k);
-                        break;
+                        slot_of[k] = s;
                     }
-            }
-            for (int s = 0; s < wall_slots; ++s)
-                if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
-                    keys[s] = empty_slot;
-                    std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+                    slot_normal[slot_of[k]] = touches[k].normal;
+                    const WallTouch& tw = touches[k];
+                    const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
+                    const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
+                    ContactBatch& bt = batches[bi];
+                    const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
+                                         hist + static_cast<std::size_t>(slot_of[k]) * hw);
+                    wall_results.emplace_back();
+                    if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
+                        d = {tw.overlap / ra, a, touch_wall[k]};
+                    const double arm_i = ra - tw.overlap;
+                    const Vec3 v_rel =
+                        va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
+                    const double vn = v_rel.dot(tw.normal);
+                    bt.normal.set(c, tw.normal);
+                    bt.overlap[c] = tw.overlap;
+                    bt.arm_i[c] = arm_i;
+                    bt.arm_j[c] = 0;
+                    bt.overlap_rate[c] = -vn;
+                    bt.v_tangential.set(c, v_rel - vn * tw.normal);
+                    bt.omega_relative.set(c, wa);
+                    bt.r_eff[c] = ra;
+                    bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                    bt.inv_inertia_sum[c] = p.inv_inertia[a];
+                    if (bt.full()) flush(bi);
                 }
-            wall_first[a - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-            for (std::size_t k = 0; k < touches.size(); ++k) {
-                if (slot_of[k] < 0) {
-                    int s = 0;
-                    while (s < wall_slots && keys[s] != empty_slot) ++s;
-                    if (s == wall_slots) too_many_touches(a, touches.size());
-                    keys[s] = key_of(k);
-                    slot_of[k] = s;
+            }
+        };
+        // The forces and torques of the particles [b0, b1), once their pairs and
+        // wall contacts are all flushed.
+        auto sum_forces = [&](std::size_t b0, std::size_t b1) {
+            wall_first[b1 - b0] = static_cast<std::uint32_t>(wall_results.size());
+            for (std::size_t a = b0; a < b1; ++a) {
+                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+                for (std::uint32_t k = wall_first[a - b0]; k < wall_first[a - b0 + 1]; ++k) {
+                    f += wall_results[k].force;
+                    tq += wall_results[k].torque_i;
                 }
-                slot_normal[slot_of[k]] = touches[k].normal;
-                const WallTouch& tw = touches[k];
-                const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
-                const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
-                ContactBatch& bt = batches[bi];
-                const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
-                                     hist + static_cast<std::size_t>(slot_of[k]) * hw);
-                wall_results.emplace_back();
-                if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
-                    d = {tw.overlap / ra, a, touch_wall[k]};
-                const double arm_i = ra - tw.overlap;
-                const Vec3 v_rel =
-                    va - arm_i * wa.cross(tw.normal) - we.wall->velocity_at(tw.point);
-                const double vn = v_rel.dot(tw.normal);
-                bt.normal.set(c, tw.normal);
-                bt.overlap[c] = tw.overlap;
-                bt.arm_i[c] = arm_i;
-                bt.arm_j[c] = 0;
-                bt.overlap_rate[c] = -vn;
-                bt.v_tangential.set(c, v_rel - vn * tw.normal);
-                bt.omega_relative.set(c, wa);
-                bt.r_eff[c] = ra;
-                bt.m_eff[c] = 1.0 / p.inv_mass[a];
-                bt.inv_inertia_sum[c] = p.inv_inertia[a];
-                if (bt.full()) flush(bi);
+                wall_force_[a] = f;
+                wall_torque_[a] = tq;
+                // Gravity, the walls, and the pairs: every pair term of a particle
+                // in this range was added by this thread (see above), so the sum
+                // is complete here, without another pass of the team.
+                p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
+                p.torque[a] = tq + pair_torque_[a];
             }
-        }
-        for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
-        wall_first[r.end - r.begin] = static_cast<std::uint32_t>(wall_results.size());
-        for (std::size_t a = r.begin; a < r.end; ++a) {
-            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-            for (std::uint32_t k = wall_first[a - r.begin]; k < wall_first[a - r.begin + 1]; ++k) {
-                f += wall_results[k].force;
-                tq += wall_results[k].torque_i;
+        };
+        // The range in blocks of particles, each done whole while its particles
+        // are in cache (in a bed of a million spheres, a pass over the range for
+        // the walls and one for the sums read them from memory again): the
+        // block's pairs, its wall contacts, then its sums. Once a block's pairs
+        // are flushed, each of its particles has all its pair terms: a pair is in
+        // the row of its lower index, in this block or an earlier one.
+        auto row =
+            std::lower_bound(crossing_.begin(), crossing_.end(), r.begin,
+                             [](const CrossingRow& c, std::size_t a) { return c.particle < a; });
+        for (std::size_t b0 = r.begin; b0 < r.end; b0 += contact_block) {
+            const std::size_t b1 = std::min(r.end, b0 + contact_block);
+            // The block's pairs, in pair order, in stretches between the rows with
+            // crossing pairs (at a row's end; none on one thread): such a row's own
+            // pairs are added first, then its crossing ones.
+            std::uint32_t from = nbr_.row[b0];
+            for (; row != crossing_.end() && row->particle < b1; ++row) {
+                const std::size_t a = row->particle;
+                detect_pairs(from, row->first);
+                flush(0);
+                for (std::uint32_t q = row->first; q < nbr_.row[a + 1]; ++q) {
+                    if (!pair_touching_[q]) continue;
+                    pair_force_[a] += pair_result_[q].force;
+                    pair_torque_[a] += pair_result_[q].torque_i;
+                }
+                from = nbr_.row[a + 1];
             }
-            wall_force_[a] = f;
-            wall_torque_[a] = tq;
-            // Gravity, the walls, and the pairs: every pair term of a particle
-            // in this range was added by this thread (see above), so the sum
-            // is complete here, without another pass of the team.
-            p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
-            p.torque[a] = tq + pair_torque_[a];
+            detect_pairs(from, nbr_.row[b1]);
+            wall_contacts(b0, b1);
+            for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+            sum_forces(b0, b1);
         }
         if (nt > 1)
             balance_.record(

@@ -140,7 +140,8 @@ class World {
     std::size_t particle_contacts() const;
     std::size_t wall_contacts() const { return wall_touches_; }
     const NeighbourList& neighbour_list() const { return nbr_; }
-    // Seconds per stage, estimated from every timing_every-th step.
+    // Seconds per stage, estimated from every timing_every-th step; the
+    // neighbour rebuilds (in `neighbours`) are rare and costly, so each is timed.
     const std::array<double, stage_count>& stage_seconds() const { return stage_seconds_; }
     static constexpr int timing_every = 8;
     // Force the walls exert on particle i in the last step.
@@ -276,6 +277,7 @@ class World {
     std::uint64_t rebuilds_ = 0;
     std::size_t pp_contacts_ = 0, wall_touches_ = 0;
     std::array<double, stage_count> stage_seconds_{};
+    double rebuild_seconds_ = 0;  // all rebuilds so far, each timed
 };
 
 }  // namespace sinterdem
