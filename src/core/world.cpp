@@ -109,8 +109,8 @@ void World::too_many_touches(std::size_t a, std::size_t n) const {
 }
 
 const char* stage_name(Stage s) {
-    static const char* names[] = {"insert_delete", "move_walls", "kick_drift", "neighbours",
-                                  "contacts",      "kick",       "observe"};
+    static const char* names[] = {"insert_delete", "move_walls", "kick_drift",
+                                  "neighbours",    "contacts",   "observe"};
     return names[static_cast<int>(s)];
 }
 
@@ -206,8 +206,7 @@ void World::step() {
     timed(Stage::move_walls, &World::move_walls);
     timed(Stage::kick_drift, &World::kick_drift);
     timed(Stage::neighbours, &World::neighbours);
-    timed(Stage::contacts, &World::contacts);
-    timed(Stage::kick, &World::kick);
+    timed(Stage::contacts, &World::contacts_and_kick);
     time += dt;
     ++steps;
     // The deepest wall contact is known from the contact stage; the pair scan
@@ -301,13 +300,6 @@ void World::kick_drift() {
         drift_of_[static_cast<std::size_t>(t)] = drift(p, r.begin, r.end, dt, reference);
     });
     max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
-}
-
-void World::kick() {
-    auto& p = particles;
-    const double h = 0.5 * dt;
-    const std::size_t n = owned_end();
-    for_each_range(n, team(n), [&](Range r, int) { half_kick(p, r.begin, r.end, h); });
 }
 
 void World::throw_if_blown_up() const {
@@ -508,6 +500,14 @@ void World::compact_wall_slots(const std::vector<std::uint32_t>& candidates) {
 }
 
 void World::contacts() {
+    contact_forces(false);
+}
+
+void World::contacts_and_kick() {
+    contact_forces(true);
+}
+
+void World::contact_forces(bool then_kick) {
     auto& p = particles;
     const std::size_t n = p.size();
     const int nt = team(n);
@@ -529,6 +529,11 @@ void World::contacts() {
     const std::size_t n_pairs = nbr_.pairs();
     constexpr std::size_t prefetch_pairs = 16;
     constexpr std::size_t contact_block = 2048;  // particles; see the blocks below
+    const std::size_t kick_end = then_kick ? owned_end() : 0;
+    // Past about 100k particles their state no longer fits in the cache, and the
+    // pair check also prefetches the partner's radius, masses and sums: in the
+    // bench's bed of 1.1M spheres that was 10% faster, in its 17k bed 3% slower.
+    const bool far = n > 100000;
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
@@ -636,9 +641,11 @@ void World::contacts() {
                         __builtin_prefetch(xyz + ahead);
                         __builtin_prefetch(vel + ahead);
                         __builtin_prefetch(spin + ahead);
-                        __builtin_prefetch(radius + b_ahead);
-                        __builtin_prefetch(inv_mass + b_ahead);
-                        __builtin_prefetch(inv_inertia + b_ahead);
+                        if (far) {
+                            __builtin_prefetch(radius + b_ahead);
+                            __builtin_prefetch(inv_mass + b_ahead);
+                            __builtin_prefetch(inv_inertia + b_ahead);
+                        }
                     }
                     // The contact ended: clear its history once. One branch on both
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
@@ -655,8 +662,10 @@ void World::contacts() {
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
                     // later: a partner beyond the block is often out of cache.
-                    __builtin_prefetch(force_sum + partner[q], 1);
-                    __builtin_prefetch(torque_sum + partner[q], 1);
+                    if (far) {
+                        __builtin_prefetch(force_sum + partner[q], 1);
+                        __builtin_prefetch(torque_sum + partner[q], 1);
+                    }
                     if (bt.full()) flush(0);
                 }
             }
@@ -839,6 +848,11 @@ void World::contacts() {
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             sum_forces(b0, b1);
+            // The block's forces are complete and no later pair reads its
+            // particles (a pair's partner comes after its owner), so the block
+            // takes its second half kick now, its velocities still in cache. A
+            // ghost is kicked by its owner's rank.
+            if (b0 < kick_end) half_kick(p, b0, std::min(b1, kick_end), 0.5 * dt);
         }
         if (nt > 1)
             balance_.record(

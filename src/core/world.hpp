@@ -39,8 +39,10 @@ class SimulationError : public std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-enum class Stage { insert_delete, move_walls, kick_drift, neighbours, contacts, kick, observe };
-inline constexpr int stage_count = 7;
+// `contacts` ends with the second half kick of velocity Verlet (block by block,
+// while the particles are in cache; see World::contact_forces).
+enum class Stage { insert_delete, move_walls, kick_drift, neighbours, contacts, observe };
+inline constexpr int stage_count = 6;
 const char* stage_name(Stage s);
 
 class World {
@@ -187,8 +189,9 @@ class World {
     void move_walls();
     void kick_drift();
     void neighbours();
-    void contacts();
-    void kick();
+    void contacts();           // the forces at the current positions
+    void contacts_and_kick();  // the same, then the second half kick
+    void contact_forces(bool then_kick);
     void observe();
 
     void resize_per_particle();
