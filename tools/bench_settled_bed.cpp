@@ -8,7 +8,7 @@
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
-//                               [--open-tiles] [--system-malloc]
+//                               [--open-tiles] [--system-malloc] [--sizes LIST]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -23,6 +23,9 @@
 // long instead, so the sides of every tile but the outer ones slump (the bed
 // flows, and rebuilds its lists far more often than the settled bed);
 // --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
+// --sizes 1,2x3,8 runs those tilings back to back in each round (--steps for one
+// tile, fewer for more) and prints the cost per particle-step of each against
+// the first's, the median of the rounds.
 // --system-malloc leaves glibc's default, which hands large freed blocks back to
 // the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
@@ -42,6 +45,8 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "analysis/bed_statistics.hpp"
@@ -63,12 +68,20 @@ struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
     int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1, tiles_y = 1;
     bool liggghts = true;
-    int liggghts_ranks = 1;   // > 1: LIGGGHTS under mpirun -np liggghts_ranks
-    bool sinterdem = true;    // false: LIGGGHTS only
-    std::string cpus;         // empty: wherever the system runs it
-    bool keep_memory = true;  // keep_freed_memory(), as the sinterdem binary does
-    bool open_tiles = false;  // one box around all tiles, not one box each
+    int liggghts_ranks = 1;                  // > 1: LIGGGHTS under mpirun -np liggghts_ranks
+    bool sinterdem = true;                   // false: LIGGGHTS only
+    std::string cpus;                        // empty: wherever the system runs it
+    bool keep_memory = true;                 // keep_freed_memory(), as the sinterdem binary does
+    bool open_tiles = false;                 // one box around all tiles, not one box each
+    std::vector<std::pair<int, int>> sizes;  // --sizes: the tilings run in each round
 };
+
+// "N" or "NxM": N x N or N x M tiles.
+std::pair<int, int> parse_tiles(const std::string& t) {
+    const int n = std::max(1, std::atoi(t.c_str()));
+    const auto x = t.find('x');
+    return {n, x == std::string::npos ? n : std::max(1, std::atoi(t.c_str() + x + 1))};
+}
 
 // Pins this process (and the threads and processes it starts) to the CPUs of a
 // comma-separated list; false if the list is not one or the system refuses it.
@@ -277,6 +290,44 @@ bool have_liggghts() {
 
 }  // namespace
 
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size();
+    return m == 0 ? 0.0 : m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+}
+
+// --sizes: each round runs every tiling back to back (the host's speed drifts
+// from minute to minute), the larger ones for fewer steps (--steps is for one
+// tile), and prints each one's cost per particle-step against the first's.
+int run_sizes(Options o, Decomposition* d) {
+    const int steps = o.steps;
+    std::vector<std::vector<double>> cost(o.sizes.size());  // per size, per round
+    try {
+        for (int r = 0; r < o.rounds; ++r) {
+            std::printf("round %d\n", r + 1);
+            std::vector<double> rate;
+            for (const auto& [nx, ny] : o.sizes) {
+                o.tiles = nx;
+                o.tiles_y = ny;
+                o.steps = std::max(20, steps / (nx * ny));
+                rate.push_back(run_sinterdem(o, d).rate);
+            }
+            for (std::size_t k = 0; k < rate.size(); ++k) cost[k].push_back(rate[0] / rate[k]);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_settled_bed: %s\n", e.what());
+        return 1;
+    }
+    for (std::size_t k = 0; k < cost.size(); ++k)
+        std::printf(
+            "tiles %dx%d: cost per particle-step %.2f times the first size's (median of %d "
+            "rounds; %.2f to %.2f)\n",
+            o.sizes[k].first, o.sizes[k].second, median(cost[k]), o.rounds,
+            *std::min_element(cost[k].begin(), cost[k].end()),
+            *std::max_element(cost[k].begin(), cost[k].end()));
+    return 0;
+}
+
 int main(int argc, char** argv) {
     MpiSession mpi(argc, argv);
     const auto decomposition = make_mpi_decomposition();
@@ -296,12 +347,12 @@ int main(int argc, char** argv) {
             o.tessellate = std::atoi(next().c_str());
         else if (a == "--rounds")
             o.rounds = std::atoi(next().c_str());
-        else if (a == "--tiles") {
-            const std::string t = next();  // N or NxM
-            o.tiles = std::max(1, std::atoi(t.c_str()));
-            const auto x = t.find('x');
-            o.tiles_y =
-                x == std::string::npos ? o.tiles : std::max(1, std::atoi(t.c_str() + x + 1));
+        else if (a == "--tiles")
+            std::tie(o.tiles, o.tiles_y) = parse_tiles(next());
+        else if (a == "--sizes") {
+            std::stringstream in(next());
+            std::string item;
+            while (std::getline(in, item, ',')) o.sizes.push_back(parse_tiles(item));
         } else if (a == "--no-liggghts")
             o.liggghts = false;
         else if (a == "--open-tiles")
@@ -330,6 +381,7 @@ int main(int argc, char** argv) {
                      o.cpus.c_str());
         return 2;
     }
+    if (!o.sizes.empty()) return run_sizes(o, d);
     const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
@@ -360,11 +412,10 @@ int main(int argc, char** argv) {
         // than the ratio of the bests.
         std::vector<double> ratio;
         for (std::size_t r = 0; r < ours.size(); ++r) ratio.push_back(ours[r] / theirs[r]);
-        std::sort(ratio.begin(), ratio.end());
-        const std::size_t m = ratio.size();
-        const double median = m % 2 ? ratio[m / 2] : 0.5 * (ratio[m / 2 - 1] + ratio[m / 2]);
         std::printf(", LIGGGHTS %.3g, ratio %.2f; rounds' ratios %.2f to %.2f, median %.2f",
-                    best(theirs), best(ours) / best(theirs), ratio.front(), ratio.back(), median);
+                    best(theirs), best(ours) / best(theirs),
+                    *std::min_element(ratio.begin(), ratio.end()),
+                    *std::max_element(ratio.begin(), ratio.end()), median(ratio));
     }
     std::printf("\n");
     return 0;
