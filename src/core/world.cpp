@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.hpp"
 #include "core/key_index.hpp"
@@ -528,12 +529,14 @@ void World::contact_forces(bool then_kick) {
     pair_torque_.resize(n);
     const std::size_t n_pairs = nbr_.pairs();
     constexpr std::size_t prefetch_pairs = 16;
-    constexpr std::size_t contact_block = 2048;  // particles; see the blocks below
     const std::size_t kick_end = then_kick ? owned_end() : 0;
-    // Past about 100k particles their state no longer fits in the cache, and the
-    // pair check also prefetches the partner's radius, masses and sums: in the
-    // bench's bed of 1.1M spheres that was 10% faster, in its 17k bed 3% slower.
+    // Past about 100k particles their state no longer fits in the cache: the
+    // pair check also prefetches the partner's radius, masses and sums, and each
+    // thread's range is done in blocks of 2048 particles (see below). In the
+    // bench's bed of 1.1M spheres each was 10 to 20% faster; in its 17k bed,
+    // 2 to 3% slower, so a small case keeps one block and a loop without them.
     const bool far = n > 100000;
+    const std::size_t particles_per_block = far ? 2048 : n;
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
@@ -594,7 +597,9 @@ void World::contact_forces(bool then_kick) {
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](std::uint32_t q0, std::uint32_t q1) __attribute__((always_inline)) {
+        auto detect_pairs = [&](auto far_tag, std::uint32_t q0, std::uint32_t q1)
+            __attribute__((always_inline)) {
+            constexpr bool far_prefetch = decltype(far_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
@@ -641,7 +646,7 @@ void World::contact_forces(bool then_kick) {
                         __builtin_prefetch(xyz + ahead);
                         __builtin_prefetch(vel + ahead);
                         __builtin_prefetch(spin + ahead);
-                        if (far) {
+                        if constexpr (far_prefetch) {
                             __builtin_prefetch(radius + b_ahead);
                             __builtin_prefetch(inv_mass + b_ahead);
                             __builtin_prefetch(inv_inertia + b_ahead);
@@ -662,7 +667,7 @@ void World::contact_forces(bool then_kick) {
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
                     // later: a partner beyond the block is often out of cache.
-                    if (far) {
+                    if constexpr (far_prefetch) {
                         __builtin_prefetch(force_sum + partner[q], 1);
                         __builtin_prefetch(torque_sum + partner[q], 1);
                     }
@@ -671,13 +676,21 @@ void World::contact_forces(bool then_kick) {
             }
         };
 
+        // The loop for the case's size, chosen once (a branch in it cost 2%).
+        auto detect = [&](std::uint32_t q0, std::uint32_t q1) {
+            if (far)
+                detect_pairs(std::true_type{}, q0, q1);
+            else
+                detect_pairs(std::false_type{}, q0, q1);
+        };
+
         if (phase == 0) {
             // The crossing pairs of all rows, this thread's share of them (by the balance's
             // shares).
             for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
                  c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
                 const std::size_t a = crossing_[c].particle;
-                detect_pairs(crossing_[c].first, nbr_.row[a + 1]);
+                detect(crossing_[c].first, nbr_.row[a + 1]);
             }
             flush(0);
             return;
@@ -827,15 +840,15 @@ void World::contact_forces(bool then_kick) {
         auto row =
             std::lower_bound(crossing_.begin(), crossing_.end(), r.begin,
                              [](const CrossingRow& c, std::size_t a) { return c.particle < a; });
-        for (std::size_t b0 = r.begin; b0 < r.end; b0 += contact_block) {
-            const std::size_t b1 = std::min(r.end, b0 + contact_block);
+        for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
+            const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             // The block's pairs, in pair order, in stretches between the rows with
             // crossing pairs (at a row's end; none on one thread): such a row's own
             // pairs are added first, then its crossing ones.
             std::uint32_t from = nbr_.row[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
                 const std::size_t a = row->particle;
-                detect_pairs(from, row->first);
+                detect(from, row->first);
                 flush(0);
                 for (std::uint32_t q = row->first; q < nbr_.row[a + 1]; ++q) {
                     if (!pair_touching_[q]) continue;
@@ -844,7 +857,7 @@ void World::contact_forces(bool then_kick) {
                 }
                 from = nbr_.row[a + 1];
             }
-            detect_pairs(from, nbr_.row[b1]);
+            detect(from, nbr_.row[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             sum_forces(b0, b1);
