@@ -58,7 +58,13 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     std::vector<std::uint32_t> in_cell(n);
     for (std::size_t k = 0; k < n; ++k) key[k] = CellGrid::key_of(grid.cell_of(p.x[k]));
     std::iota(in_cell.begin(), in_cell.end(), 0u);
-    if (!std::is_sorted(key.begin(), key.end())) {
+    // In cell order (as World::rebuild leaves them, without ghosts) a cell with
+    // a lower key holds only particles before any of a cell with a higher one,
+    // so a particle's partners after it lie in its own cell and the neighbours
+    // with higher keys: the others are not looked up (half the lookups and
+    // half the distances of a rebuild).
+    const bool in_cell_order = std::is_sorted(key.begin(), key.end());
+    if (!in_cell_order) {
         std::stable_sort(in_cell.begin(), in_cell.end(),
                          [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
         std::vector<std::uint64_t> sorted(n);
@@ -88,6 +94,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             if (c != around_of) {
                 around_of = c;
                 n_around = 0;
+                const std::uint64_t own_key = CellGrid::key_of(c);
                 for (int dz = -1; dz <= 1; ++dz)
                     for (int dy = -1; dy <= 1; ++dy)
                         for (int dx = -1; dx <= 1; ++dx) {
@@ -95,7 +102,9 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                             if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
                                 nc[1] >= grid.ny || nc[2] >= grid.nz)
                                 continue;
-                            const auto run = cells.find(CellGrid::key_of(nc));
+                            const std::uint64_t k = CellGrid::key_of(nc);
+                            if (in_cell_order && k < own_key) continue;
+                            const auto run = cells.find(k);
                             if (run.begin < run.end) around[n_around++] = run;
                         }
             }
