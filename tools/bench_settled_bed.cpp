@@ -25,7 +25,8 @@
 // --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
 // --sizes 1,2x3,8 runs those tilings back to back in each round (--steps for one
 // tile, fewer for more) and prints the cost per particle-step of each against
-// the first's, the median of the rounds.
+// the first's, the median of the rounds (the peak memory is then not printed:
+// run one size alone with --tiles for it).
 // --system-malloc leaves glibc's default, which hands large freed blocks back to
 // the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
@@ -216,9 +217,11 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         static_cast<unsigned long long>(w.rebuilds() - rebuilds_before));
     std::printf("    pairs listed %zu (rank 0), touching %.0f, wall contacts %zu\n", pairs_listed,
                 b.coordination * n / 2, b.wall_contacts);
-    std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
-                double(memory_kb("VmHWM:")) / 1024,
-                1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.owned_count()));
+    // The process's peak: after another world (--sizes), it is that one's.
+    if (o.sizes.empty())
+        std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
+                    double(memory_kb("VmHWM:")) / 1024,
+                    1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.owned_count()));
     std::printf("    stages of the timed steps (s):");
     for (std::size_t k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
