@@ -500,6 +500,61 @@ void World::compact_wall_slots(const std::vector<std::uint32_t>& candidates) {
     wall_history_.swap(history);
 }
 
+// Matches particle a's touches with its wall history slots: the same feature
+// keeps its slot; a new feature of the same wall whose normal is close to a lost
+// one takes over its history (a sphere rolling from one triangle to the next
+// keeps its tangential spring); the rest start at zero in an empty slot. Slots
+// no touch kept are emptied. Every slot used takes its touch's normal.
+void World::match_wall_slots(std::size_t a, const std::vector<WallTouch>& touches,
+                             const std::vector<int>& touch_wall, std::size_t hw,
+                             std::array<int, max_touches>& slot_of) {
+    const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
+    std::uint64_t* keys = &wall_key_[entry * wall_slots];
+    Vec3* slot_normal = &wall_normal_[entry * wall_slots];
+    double* hist = wall_history_.data() + entry * wall_slots * hw;
+    std::array<bool, wall_slots> used{};
+    if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
+    auto key_of = [&](std::size_t k) {
+        return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
+    };
+    for (std::size_t k = 0; k < touches.size(); ++k) {
+        slot_of[k] = -1;
+        for (int s = 0; s < wall_slots; ++s)
+            if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
+                slot_of[k] = s;
+                used[static_cast<std::size_t>(s)] = true;
+                break;
+            }
+    }
+    for (std::size_t k = 0; k < touches.size(); ++k) {
+        if (slot_of[k] >= 0) continue;
+        for (int s = 0; s < wall_slots; ++s)
+            if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
+                (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
+                slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+                slot_of[k] = s;
+                used[static_cast<std::size_t>(s)] = true;
+                keys[s] = key_of(k);
+                break;
+            }
+    }
+    for (int s = 0; s < wall_slots; ++s)
+        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
+            keys[s] = empty_slot;
+            std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+        }
+    for (std::size_t k = 0; k < touches.size(); ++k) {
+        if (slot_of[k] < 0) {
+            int s = 0;
+            while (s < wall_slots && keys[s] != empty_slot) ++s;
+            if (s == wall_slots) too_many_touches(a, touches.size());
+            keys[s] = key_of(k);
+            slot_of[k] = s;
+        }
+        slot_normal[slot_of[k]] = touches[k].normal;
+    }
+}
+
 void World::contacts() {
     contact_forces(false);
 }
@@ -735,56 +790,11 @@ void World::contact_forces(bool then_kick) {
                     touch_wall.resize(touches.size(), static_cast<int>(w));
                     k = e;
                 }
-                // Match touches with the particle's wall history slots: the same
-                // feature keeps its slot; a new feature of the same wall whose normal is
-                // close to a lost one takes over its history (a sphere rolling from one
-                // triangle to the next keeps its tangential spring); the rest start at zero.
-                const std::size_t entry = wall_entry_[a];  // set at the rebuild: a has candidates
-                std::uint64_t* keys = &wall_key_[entry * wall_slots];
-                Vec3* slot_normal = &wall_normal_[entry * wall_slots];
-                double* hist = wall_history_.data() + entry * wall_slots * hw;
-                std::array<int, 64> slot_of;  // set below for every touch
-                std::array<bool, wall_slots> used{};
-                if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
-                auto key_of = [&](std::size_t k) {
-                    return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
-                };
-                for (std::size_t k = 0; k < touches.size(); ++k) {
-                    slot_of[k] = -1;
-                    for (int s = 0; s < wall_slots; ++s)
-                        if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
-                            slot_of[k] = s;
-                            used[static_cast<std::size_t>(s)] = true;
-                            break;
-                        }
-                }
-                for (std::size_t k = 0; k < touches.size(); ++k) {
-                    if (slot_of[k] >= 0) continue;
-                    for (int s = 0; s < wall_slots; ++s)
-                        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
-                            (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
-                            slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
-                            slot_of[k] = s;
-                            used[static_cast<std::size_t>(s)] = true;
-                            keys[s] = key_of(k);
-                            break;
-                        }
-                }
-                for (int s = 0; s < wall_slots; ++s)
-                    if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
-                        keys[s] = empty_slot;
-                        std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
-                    }
+                std::array<int, max_touches> slot_of;  // set for every touch
+                match_wall_slots(a, touches, touch_wall, hw, slot_of);
+                double* hist = wall_history_.data() + std::size_t{wall_entry_[a]} * wall_slots * hw;
                 wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
                 for (std::size_t k = 0; k < touches.size(); ++k) {
-                    if (slot_of[k] < 0) {
-                        int s = 0;
-                        while (s < wall_slots && keys[s] != empty_slot) ++s;
-                        if (s == wall_slots) too_many_touches(a, touches.size());
-                        keys[s] = key_of(k);
-                        slot_of[k] = s;
-                    }
-                    slot_normal[slot_of[k]] = touches[k].normal;
                     const WallTouch& tw = touches[k];
                     const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
                     const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
@@ -811,11 +821,11 @@ void World::contact_forces(bool then_kick) {
                     if (bt.full()) flush(bi);
                 }
             }
+            wall_first[b1 - b0] = static_cast<std::uint32_t>(wall_results.size());
         };
         // The forces and torques of the particles [b0, b1), once their pairs and
         // wall contacts are all flushed.
         auto sum_forces = [&](std::size_t b0, std::size_t b1) {
-            wall_first[b1 - b0] = static_cast<std::uint32_t>(wall_results.size());
             for (std::size_t a = b0; a < b1; ++a) {
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
                 for (std::uint32_t k = wall_first[a - b0]; k < wall_first[a - b0 + 1]; ++k) {

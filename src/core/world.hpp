@@ -202,6 +202,11 @@ class World {
     void throw_if_blown_up() const;  // names the first particle that is not finite
     void check_health() const;       // throws SimulationError (see max_overlap)
     [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
+    static constexpr std::size_t max_touches = 64;  // wall touches of one particle at once
+    // Gives each of particle a's wall touches a history slot (see world.cpp).
+    void match_wall_slots(std::size_t a, const std::vector<WallTouch>& touches,
+                          const std::vector<int>& touch_wall, std::size_t hw,
+                          std::array<int, max_touches>& slot_of);
     int history_stride() const;
 
     std::vector<WallEntry> walls_;
