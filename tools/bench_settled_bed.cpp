@@ -304,23 +304,20 @@ double median(std::vector<double> v) {
 // tile), and prints each one's cost per particle-step against the first's.
 int run_sizes(Options o, Decomposition* d) {
     const int steps = o.steps;
+    const bool root = !d || d->rank() == 0;
     std::vector<std::vector<double>> cost(o.sizes.size());  // per size, per round
-    try {
-        for (int r = 0; r < o.rounds; ++r) {
-            std::printf("round %d\n", r + 1);
-            std::vector<double> rate;
-            for (const auto& [nx, ny] : o.sizes) {
-                o.tiles = nx;
-                o.tiles_y = ny;
-                o.steps = std::max(20, steps / (nx * ny));
-                rate.push_back(run_sinterdem(o, d).rate);
-            }
-            for (std::size_t k = 0; k < rate.size(); ++k) cost[k].push_back(rate[0] / rate[k]);
+    for (int r = 0; r < o.rounds; ++r) {
+        if (root) std::printf("round %d\n", r + 1);
+        std::vector<double> rate;
+        for (const auto& [nx, ny] : o.sizes) {
+            o.tiles = nx;
+            o.tiles_y = ny;
+            o.steps = std::max(20, steps / (nx * ny));
+            rate.push_back(run_sinterdem(o, d).rate);
         }
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "bench_settled_bed: %s\n", e.what());
-        return 1;
+        for (std::size_t k = 0; k < rate.size(); ++k) cost[k].push_back(rate[0] / rate[k]);
     }
+    if (!root) return 0;
     for (std::size_t k = 0; k < cost.size(); ++k)
         std::printf(
             "tiles %dx%d: cost per particle-step %.2f times the first size's (median of %d "
@@ -384,10 +381,10 @@ int main(int argc, char** argv) {
                      o.cpus.c_str());
         return 2;
     }
-    if (!o.sizes.empty()) return run_sizes(o, d);
     const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
+        if (!o.sizes.empty()) return run_sizes(o, d);
         for (int r = 0; r < o.rounds; ++r) {
             if (root) std::printf("round %d\n", r + 1);
             if (o.sinterdem) ours.push_back(run_sinterdem(o, d).rate);
