@@ -616,9 +616,28 @@ void World::contact_forces(bool then_kick) {
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
         auto& wall_first = sc.wall_first;
 
+        // The rows whose own pairs are all in flushed batches or in the pair batch,
+        // and whose crossing pairs (evaluated in phase 0) are yet to be added: each
+        // such particle has all its other pair terms once the batch is flushed, and
+        // no later pair in it involves the particle (see below).
+        auto& rows_due = sc.rows_due;
+        auto add_crossing_due = [&] {
+            for (const CrossingRow& due : rows_due) {
+                const std::size_t a = due.particle;
+                for (std::uint32_t q = due.first; q < nbr_.row[a + 1]; ++q) {
+                    if (!pair_touching_[q]) continue;
+                    pair_force_[a] += pair_result_[q].force;
+                    pair_torque_[a] += pair_result_[q].torque_i;
+                }
+            }
+            rows_due.clear();
+        };
         auto flush = [&](std::size_t k) {
             ContactBatch& b = batches[k];
-            if (b.size == 0) return;
+            if (b.size == 0) {
+                if (k == 0) add_crossing_due();
+                return;
+            }
             if (k == 0) complete_pair_kinematics(b);
             b.load_history();
             b.clear_results();
@@ -635,6 +654,7 @@ void World::contact_forces(bool then_kick) {
                     pair_force_[j] -= f;
                     pair_torque_[j] += b.torque_j.at(c);
                 }
+                add_crossing_due();
             } else {
                 for (int c = 0; c < b.size; ++c) {
                     PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
@@ -854,18 +874,17 @@ void World::contact_forces(bool then_kick) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             // The block's pairs, in pair order, in stretches between the rows with
             // crossing pairs (at a row's end; none on one thread): such a row's own
-            // pairs are added first, then its crossing ones.
+            // pairs are added first, then, after the flush of the batch that holds
+            // the last of them, its crossing ones. A pair after the row in that batch
+            // cannot involve its particle a: it lies in the row of some b > a, and
+            // its partner comes after b. (A flush per such row, which the crossing
+            // terms once waited for, left most batches a fraction full: in the
+            // settled bed on two threads, a thousand flushes more per step.)
             std::uint32_t from = nbr_.row[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
-                const std::size_t a = row->particle;
                 detect(from, row->first);
-                flush(0);
-                for (std::uint32_t q = row->first; q < nbr_.row[a + 1]; ++q) {
-                    if (!pair_touching_[q]) continue;
-                    pair_force_[a] += pair_result_[q].force;
-                    pair_torque_[a] += pair_result_[q].torque_i;
-                }
-                from = nbr_.row[a + 1];
+                rows_due.push_back(*row);
+                from = nbr_.row[row->particle + 1];
             }
             detect(from, nbr_.row[b1]);
             wall_contacts(b0, b1);

@@ -219,12 +219,16 @@ class World {
     // Aligned to a cache line: the threads write their vectors' ends (a wall
     // touch, a result) all through the stage, and a line shared by two threads'
     // scratch would move between their cores at each write (false sharing).
+    struct CrossingRow {
+        std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
+    };
     struct alignas(64) ContactScratch {
         std::vector<ContactBatch> batches;
         std::vector<WallTouch> touches;
         std::vector<int> touch_wall;
         std::vector<PairResult> wall_results;
         std::vector<std::uint32_t> wall_first;
+        std::vector<CrossingRow> rows_due;  // rows whose crossing terms wait for a flush
         std::size_t pair_contacts = 0, wall_contacts = 0;  // counted in this stage
         WallOverlap deepest;
     };
@@ -244,9 +248,6 @@ class World {
     std::uint64_t split_rebuild_ = ~std::uint64_t{0};
     bool split_stale_ = false;
     ThreadBalance balance_;
-    struct CrossingRow {
-        std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
-    };
     std::vector<CrossingRow> crossing_;
     std::vector<std::size_t> crossing_split_;     // thread t evaluates [split[t], split[t + 1])
     std::vector<PairResult> pair_result_;         // written for touching pairs only (threads > 1)
