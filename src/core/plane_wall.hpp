@@ -16,6 +16,7 @@ class PlaneWall : public Wall {
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
     Vec3 velocity_at(const Vec3&) const override { return surface_velocity_; }
+    bool still() const override { return surface_velocity_ == Vec3::Zero(); }
     double distance(const Vec3& x) const { return (x - point_).dot(normal_); }
 
   private:

@@ -35,6 +35,9 @@ class Wall {
                          std::vector<WallTouch>& out) const = 0;
     // Velocity of the wall's surface at a point on it.
     virtual Vec3 velocity_at(const Vec3& /*point*/) const { return Vec3::Zero(); }
+    // True when velocity_at is zero everywhere now: the contact stage then does
+    // not ask for it at each contact (a call per contact, for most walls a zero).
+    virtual bool still() const { return false; }
     // Advances the wall's motion to time t (after a step of dt).
     virtual void advance(double /*t*/, double /*dt*/) {}
     // The largest distance any point of the wall moved since the last call of

@@ -36,6 +36,7 @@ class MeshWall : public Wall {
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
     Vec3 velocity_at(const Vec3& point) const override { return motion_.velocity_at(point, time_); }
+    bool still() const override { return motion_.still(time_); }
     void advance(double t, double dt) override;
     double moved_since_rebuild() const override;
     void mark_rebuilt() override { pose_at_rebuild_ = pose_; }

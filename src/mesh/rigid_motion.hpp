@@ -37,6 +37,11 @@ class RigidMotion {
     void advance(Pose& pose, double t, double dt);
     // Velocity of the mesh's surface at a world point, conveyor included.
     Vec3 velocity_at(const Vec3& p, double t) const;
+    // Whether that velocity is zero at every point at time t.
+    bool still(double t) const {
+        return !moving(t) || (spec_.angular_velocity == Vec3::Zero() &&
+                              spec_.conveyor + spec_.velocity == Vec3::Zero());
+    }
     const RigidMotionSpec& spec() const { return spec_; }
 
     // What a checkpoint keeps.

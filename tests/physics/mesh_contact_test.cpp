@@ -237,6 +237,17 @@ TEST(moving_mesh, motion_runs_from_start_to_stop_only) {
     // The 20 steps ending at 0.11 .. 0.30 (t in [start, stop)) move it by 1 m/s x 0.01 s.
     EXPECT_NEAR(pose.translation.x(), 0.20, 1e-12);
     EXPECT_EQ(motion.velocity_at(Vec3::Zero(), 0.4), Vec3::Zero());
+    // still(): the contact stage skips velocity_at for a wall that says so.
+    EXPECT_TRUE(motion.still(0.1));
+    EXPECT_FALSE(motion.still(0.2));
+    EXPECT_TRUE(motion.still(0.4));
+    RigidMotionSpec belt;
+    belt.conveyor = Vec3(0, 0.1, 0);
+    EXPECT_FALSE(RigidMotion(belt).still(0.0));
+    RigidMotionSpec turn;
+    turn.angular_velocity = Vec3(0, 0, 1);
+    EXPECT_FALSE(RigidMotion(turn).still(0.0));
+    EXPECT_TRUE(RigidMotion().still(0.0));
 }
 
 TEST(moving_mesh, starts_on_an_event_and_carries_the_particle) {
