@@ -172,7 +172,6 @@ void World::resize_per_particle() {
     const std::size_t n = particles.size();
     wall_entry_.resize(n, no_wall_entry);
     wall_force_.resize(n, Vec3::Zero());
-    wall_torque_.resize(n, Vec3::Zero());
 }
 
 void World::timed(Stage s, void (World::*stage)()) {
@@ -393,7 +392,6 @@ void World::remove_particles(const std::vector<char>& flag) {
     particles.remove(flag);
     remove_blocks(wall_entry_, 1, flag);  // the pool is compacted at the next rebuild
     remove_blocks(wall_force_, 1, flag);
-    remove_blocks(wall_torque_, 1, flag);
     forces_valid_ = false;
 }
 
@@ -859,7 +857,6 @@ void World::contact_forces(bool then_kick) {
                     tq += wall_results[k].torque_i;
                 }
                 wall_force_[a] = f;
-                wall_torque_[a] = tq;
                 // Gravity, the walls, and the pairs: every pair term of a particle
                 // in this range was added by this thread (see above), so the sum
                 // is complete here, without another pass of the team.
@@ -1160,7 +1157,6 @@ void World::load_state(const std::string& bytes, const std::string& what) {
     std::iota(wall_entry_.begin(), wall_entry_.end(), 0u);  // one entry each until the rebuild
     for (std::size_t k = 0; k < walls_.size(); ++k) walls_[k].wall->load_state(s.walls[k]);
     wall_force_.assign(n, Vec3::Zero());
-    wall_torque_.assign(n, Vec3::Zero());
     ghosts_ = 0;
     ghost_begin_ = 0;
     // Every rank loaded the whole state: each keeps its own particles.

@@ -270,7 +270,7 @@ class World {
     std::vector<std::uint64_t> wall_key_;
     std::vector<Vec3> wall_normal_;  // normal of each slot's contact at the last step
     std::vector<double> wall_history_;
-    std::vector<Vec3> wall_force_, wall_torque_;
+    std::vector<Vec3> wall_force_;  // on each particle from the walls, in the last contact stage
 
     std::size_t ghost_begin_ = 0, ghosts_ = 0;  // ghosts are [ghost_begin_, +ghosts_)
     std::size_t owned_end() const { return ghosts_ == 0 ? particles.size() : ghost_begin_; }

@@ -69,7 +69,6 @@ void World::append_particles(const std::string& bytes, bool as_ghosts, const std
     if (as_ghosts && ghosts_ == 0) ghost_begin_ = p.size();
     p.append(in);
     wall_force_.resize(p.size(), Vec3::Zero());
-    wall_torque_.resize(p.size(), Vec3::Zero());
     if (r.pod<std::uint8_t>() != 0) {
         const auto key = r.vec<std::uint64_t>();
         const auto normal = r.vec<Vec3>();
