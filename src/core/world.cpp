@@ -623,6 +623,7 @@ void World::contact_forces(bool then_kick) {
         // such particle has all its other pair terms once the batch is flushed, and
         // no later pair in it involves the particle (see below).
         auto& rows_due = sc.rows_due;
+        rows_due.clear();  // (left over only if a stage before threw)
         auto add_crossing_due = [&] {
             for (const CrossingRow& due : rows_due) {
                 const std::size_t a = due.particle;

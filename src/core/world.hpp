@@ -217,12 +217,12 @@ class World {
     struct PairResult {
         Vec3 force, torque_i, torque_j;
     };
-    // Aligned to a cache line: the threads write their vectors' ends (a wall
-    // touch, a result) all through the stage, and a line shared by two threads'
-    // scratch would move between their cores at each write (false sharing).
     struct CrossingRow {
         std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
     };
+    // Aligned to a cache line: the threads write their vectors' ends (a wall
+    // touch, a result) all through the stage, and a line shared by two threads'
+    // scratch would move between their cores at each write (false sharing).
     struct alignas(64) ContactScratch {
         std::vector<ContactBatch> batches;
         std::vector<WallTouch> touches;
