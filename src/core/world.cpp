@@ -600,9 +600,7 @@ void World::contact_forces(bool then_kick) {
     // are the end of the row (a row is sorted by j), after the rest of the row.
     const std::vector<std::size_t>& bounds = contact_ranges(nt);
     // Which walls stand still in this step (the same for every contact).
-    wall_still_.resize(walls_.size());
-    for (std::size_t w = 0; w < walls_.size(); ++w) wall_still_[w] = walls_[w].wall->still();
-    const std::vector<char>& still = wall_still_;
+    for (auto& w : walls_) w.still = w.wall->still();
     guarded_phases(bounds, nt > 1, [&](int phase, Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
@@ -828,10 +826,8 @@ void World::contact_forces(bool then_kick) {
                     if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
                         d = {tw.overlap / ra, a, touch_wall[k]};
                     const double arm_i = ra - tw.overlap;
-                    const Vec3 v_rel = still[static_cast<std::size_t>(touch_wall[k])]
-                                           ? Vec3(va - arm_i * wa.cross(tw.normal))
-                                           : Vec3(va - arm_i * wa.cross(tw.normal) -
-                                                  we.wall->velocity_at(tw.point));
+                    Vec3 v_rel = va - arm_i * wa.cross(tw.normal);
+                    if (!we.still) v_rel -= we.wall->velocity_at(tw.point);
                     const double vn = v_rel.dot(tw.normal);
                     bt.normal.set(c, tw.normal);
                     bt.overlap[c] = tw.overlap;

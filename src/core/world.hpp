@@ -167,6 +167,7 @@ class World {
         std::unique_ptr<Wall> wall;
         std::shared_ptr<const ContactModel> model;
         int model_index;
+        bool still = false;  // Wall::still(), asked once per contact stage
     };
     struct State;
     struct SavedHistory {
@@ -210,7 +211,6 @@ class World {
     int history_stride() const;
 
     std::vector<WallEntry> walls_;
-    std::vector<char> wall_still_;  // per wall, in the current contact stage (Wall::still)
     std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law
     NeighbourList nbr_;
     std::vector<double> pair_history_;
