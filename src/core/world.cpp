@@ -295,7 +295,14 @@ void World::kick_drift() {
     const bool known = x_at_rebuild_.size() >= n;
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
+    // Each thread takes the range it had in the contact stage, whose forces and
+    // velocities it wrote last (in its cache, not the other core's).
+    const bool same = nt > 1 && split_.size() == static_cast<std::size_t>(nt) + 1 &&
+                      split_.back() == particles.size();
     for_each_range(n, nt, [&](Range r, int t) {
+        if (same)
+            r = {std::min(n, split_[static_cast<std::size_t>(t)]),
+                 std::min(n, split_[static_cast<std::size_t>(t) + 1])};
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] = drift(p, r.begin, r.end, dt, reference);
     });
@@ -578,8 +585,6 @@ void World::contact_forces(bool then_kick) {
     // Pair results are kept only on several threads (for the pairs that cross
     // into another thread's range); rebuild() frees them.
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
-    pair_force_.resize(n);
-    pair_torque_.resize(n);
     const std::size_t n_pairs = nbr_.pairs();
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
@@ -627,8 +632,8 @@ void World::contact_forces(bool then_kick) {
                 const std::size_t a = due.particle;
                 for (std::uint32_t q = due.first; q < nbr_.row[a + 1]; ++q) {
                     if (!pair_touching_[q]) continue;
-                    pair_force_[a] += pair_result_[q].force;
-                    pair_torque_[a] += pair_result_[q].torque_i;
+                    p.force[a] += pair_result_[q].force;
+                    p.torque[a] += pair_result_[q].torque_i;
                 }
             }
             rows_due.clear();
@@ -650,10 +655,10 @@ void World::contact_forces(bool then_kick) {
                     const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
                     const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
                     const Vec3 f = b.force.at(c);
-                    pair_force_[i] += f;
-                    pair_torque_[i] += b.torque_i.at(c);
-                    pair_force_[j] -= f;
-                    pair_torque_[j] += b.torque_j.at(c);
+                    p.force[i] += f;
+                    p.torque[i] += b.torque_i.at(c);
+                    p.force[j] -= f;
+                    p.torque[j] += b.torque_j.at(c);
                 }
                 add_crossing_due();
             } else {
@@ -695,8 +700,8 @@ void World::contact_forces(bool then_kick) {
             const double* const inv_inertia = p.inv_inertia.data();
             double* const history = pair_history_.data();
             std::uint8_t* const was_touching = pair_touching_.data();
-            const Vec3* const force_sum = pair_force_.data();
-            const Vec3* const torque_sum = pair_torque_.data();
+            const Vec3* const force_sum = p.force.data();
+            const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
             for (std::uint32_t from = q0; from < q1; from += chunk) {
                 const std::uint32_t to = std::min(q1, from + chunk);
@@ -782,8 +787,11 @@ void World::contact_forces(bool then_kick) {
                 f -= pair_result_[q].force;
                 tq += pair_result_[q].torque_j;
             }
-            pair_force_[a] = f;
-            pair_torque_[a] = tq;
+            // The pair terms are summed in the particle's force and torque
+            // themselves, which sum_forces() then completes (a separate array of
+            // pair sums was 48 bytes more per particle to carry through the cache).
+            p.force[a] = f;
+            p.torque[a] = tq;
         }
         // The wall contacts of the particles [b0, b1), into their batches; their
         // results are kept in wall_results, one run per particle from wall_first.
@@ -857,8 +865,8 @@ void World::contact_forces(bool then_kick) {
                 // Gravity, the walls, and the pairs: every pair term of a particle
                 // in this range was added by this thread (see above), so the sum
                 // is complete here, without another pass of the team.
-                p.force[a] = gravity / p.inv_mass[a] + f + pair_force_[a];
-                p.torque[a] = tq + pair_torque_[a];
+                p.force[a] = gravity / p.inv_mass[a] + f + p.force[a];
+                p.torque[a] = tq + p.torque[a];
             }
         };
         // The range in blocks of particles, each done whole while its particles

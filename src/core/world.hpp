@@ -250,10 +250,9 @@ class World {
     bool split_stale_ = false;
     ThreadBalance balance_;
     std::vector<CrossingRow> crossing_;
-    std::vector<std::size_t> crossing_split_;     // thread t evaluates [split[t], split[t + 1])
-    std::vector<PairResult> pair_result_;         // written for touching pairs only (threads > 1)
-    std::vector<Vec3> pair_force_, pair_torque_;  // sum over each particle's pairs
-    std::vector<std::uint8_t> pair_touching_;     // 1 while the pair touches (or has history)
+    std::vector<std::size_t> crossing_split_;  // thread t evaluates [split[t], split[t + 1])
+    std::vector<PairResult> pair_result_;      // written for touching pairs only (threads > 1)
+    std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     std::vector<SavedHistory> saved_;
     std::vector<double> saved_values_;
     bool history_saved_ = false;
