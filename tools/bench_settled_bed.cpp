@@ -8,7 +8,7 @@
 //   build/src/bench_settled_bed [--bench DIR] [--steps N] [--threads T]
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
-//                               [--open-tiles] [--system-malloc] [--sizes LIST]
+//                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -27,6 +27,15 @@
 // tile, fewer for more) and prints the cost per particle-step of each against
 // the first's, the median of the rounds (the peak memory is then not printed:
 // run one size alone with --tiles for it).
+// --scaling (with --threads T, T > 1) measures the threads against what the host
+// allows: each round runs, as child processes of this one, the bed on one thread
+// on each CPU of --cpus (default 0 to T-1) in turn, on T threads over those
+// CPUs, and T one-thread copies at once, one per CPU, and prints the speedup of
+// the T threads over the mean one-thread rate and their rate against the
+// copies' sum. Copies share no
+// data, so their sum is the most that T cores of this host give the bed at
+// that moment (on a shared virtual machine it moved between 1.5 and 2 times one
+// copy's rate within an hour).
 // --system-malloc leaves glibc's default, which hands large freed blocks back to
 // the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
@@ -75,6 +84,7 @@ struct Options {
     bool keep_memory = true;                 // keep_freed_memory(), as the sinterdem binary does
     bool open_tiles = false;                 // one box around all tiles, not one box each
     std::vector<std::pair<int, int>> sizes;  // --sizes: the tilings run in each round
+    bool scaling = false;                    // --scaling: threads against copies
 };
 
 // "N" or "NxM": N x N or N x M tiles.
@@ -299,6 +309,85 @@ double median(std::vector<double> v) {
     return m == 0 ? 0.0 : m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
 }
 
+// A child process: this bench with `args`; returns its sinterdem rate. The
+// children start at once and run side by side until each is read.
+struct Child {
+    FILE* out;
+    std::string command;
+};
+Child start_child(const Options& o, const std::string& self, const std::string& args) {
+    const std::string cmd = "'" + self + "' --bench '" + o.bench + "' --steps " +
+                            std::to_string(o.steps) + " --rounds 1 --no-liggghts " + args;
+    FILE* f = popen(cmd.c_str(), "r");
+    if (!f) throw std::runtime_error("cannot start " + cmd);
+    return {f, cmd};
+}
+double child_rate(const Child& c) {
+    std::array<char, 512> line;
+    double rate = 0;
+    while (std::fgets(line.data(), line.size(), c.out))
+        if (const char* at = std::strstr(line.data(), "  sinterdem:"))
+            if (const char* eq = std::strrchr(at, '=')) rate = std::atof(eq + 1);
+    if (pclose(c.out) != 0 || !(rate > 0))
+        throw std::runtime_error("no rate from the child run: " + c.command);
+    return rate;
+}
+
+// --scaling: threads against one thread and against as many one-thread copies.
+int run_scaling(const Options& o, const std::string& self) {
+    if (o.threads < 2) throw std::runtime_error("--scaling needs --threads 2 or more");
+    std::vector<std::string> cpus;
+    if (o.cpus.empty())
+        for (int c = 0; c < o.threads; ++c) cpus.push_back(std::to_string(c));
+    else {
+        std::stringstream in(o.cpus);
+        for (std::string c; std::getline(in, c, ',');) cpus.push_back(c);
+    }
+    if (cpus.size() != static_cast<std::size_t>(o.threads))
+        throw std::runtime_error("--scaling: --cpus must list as many CPUs as --threads");
+    const std::string all = o.cpus.empty() ? "" : " --cpus " + o.cpus;
+    std::vector<double> speedup, of_copies;
+    for (int r = 0; r < o.rounds; ++r) {
+        // One thread on each CPU in turn: the cores of a virtual machine need not
+        // run at one speed, so "one thread" is their mean (the fastest is shown too).
+        double one = 0, fastest = 0;
+        for (const auto& c : cpus) {
+            const double rate = child_rate(start_child(o, self, "--threads 1 --cpus " + c));
+            one += rate / static_cast<double>(cpus.size());
+            fastest = std::max(fastest, rate);
+        }
+        const double team =
+            child_rate(start_child(o, self, "--threads " + std::to_string(o.threads) + all));
+        std::vector<Child> copies;
+        for (const auto& c : cpus)
+            copies.push_back(start_child(o, self, "--threads 1 --cpus " + c));
+        double sum = 0;
+        std::string each;
+        for (const auto& c : copies) {
+            const double rate = child_rate(c);
+            sum += rate;
+            each += (each.empty() ? "" : " + ") + std::to_string(rate / 1e6).substr(0, 5) + "e6";
+        }
+        speedup.push_back(team / one);
+        of_copies.push_back(team / sum);
+        std::printf(
+            "round %d: 1 thread %.3g (mean over the CPUs; the fastest %.3g), %d threads %.3g (%.2f "
+            "times the mean, %.2f times the fastest), %d one-thread copies at once %s = %.3g (%.2f "
+            "times the mean); the threads give %.2f of the copies' sum\n",
+            r + 1, one, fastest, o.threads, team, team / one, team / fastest, o.threads,
+            each.c_str(), sum, sum / one, team / sum);
+        std::fflush(stdout);
+    }
+    std::printf(
+        "median of %d rounds: %d threads %.2f times one thread's mean rate (%.2f to %.2f), "
+        "%.2f of the copies' sum (%.2f to %.2f)\n",
+        o.rounds, o.threads, median(speedup), *std::min_element(speedup.begin(), speedup.end()),
+        *std::max_element(speedup.begin(), speedup.end()), median(of_copies),
+        *std::min_element(of_copies.begin(), of_copies.end()),
+        *std::max_element(of_copies.begin(), of_copies.end()));
+    return 0;
+}
+
 // --sizes: each round runs every tiling back to back (the host's speed drifts
 // from minute to minute), the larger ones for fewer steps (--steps is for one
 // tile), and prints each one's cost per particle-step against the first's.
@@ -365,6 +454,8 @@ int main(int argc, char** argv) {
             o.liggghts_ranks = std::max(1, std::atoi(next().c_str()));
         else if (a == "--cpus")
             o.cpus = next();
+        else if (a == "--scaling")
+            o.scaling = true;
         else {
             std::fprintf(stderr, "bench_settled_bed: unknown option %s\n", a.c_str());
             return 2;
@@ -385,6 +476,11 @@ int main(int argc, char** argv) {
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
         if (!o.sizes.empty()) return run_sizes(o, d);
+        if (o.scaling) {
+            std::error_code ec;
+            const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+            return run_scaling(o, ec ? std::string(argv[0]) : self.string());
+        }
         for (int r = 0; r < o.rounds; ++r) {
             if (root) std::printf("round %d\n", r + 1);
             if (o.sinterdem) ours.push_back(run_sinterdem(o, d).rate);
