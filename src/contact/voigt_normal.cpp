@@ -36,16 +36,12 @@ class VoigtNormal : public Effect {
     }
 
     void apply(ContactBatch& batch, const EffectContext&) const override {
-        ContactBatch& b = batch;
-        for (int k = 0; k < b.size; ++k) {
-            const double eta = eta_ + eta_per_sqrt_mk_ * std::sqrt(b.m_eff[k] * k_);
-            const double fn = k_ * b.overlap[k] + eta * b.overlap_rate[k];
-            b.fn_repulsive[k] = fn;
-            b.kn[k] = k_;
-            b.force.x[k] += fn * b.normal.x[k];
-            b.force.y[k] += fn * b.normal.y[k];
-            b.force.z[k] += fn * b.normal.z[k];
-        }
+        // With the damping given, eta_n is eta_ for every contact: the loop takes
+        // no square root (eta_ + 0 * sqrt(m* K_n) is eta_, bit for bit).
+        if (eta_per_sqrt_mk_ == 0)
+            run<false>(batch);
+        else
+            run<true>(batch);
     }
 
     std::optional<double> normal_stiffness() const override { return k_; }
@@ -57,6 +53,20 @@ class VoigtNormal : public Effect {
     }
 
   private:
+    template <bool from_restitution>
+    void run(ContactBatch& b) const {
+        for (int k = 0; k < b.size; ++k) {
+            double eta = eta_;
+            if constexpr (from_restitution) eta += eta_per_sqrt_mk_ * std::sqrt(b.m_eff[k] * k_);
+            const double fn = k_ * b.overlap[k] + eta * b.overlap_rate[k];
+            b.fn_repulsive[k] = fn;
+            b.kn[k] = k_;
+            b.force.x[k] += fn * b.normal.x[k];
+            b.force.y[k] += fn * b.normal.y[k];
+            b.force.z[k] += fn * b.normal.z[k];
+        }
+    }
+
     double k_;
     double eta_ = 0;              // given damping
     double eta_per_sqrt_mk_ = 0;  // from restitution
