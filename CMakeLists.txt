@@ -32,6 +32,28 @@ if(SINTERDEM_NATIVE)
     add_compile_options(-mno-avx512f)
   endif()
 endif()
+# Profile-guided optimisation, in two builds of one folder (tools/pgo_build.sh
+# runs both and the training between them): "generate" instruments the code,
+# which writes its profile beside each object file as it runs; "use" compiles
+# with that profile (branch layout, inlining, loop versions). It changes no
+# floating-point operation, so the bits are those of the plain build; on the
+# settled bed it ran 5 to 7% faster (tools/results/settled_bed.md, stop 13).
+set(SINTERDEM_PGO "" CACHE STRING "Profile-guided optimisation: empty (off), generate or use")
+set_property(CACHE SINTERDEM_PGO PROPERTY STRINGS "" generate use)
+# Both builds inline differently from the plain one, and GCC 12 then warns
+# falsely inside its own AVX-512 intrinsics ((maybe-)uninitialized, as for Eigen's
+# dense products below); the plain build keeps the warning.
+if(SINTERDEM_PGO STREQUAL "generate")
+  add_compile_options(-fprofile-generate -fprofile-update=prefer-atomic -Wno-maybe-uninitialized
+                      -Wno-uninitialized)
+  add_link_options(-fprofile-generate)
+elseif(SINTERDEM_PGO STREQUAL "use")
+  # A file compiled with no profile (a test never run in training) is built as usual.
+  add_compile_options(-fprofile-use -fprofile-correction -Wno-missing-profile
+                      -Wno-maybe-uninitialized -Wno-uninitialized)
+elseif(NOT SINTERDEM_PGO STREQUAL "")
+  message(FATAL_ERROR "SINTERDEM_PGO is \"${SINTERDEM_PGO}\": give generate, use, or nothing")
+endif()
 # GCC 12 warns falsely (maybe-uninitialized, inside its own intrinsics) in
 # Eigen's AVX-512 dense products; targets that use them add these options.
 set(SINTERDEM_DENSE_EIGEN_OPTIONS "")
