@@ -37,7 +37,7 @@ endif()
 # which writes its profile beside each object file as it runs; "use" compiles
 # with that profile (branch layout, inlining, loop versions). It changes no
 # floating-point operation, so the bits are those of the plain build; on the
-# settled bed it ran 5 to 7% faster (tools/results/settled_bed.md, stop 13).
+# settled bed it ran 2 to 6% faster (tools/results/settled_bed.md, stop 13).
 set(SINTERDEM_PGO "" CACHE STRING "Profile-guided optimisation: empty (off), generate or use")
 set_property(CACHE SINTERDEM_PGO PROPERTY STRINGS "" generate use)
 # Both builds inline differently from the plain one, and GCC 12 then warns

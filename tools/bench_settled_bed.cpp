@@ -32,10 +32,10 @@
 // on each CPU of --cpus (default 0 to T-1) in turn, on T threads over those
 // CPUs, and T one-thread copies at once, one per CPU, and prints the speedup of
 // the T threads over the mean one-thread rate and their rate against the
-// copies' sum. Copies share no
-// data, so their sum is the most that T cores of this host give the bed at
-// that moment (on a shared virtual machine it moved between 1.5 and 2 times one
-// copy's rate within an hour).
+// copies' sum. Copies share no data, so their sum is the most that T cores of
+// this host give the bed at that moment (on a shared virtual machine it moved
+// between 1.5 and 2 times one copy's rate within an hour). One process only:
+// not under mpirun.
 // --system-malloc leaves glibc's default, which hands large freed blocks back to
 // the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
@@ -94,14 +94,20 @@ std::pair<int, int> parse_tiles(const std::string& t) {
     return {n, x == std::string::npos ? n : std::max(1, std::atoi(t.c_str() + x + 1))};
 }
 
+// The items of a comma-separated list ("0,1" or "1,2x3,8"), empty ones kept.
+std::vector<std::string> comma_list(const std::string& list) {
+    std::vector<std::string> items;
+    std::stringstream in(list);
+    for (std::string item; std::getline(in, item, ',');) items.push_back(item);
+    return items;
+}
+
 // Pins this process (and the threads and processes it starts) to the CPUs of a
 // comma-separated list; false if the list is not one or the system refuses it.
 bool pin_to_cpus(const std::string& list) {
     cpu_set_t set;
     CPU_ZERO(&set);
-    std::stringstream in(list);
-    std::string item;
-    while (std::getline(in, item, ',')) {
+    for (const std::string& item : comma_list(list)) {
         char* end = nullptr;
         const long cpu = std::strtol(item.c_str(), &end, 10);
         if (item.empty() || *end != '\0' || cpu < 0 || cpu >= CPU_SETSIZE) return false;
@@ -336,13 +342,9 @@ double child_rate(const Child& c) {
 // --scaling: threads against one thread and against as many one-thread copies.
 int run_scaling(const Options& o, const std::string& self) {
     if (o.threads < 2) throw std::runtime_error("--scaling needs --threads 2 or more");
-    std::vector<std::string> cpus;
+    std::vector<std::string> cpus = comma_list(o.cpus);
     if (o.cpus.empty())
         for (int c = 0; c < o.threads; ++c) cpus.push_back(std::to_string(c));
-    else {
-        std::stringstream in(o.cpus);
-        for (std::string c; std::getline(in, c, ',');) cpus.push_back(c);
-    }
     if (cpus.size() != static_cast<std::size_t>(o.threads))
         throw std::runtime_error("--scaling: --cpus must list as many CPUs as --threads");
     const std::string all = o.cpus.empty() ? "" : " --cpus " + o.cpus;
@@ -439,9 +441,7 @@ int main(int argc, char** argv) {
         else if (a == "--tiles")
             std::tie(o.tiles, o.tiles_y) = parse_tiles(next());
         else if (a == "--sizes") {
-            std::stringstream in(next());
-            std::string item;
-            while (std::getline(in, item, ',')) o.sizes.push_back(parse_tiles(item));
+            for (const std::string& item : comma_list(next())) o.sizes.push_back(parse_tiles(item));
         } else if (a == "--no-liggghts")
             o.liggghts = false;
         else if (a == "--open-tiles")
@@ -477,6 +477,7 @@ int main(int argc, char** argv) {
     try {
         if (!o.sizes.empty()) return run_sizes(o, d);
         if (o.scaling) {
+            if (d) throw std::runtime_error("--scaling runs one process: not under mpirun");
             std::error_code ec;
             const fs::path self = fs::read_symlink("/proc/self/exe", ec);
             return run_scaling(o, ec ? std::string(argv[0]) : self.string());

@@ -41,6 +41,6 @@ cmake --build "$dir" -j "$jobs" --target sinterdem bench_settled_bed >> "$log" 2
     { grep -E -A5 "error" "$log" | head -40; exit 1; }
 if grep -q "warning:" "$log"; then
     grep "warning:" "$log" | head -20
-    echo "pgo: the build has warnings (see $dir.log)"
+    echo "pgo: the build has warnings (see $log)"
 fi
 echo "pgo: done: $dir/sinterdem, $dir/src/bench_settled_bed"
