@@ -416,6 +416,13 @@ Case read_case(const toml::table& root, const std::string& file) {
     if (!(c.run.max_speed > 0)) throw InputError(run->where("max_speed") + ": must be > 0");
     c.run.skin = run->quantity("skin", dim::length, 0.0);
     if (!(c.run.skin >= 0)) throw InputError(run->where("skin") + ": must be >= 0");
+    c.run.skin_lookahead = run->quantity("skin_lookahead", dim::time, 0.0);
+    if (!(c.run.skin_lookahead >= 0))
+        throw InputError(run->where("skin_lookahead") + ": must be >= 0 (0: off)");
+    c.run.skin_max = run->quantity("skin_max", dim::length, 0.0);
+    if (!(c.run.skin_max >= 0)) throw InputError(run->where("skin_max") + ": must be >= 0");
+    if (c.run.skin_max > 0 && c.run.skin > 0 && c.run.skin_max < c.run.skin)
+        throw InputError(run->where("skin_max") + ": must be at least run.skin");
     c.run.gravity = run->vector("gravity", dim::acceleration, Vec3(0, 0, -9.81));
     run->finish();
 
@@ -736,6 +743,8 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     // Default skin: 20% of the smallest radius, a common compromise between
     // the cost of the pair list and how often it is rebuilt.
     w.skin = c.run.skin > 0 ? c.run.skin : 0.2 * r_min;
+    w.skin_lookahead = c.run.skin_lookahead;
+    w.skin_max = c.run.skin_max;
     w.dt = c.run.dt ? *c.run.dt
                     : w.contact_time(sim->smallest_mass).seconds / World::auto_steps_per_contact;
     try {

@@ -49,8 +49,34 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGr
     return order;
 }
 
+void NeighbourList::add_to_rows(std::vector<Pair> extra) {
+    std::sort(extra.begin(), extra.end());
+    const std::size_t n = row.size() - 1;
+    std::vector<std::uint32_t> merged_row(n + 1, 0), merged;
+    merged.reserve(j.size() + extra.size());
+    std::size_t e = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::size_t e0 = e;
+        while (e < extra.size() && extra[e].first == a) ++e;
+        // Both runs are sorted by partner: merged, the row stays sorted.
+        const auto own = j.begin() + row[a], own_end = j.begin() + row[a + 1];
+        auto from = extra.begin() + static_cast<std::ptrdiff_t>(e0),
+             to = extra.begin() + static_cast<std::ptrdiff_t>(e);
+        auto o = own;
+        while (o != own_end || from != to) {
+            if (from == to || (o != own_end && *o < from->second))
+                merged.push_back(*o++);
+            else
+                merged.push_back((from++)->second);
+        }
+        merged_row[a + 1] = static_cast<std::uint32_t>(merged.size());
+    }
+    row.swap(merged_row);
+    j.swap(merged);
+}
+
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
-                          std::size_t rows_end) {
+                          std::size_t rows_end, const std::vector<double>& margin) {
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
     // when they are already in Morton order), so each occupied cell is a run.
@@ -77,40 +103,44 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     // The old list is not needed any more: freeing it first lowers the peak memory.
     for (auto* old : {&j, &i, &pair_by_j}) std::vector<std::uint32_t>().swap(*old);
 
-    // Each thread lists the pairs of its own range of i, in index order.
+    // Margins (see the header): which particles are wide, and the reach a wide
+    // one needs to look around it.
+    const bool margins = !margin.empty();
+    const double base = 0.5 * skin;
+    std::vector<std::uint8_t> wide;
+    double r_max = 0, m_max = base;
+    if (margins) {
+        wide.resize(n);
+        for (std::size_t a = 0; a < n; ++a) {
+            wide[a] = margin[a] > base;
+            r_max = std::max(r_max, p.radius[a]);
+            m_max = std::max(m_max, margin[a]);
+        }
+    }
+
+    // Each thread lists the pairs of its own range of i, in index order; a wide
+    // particle's pairs with a partner before it that is not wide go to `extra`
+    // as (partner, particle), for the partner's row.
     std::vector<std::vector<std::uint32_t>> part_j(static_cast<std::size_t>(threads));
+    std::vector<std::vector<Pair>> part_extra(static_cast<std::size_t>(threads));
     std::vector<std::uint32_t> count(n, 0);
     for_each_range(n, threads, [&](Range r, int t) {
         auto& out = part_j[static_cast<std::size_t>(t)];
+        auto& extra = part_extra[static_cast<std::size_t>(t)];
         out.clear();
+        extra.clear();
         std::vector<std::uint32_t> mine;
         // The runs of the 27 cells around the last particle's cell: particles
         // come cell by cell, so most particles reuse them.
         std::array<CellTable::Run, 27> around;
         int n_around = 0;
         std::array<int, 3> around_of = {-1, -1, -1};
-        for (std::size_t a = r.begin; a < std::min(r.end, rows_end); ++a) {
-            const auto c = grid.cell_of(p.x[a]);
-            if (c != around_of) {
-                around_of = c;
-                n_around = 0;
-                const std::uint64_t own_key = CellGrid::key_of(c);
-                for (int dz = -1; dz <= 1; ++dz)
-                    for (int dy = -1; dy <= 1; ++dy)
-                        for (int dx = -1; dx <= 1; ++dx) {
-                            const std::array<int, 3> nc = {c[0] + dx, c[1] + dy, c[2] + dz};
-                            if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
-                                nc[1] >= grid.ny || nc[2] >= grid.nz)
-                                continue;
-                            const std::uint64_t k = CellGrid::key_of(nc);
-                            if (in_cell_order && k < own_key) continue;
-                            const auto run = cells.find(k);
-                            if (run.begin < run.end) around[n_around++] = run;
-                        }
-            }
-            // Every candidate is written and the count moves only for a partner,
-            // without a branch on either test (a flowing case rebuilds every few
-            // tens of steps, and those branches went either way).
+        // The partners of a, a particle of margin skin / 2 (all when there are no
+        // margins): those after it within the skin, not wide. Every candidate is
+        // written and the count moves only for a partner, without a branch on
+        // either test (a flowing case rebuilds every few tens of steps, and
+        // those branches went either way).
+        auto list_narrow = [&](std::size_t a, auto with_margins) {
             std::size_t candidates = 0;
             for (int k = 0; k < n_around; ++k) candidates += around[k].end - around[k].begin;
             mine.resize(candidates);
@@ -122,9 +152,79 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                     const std::uint32_t b = in_cell[s];
                     const double reach = ra + p.radius[b] + skin;
                     const bool near = (xa - p.x[b]).squaredNorm() < reach * reach;
+                    unsigned take = static_cast<unsigned>(near) & static_cast<unsigned>(b > a);
+                    if constexpr (decltype(with_margins)::value) take &= 1u ^ wide[b];
                     mine[found] = b;
-                    found += static_cast<std::size_t>(near & (b > a));
+                    found += take;
                 }
+            return found;
+        };
+        // The partners of a wide particle a: all within its reach in the cells
+        // as far around as the widest partner needs.
+        auto list_wide = [&](std::size_t a) {
+            const auto c = grid.cell_of(p.x[a]);
+            const Vec3 xa = p.x[a];
+            const double ra = p.radius[a], ma = margin[a];
+            const int span = static_cast<int>(std::ceil((ra + r_max + ma + m_max) / grid.cell));
+            const std::array<int, 3> lo = {std::max(0, c[0] - span), std::max(0, c[1] - span),
+                                           std::max(0, c[2] - span)};
+            const std::array<int, 3> hi = {std::min(grid.nx - 1, c[0] + span),
+                                           std::min(grid.ny - 1, c[1] + span),
+                                           std::min(grid.nz - 1, c[2] + span)};
+            const double reach_max = ra + r_max + ma + m_max;
+            // How far x lies outside the cells [k, k] along axis e (0 inside).
+            auto outside = [&](int e, int k) {
+                const double cell_lo = grid.origin[e] + k * grid.cell;
+                const double d = std::max(cell_lo - xa[e], xa[e] - (cell_lo + grid.cell));
+                return d > 0 ? d : 0.0;
+            };
+            mine.clear();
+            for (int z = lo[2]; z <= hi[2]; ++z)
+                for (int y = lo[1]; y <= hi[1]; ++y)
+                    for (int x = lo[0]; x <= hi[0]; ++x) {
+                        // Only the cells that reach: the corners of the block are
+                        // farther (a lookup each spared).
+                        const double oz = outside(2, z), oy = outside(1, y), ox = outside(0, x);
+                        if (ox * ox + oy * oy + oz * oz >= reach_max * reach_max) continue;
+                        const auto run = cells.find(CellGrid::key_of({x, y, z}));
+                        for (std::uint32_t s = run.begin; s < run.end; ++s) {
+                            const std::uint32_t b = in_cell[s];
+                            const double reach = ra + p.radius[b] + ma + margin[b];
+                            if (b == a || !((xa - p.x[b]).squaredNorm() < reach * reach)) continue;
+                            if (b > a)
+                                mine.push_back(b);
+                            else if (!wide[b])
+                                extra.push_back({b, static_cast<std::uint32_t>(a)});
+                        }
+                    }
+            return mine.size();
+        };
+        for (std::size_t a = r.begin; a < std::min(r.end, rows_end); ++a) {
+            std::size_t found = 0;
+            if (margins && wide[a]) {
+                found = list_wide(a);
+            } else {
+                const auto c = grid.cell_of(p.x[a]);
+                if (c != around_of) {
+                    around_of = c;
+                    n_around = 0;
+                    const std::uint64_t own_key = CellGrid::key_of(c);
+                    for (int dz = -1; dz <= 1; ++dz)
+                        for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx) {
+                                const std::array<int, 3> nc = {c[0] + dx, c[1] + dy, c[2] + dz};
+                                if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
+                                    nc[1] >= grid.ny || nc[2] >= grid.nz)
+                                    continue;
+                                const std::uint64_t k = CellGrid::key_of(nc);
+                                if (in_cell_order && k < own_key) continue;
+                                const auto run = cells.find(k);
+                                if (run.begin < run.end) around[n_around++] = run;
+                            }
+                }
+                found =
+                    margins ? list_narrow(a, std::true_type{}) : list_narrow(a, std::false_type{});
+            }
             std::sort(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(found));
             count[a] = static_cast<std::uint32_t>(found);
             out.insert(out.end(), mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(found));
@@ -139,6 +239,9 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         j.reserve(row[n]);
         for (auto& part : part_j) j.insert(j.end(), part.begin(), part.end());
     }
+    std::vector<Pair> extra;
+    for (auto& part : part_extra) extra.insert(extra.end(), part.begin(), part.end());
+    if (!extra.empty()) add_to_rows(std::move(extra));
     i.resize(j.size());
     for (std::size_t a = 0; a < n; ++a)
         for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);

@@ -7,6 +7,7 @@
 // order on any thread: this is what makes the force loop bitwise repeatable.
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -64,8 +65,24 @@ struct NeighbourList {
     // index `rows_end` on get no rows of their own: they are still listed as
     // partners j of those before them (a decomposed world's ghosts, which
     // follow its own particles: a pair of two ghosts is no concern of this rank).
+    //
+    // Margins: with `margin` empty, a pair is listed when its surfaces are closer
+    // than the skin. Otherwise margin[a] >= skin / 2 is the distance particle a
+    // may drift before the next rebuild, and a pair is listed when its surfaces
+    // are closer than margin[a] + margin[b]: no unlisted pair can touch while
+    // each particle stays within its margin. The grid's cells stay as wide as
+    // the reach of two particles of margin skin / 2; a particle with a wider one
+    // ("wide", a fast particle) looks as many cells around it as its reach needs
+    // and lists its pairs with all the others that are not wide, and with the
+    // wide ones after it.
     void build(const Particles& p, const CellGrid& grid, double skin, int threads,
-               std::size_t rows_end = static_cast<std::size_t>(-1));
+               std::size_t rows_end = static_cast<std::size_t>(-1),
+               const std::vector<double>& margin = {});
+
+  private:
+    using Pair = std::pair<std::uint32_t, std::uint32_t>;  // (i, j), i < j
+    // Adds pairs to the rows of their i, each row kept sorted by j.
+    void add_to_rows(std::vector<Pair> extra);
 };
 
 }  // namespace sinterdem

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -47,9 +48,10 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
 
 // x += dt v for the particles [begin, end). Returns the largest squared distance
 // of a particle from its place in `reference` (infinite where one is not finite,
-// and where there is no reference, a null one).
+// and where there is no reference, a null one); with `inv_margin2`, the largest
+// squared distance times the particle's inv_margin2.
 inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
-                    const std::vector<Vec3>* reference) {
+                    const std::vector<Vec3>* reference, const double* inv_margin2 = nullptr) {
     using verlet_detail::raw;
     double* __restrict x = raw(p.x);
     const double* __restrict v = raw(p.v);
@@ -59,16 +61,24 @@ inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
     }
     const double* __restrict x0 = raw(*reference);
     double worst = 0;
-    for (std::size_t i = begin; i < end; ++i) {
-        const std::size_t k = 3 * i;
-        x[k] += dt * v[k];
-        x[k + 1] += dt * v[k + 1];
-        x[k + 2] += dt * v[k + 2];
-        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        // A NaN compares false and so counts as infinite.
-        worst = std::max(worst, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
-    }
+    // One loop for each case, the test taken out of it.
+    auto measure = [&](auto scaled) {
+        for (std::size_t i = begin; i < end; ++i) {
+            const std::size_t k = 3 * i;
+            x[k] += dt * v[k];
+            x[k + 1] += dt * v[k + 1];
+            x[k + 2] += dt * v[k + 2];
+            const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
+            double d2 = dx * dx + dy * dy + dz * dz;
+            if constexpr (decltype(scaled)::value) d2 *= inv_margin2[i];
+            // A NaN compares false and so counts as infinite.
+            worst = std::max(worst, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
+        }
+    };
+    if (inv_margin2)
+        measure(std::true_type{});
+    else
+        measure(std::false_type{});
     return worst;
 }
 

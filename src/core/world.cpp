@@ -304,9 +304,11 @@ void World::kick_drift() {
             r = {std::min(n, split_[static_cast<std::size_t>(t)]),
                  std::min(n, split_[static_cast<std::size_t>(t) + 1])};
         half_kick(p, r.begin, r.end, h);
-        drift_of_[static_cast<std::size_t>(t)] = drift(p, r.begin, r.end, dt, reference);
+        drift_of_[static_cast<std::size_t>(t)] =
+            drift(p, r.begin, r.end, dt, reference, known ? inv_margin2_.data() : nullptr);
     });
     max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
+    if (!inv_margin2_.empty()) max_drift_ *= 0.5 * skin;
 }
 
 void World::throw_if_blown_up() const {
@@ -431,7 +433,8 @@ void World::rebuild() {
     p.permute(order);
     permute_blocks(wall_entry_, 1, order);
     if (decomposition) decomposition->permuted(order);
-    nbr_.build(p, grid, skin, threads, owned_end());
+    set_margins();
+    nbr_.build(p, grid, skin, threads, owned_end(), margin_);
     restore_pair_history();
     build_wall_candidates();
     x_at_rebuild_ = p.x;
@@ -442,6 +445,23 @@ void World::rebuild() {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rebuild_seconds_ += seconds;
     stage_seconds_[static_cast<int>(Stage::neighbours)] += seconds;
+}
+
+void World::set_margins() {
+    margin_.clear();
+    inv_margin2_.clear();
+    if (!(skin_lookahead > 0) || !(skin > 0) || decomposition) return;
+    const auto& p = particles;
+    const double base = 0.5 * skin, cap = 0.5 * std::max(skin, skin_max > 0 ? skin_max : 4 * skin);
+    margin_.resize(p.size());
+    inv_margin2_.resize(p.size());
+    for (std::size_t a = 0; a < p.size(); ++a) {
+        const double m = std::clamp(p.v[a].norm() * skin_lookahead, base, cap);
+        margin_[a] = m;
+        // The drift is measured against skin / 2 (see max_drift_): a margin of
+        // skin / 2 gives the same test as without margins.
+        inv_margin2_[a] = 1 / (m * m);
+    }
 }
 
 void World::build_wall_candidates() {
@@ -457,7 +477,8 @@ void World::build_wall_candidates() {
             const std::size_t before = of.size();
             // A ghost's wall contacts are its owner's to compute.
             for (std::size_t w = 0; w < walls_.size() && !is_ghost(a); ++w) {
-                walls_[w].wall->candidates(particles.x[a], particles.radius[a], skin, of);
+                walls_[w].wall->candidates(particles.x[a], particles.radius[a],
+                                           margin_.empty() ? skin : 2 * margin_[a], of);
                 ow.resize(of.size(), static_cast<std::uint32_t>(w));
             }
             count[a] = static_cast<std::uint32_t>(of.size() - before);

@@ -55,6 +55,15 @@ class World {
     double time = 0;                   // s
     std::uint64_t steps = 0;
     double skin = 1e-3;  // m, Verlet skin of pair lists and wall candidates
+    // Margins by speed: with skin_lookahead > 0, a particle that moves at speed
+    // v at a rebuild may drift max(skin / 2, v skin_lookahead) before the next,
+    // up to skin_max / 2, and its pairs and wall candidates are listed that much
+    // farther out (NeighbourList::build). A falling stream then no longer sets
+    // the rebuilds of a whole bed. Any choice gives the same contacts; only the
+    // rebuilds and the listed pairs change. Not with a decomposition (the ghost
+    // layers are as wide as the skin).
+    double skin_lookahead = 0;  // s
+    double skin_max = 0;        // m; 0: 4 skin
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
@@ -279,7 +288,13 @@ class World {
     } view_saved_{};
 
     std::vector<Vec3> x_at_rebuild_;
-    double max_drift_ = HUGE_VAL;   // m, the largest move since the rebuild (kick_drift)
+    // With margins by speed, each particle's (see skin_lookahead) and 1/margin^2;
+    // empty without.
+    std::vector<double> margin_, inv_margin2_;
+    void set_margins();
+    // m, the largest move since the rebuild (kick_drift); with margins, the
+    // largest fraction of its margin a particle moved, times skin / 2.
+    double max_drift_ = HUGE_VAL;
     std::vector<double> drift_of_;  // per thread
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;

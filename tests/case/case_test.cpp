@@ -154,3 +154,15 @@ TEST(case_file, set_overrides_any_value_and_resolved_case_reproduces_it) {
         EXPECT_EQ(again.contact.effects[k].params, c.contact.effects[k].params);
     EXPECT_EQ(again.resolved, c.resolved);
 }
+
+TEST(case_file, reads_margins_by_speed_and_names_bad_ones) {
+    auto sim = build_simulation(parse_case(
+        read_pour(), pour_path, {"run.skin_lookahead=\"5 ms\"", "run.skin_max=\"3 mm\""}));
+    EXPECT_DOUBLE_EQ(sim->world.skin_lookahead, 0.005);
+    EXPECT_DOUBLE_EQ(sim->world.skin_max, 0.003);
+    EXPECT_NE(error_of(read_pour(), {"run.skin_lookahead=\"-1 ms\""}).find("run.skin_lookahead"),
+              std::string::npos);
+    const std::string small = error_of(read_pour(), {"run.skin=\"2 mm\"", "run.skin_max=\"1 mm\""});
+    EXPECT_NE(small.find("run.skin_max"), std::string::npos) << small;
+    EXPECT_NE(small.find("at least run.skin"), std::string::npos) << small;
+}

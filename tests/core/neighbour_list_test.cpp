@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <set>
 
 #include "../physics/test_world.hpp"
 #include "core/insertion.hpp"
+#include "core/particles.hpp"
 
 using namespace sinterdem;
 using namespace sinterdem::testing;
@@ -83,6 +85,143 @@ TEST(neighbour_list, cells_stay_small_over_a_wide_sparse_domain) {
     }
     EXPECT_EQ(got.size(), expected);
     EXPECT_EQ(expected, 3u * 6 * 6 * 5 + 1);  // the lattice's axis pairs and the far pair
+}
+
+namespace {
+
+// Every pair within the sum of its margins, as (i, j) with i < j, by brute force.
+std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_within_margins(
+    const Particles& p, const std::vector<double>& margin) {
+    std::set<std::pair<std::uint32_t, std::uint32_t>> out;
+    for (std::uint32_t a = 0; a < p.size(); ++a)
+        for (std::uint32_t b = a + 1; b < p.size(); ++b) {
+            const double reach = p.radius[a] + p.radius[b] + margin[a] + margin[b];
+            if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) out.insert({a, b});
+        }
+    return out;
+}
+
+}  // namespace
+
+TEST(neighbour_list, margins_by_particle_match_brute_force) {
+    // A dense block with a few wide particles (margins up to four times skin / 2)
+    // among and around it: the list holds exactly the pairs within the sum of
+    // their margins, each once in the row of its lower index, rows sorted, in
+    // cell order and out of it, on one thread and on three.
+    const double skin = 0.002, base = 0.5 * skin;
+    Particles p;
+    std::uint64_t state = 12345;
+    auto uniform = [&] {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<double>(state >> 11) / 9007199254740992.0;
+    };
+    for (int k = 0; k < 600; ++k)
+        p.add(Vec3(0.06 * uniform(), 0.06 * uniform(), 0.03 * uniform()), Vec3::Zero(),
+              0.002 + 0.002 * uniform(), 2500, 0);
+    std::vector<double> margin(p.size(), base);
+    for (std::size_t a = 0; a < p.size(); a += 17) margin[a] = base * (1 + 3 * uniform());
+    double r_max = 0;
+    for (double r : p.radius) r_max = std::max(r_max, r);
+    const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
+    const auto expected_unsorted = pairs_within_margins(p, margin);
+    // The same particles in Morton order (the order a world's rebuild leaves).
+    Particles sorted = p;
+    const auto order = morton_order(sorted.x, grid);
+    sorted.permute(order);
+    std::vector<double> sorted_margin(p.size());
+    for (std::size_t k = 0; k < order.size(); ++k) sorted_margin[k] = margin[order[k]];
+    for (const bool in_order : {false, true})
+        for (const int threads : {1, 3}) {
+            const Particles& q = in_order ? sorted : p;
+            const auto& m = in_order ? sorted_margin : margin;
+            NeighbourList list;
+            list.build(q, grid, skin, threads, static_cast<std::size_t>(-1), m);
+            std::set<std::pair<std::uint32_t, std::uint32_t>> got;
+            for (std::size_t a = 0; a < q.size(); ++a)
+                for (std::uint32_t s = list.row[a]; s < list.row[a + 1]; ++s) {
+                    EXPECT_EQ(list.i[s], a);
+                    EXPECT_GT(list.j[s], a);
+                    if (s > list.row[a]) {
+                        EXPECT_LT(list.j[s - 1], list.j[s]) << "row not sorted";
+                    }
+                    EXPECT_TRUE(got.insert({list.i[s], list.j[s]}).second) << "listed twice";
+                }
+            const auto expected = in_order ? pairs_within_margins(q, m) : expected_unsorted;
+            EXPECT_EQ(got, expected) << "in cell order " << in_order << ", threads " << threads;
+            // The transposed index holds every pair once.
+            EXPECT_EQ(list.pair_by_j.size(), list.pairs());
+        }
+    EXPECT_GT(expected_unsorted.size(), 1000u);
+    // The wide particles add pairs beyond the skin: the test covers them.
+    EXPECT_GT(expected_unsorted.size(),
+              pairs_within_margins(p, std::vector<double>(p.size(), base)).size());
+}
+
+TEST(neighbour_list, margins_by_speed_rebuild_less_for_the_same_collision) {
+    // A sphere at 1 m/s hits one at rest. Its margin grows with its speed, so
+    // the list lasts longer; the collision is the same to the bit (one pair:
+    // the sums do not depend on the particles' order).
+    struct Outcome {
+        std::array<Vec3, 2> x, v;  // by id
+        std::uint64_t rebuilds;
+    };
+    auto run = [](double lookahead) {
+        World w;
+        w.gravity = Vec3::Zero();
+        w.dt = 1e-5;
+        w.skin = 0.0004;
+        w.skin_lookahead = lookahead;
+        w.skin_max = 0.004;
+        w.set_particle_model(seed_law());
+        w.particles.add(Vec3(0, 0, 0), Vec3(1, 0, 0), 0.004, 2500, 0);
+        w.particles.add(Vec3(0.0213, 0.001, 0), Vec3::Zero(), 0.004, 2500, 0);
+        w.run(2000);  // 13.3 mm to the contact, the collision, and away
+        Outcome o{{}, {}, w.rebuilds()};
+        for (std::size_t a = 0; a < 2; ++a) {
+            o.x[w.particles.cold.id[a]] = w.particles.x[a];
+            o.v[w.particles.cold.id[a]] = w.particles.v[a];
+        }
+        return o;
+    };
+    const Outcome plain = run(0), fast = run(0.002);
+    // 2 mm per list (speed 1 m/s times 2 ms) against 0.2 mm: at least 5 times fewer.
+    EXPECT_LT(5 * fast.rebuilds, plain.rebuilds);
+    // The partner was hit, and both move by the same bits in both runs.
+    EXPECT_GT(plain.v[1].x(), 0.3);
+    EXPECT_EQ(plain.v, fast.v);
+    EXPECT_EQ(plain.x, fast.x);
+}
+
+TEST(neighbour_list, margins_by_speed_miss_no_contact_in_a_stream) {
+    // Spheres poured fast onto a floor of resting ones: at every step every
+    // touching pair is in the list, though the fast ones rebuild it rarely.
+    World w;
+    w.gravity = Vec3(0, 0, -9.81);
+    w.dt = 2e-5;
+    w.skin = 0.0005;
+    w.skin_lookahead = 0.003;
+    w.set_particle_model(seed_law());
+    for (int i = 0; i < 8; ++i)
+        for (int j = 0; j < 8; ++j) {
+            w.particles.add(Vec3(0.008 * i, 0.008 * j, 0), Vec3::Zero(), 0.004, 2500, 0);
+            w.particles.add(Vec3(0.008 * i + 0.002 * (j % 2), 0.008 * j, 0.012 + 0.002 * i),
+                            Vec3(0.1 * (i % 3), 0, -2.0), 0.004, 2500, 0);
+        }
+    std::size_t touching = 0;
+    for (int s = 0; s < 600; ++s) {
+        w.step();
+        const auto& p = w.particles;
+        std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
+        const auto& nb = w.neighbour_list();
+        for (std::size_t q = 0; q < nb.pairs(); ++q) listed.insert({nb.i[q], nb.j[q]});
+        for (std::uint32_t a = 0; a < p.size(); ++a)
+            for (std::uint32_t b = a + 1; b < p.size(); ++b)
+                if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b]) {
+                    ++touching;
+                    ASSERT_TRUE(listed.count({a, b})) << "step " << s << ": pair " << a << "-" << b;
+                }
+    }
+    EXPECT_GT(touching, 5000u);  // the stream did hit the floor
 }
 
 TEST(neighbour_list, rebuilds_only_after_half_the_skin) {
