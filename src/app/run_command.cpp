@@ -377,10 +377,12 @@ int run_command(const RunOptions& o) {
     std::printf(
         "  %zu particles inserted, bed height %.4f m, coordination %.2f, kinetic energy %.3g J\n",
         inserted(), end.bed_height, end.coordination, end.kinetic_energy);
-    std::printf("  %llu neighbour rebuilds (one per %.0f steps)\n",
-                static_cast<unsigned long long>(w.rebuilds()),
-                static_cast<double>(total_steps) /
-                    static_cast<double>(std::max<std::uint64_t>(1, w.rebuilds())));
+    std::printf(
+        "  %llu neighbour rebuilds (one per %.0f steps), %llu insertions added without one\n",
+        static_cast<unsigned long long>(w.rebuilds()),
+        static_cast<double>(total_steps) /
+            static_cast<double>(std::max<std::uint64_t>(1, w.rebuilds())),
+        static_cast<unsigned long long>(w.list_appends()));
     std::printf("  stages (s):");
     for (int k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),

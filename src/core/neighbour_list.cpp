@@ -49,30 +49,57 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGr
     return order;
 }
 
-void NeighbourList::add_to_rows(std::vector<Pair> extra) {
+void NeighbourList::add_to_rows(std::vector<Pair> extra, std::vector<std::uint32_t>* old_of) {
     std::sort(extra.begin(), extra.end());
     const std::size_t n = row.size() - 1;
     std::vector<std::uint32_t> merged_row(n + 1, 0), merged;
     merged.reserve(j.size() + extra.size());
+    if (old_of) {
+        old_of->clear();
+        old_of->reserve(j.size() + extra.size());
+    }
     std::size_t e = 0;
     for (std::size_t a = 0; a < n; ++a) {
         const std::size_t e0 = e;
         while (e < extra.size() && extra[e].first == a) ++e;
         // Both runs are sorted by partner: merged, the row stays sorted.
-        const auto own = j.begin() + row[a], own_end = j.begin() + row[a + 1];
-        auto from = extra.begin() + static_cast<std::ptrdiff_t>(e0),
-             to = extra.begin() + static_cast<std::ptrdiff_t>(e);
-        auto o = own;
-        while (o != own_end || from != to) {
-            if (from == to || (o != own_end && *o < from->second))
-                merged.push_back(*o++);
+        std::uint32_t o = row[a];
+        const std::uint32_t own_end = row[a + 1];
+        std::size_t from = e0;
+        while (o != own_end || from != e) {
+            const bool own = from == e || (o != own_end && j[o] < extra[from].second);
+            merged.push_back(own ? j[o] : extra[from].second);
+            if (old_of) old_of->push_back(own ? o : new_pair);
+            if (own)
+                ++o;
             else
-                merged.push_back((from++)->second);
+                ++from;
         }
         merged_row[a + 1] = static_cast<std::uint32_t>(merged.size());
     }
     row.swap(merged_row);
     j.swap(merged);
+}
+
+void NeighbourList::add_pairs(std::vector<Pair> pairs, std::size_t n,
+                              std::vector<std::uint32_t>& old_of) {
+    row.resize(n + 1, row.empty() ? 0 : row.back());  // the new particles' rows, empty
+    add_to_rows(std::move(pairs), &old_of);
+    index_pairs();
+}
+
+void NeighbourList::index_pairs() {
+    const std::size_t n = row.size() - 1;
+    i.resize(j.size());
+    for (std::size_t a = 0; a < n; ++a)
+        for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);
+
+    trow.assign(n + 1, 0);
+    for (auto b : j) ++trow[b + 1];
+    std::partial_sum(trow.begin(), trow.end(), trow.begin());
+    pair_by_j.resize(j.size());
+    std::vector<std::uint32_t> fill(trow.begin(), trow.end() - 1);
+    for (std::uint32_t q = 0; q < j.size(); ++q) pair_by_j[fill[j[q]]++] = q;
 }
 
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
@@ -242,16 +269,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     std::vector<Pair> extra;
     for (auto& part : part_extra) extra.insert(extra.end(), part.begin(), part.end());
     if (!extra.empty()) add_to_rows(std::move(extra));
-    i.resize(j.size());
-    for (std::size_t a = 0; a < n; ++a)
-        for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);
-
-    trow.assign(n + 1, 0);
-    for (auto b : j) ++trow[b + 1];
-    std::partial_sum(trow.begin(), trow.end(), trow.begin());
-    pair_by_j.resize(j.size());
-    std::vector<std::uint32_t> fill(trow.begin(), trow.end() - 1);
-    for (std::uint32_t q = 0; q < j.size(); ++q) pair_by_j[fill[j[q]]++] = q;
+    index_pairs();
 }
 
 }  // namespace sinterdem

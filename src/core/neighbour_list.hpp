@@ -79,10 +79,19 @@ struct NeighbourList {
                std::size_t rows_end = static_cast<std::size_t>(-1),
                const std::vector<double>& margin = {});
 
-  private:
     using Pair = std::pair<std::uint32_t, std::uint32_t>;  // (i, j), i < j
-    // Adds pairs to the rows of their i, each row kept sorted by j.
-    void add_to_rows(std::vector<Pair> extra);
+    static constexpr std::uint32_t new_pair = ~std::uint32_t{0};
+    // Adds pairs not listed yet, for particles now n in all (those past the
+    // list's own have empty rows until then), each row kept sorted by j.
+    // old_of[q] is then the index pair q had before, or new_pair.
+    void add_pairs(std::vector<Pair> pairs, std::size_t n, std::vector<std::uint32_t>& old_of);
+
+  private:
+    // Adds pairs to the rows of their i, each row kept sorted by j (and, with
+    // old_of, says where each pair was before).
+    void add_to_rows(std::vector<Pair> extra, std::vector<std::uint32_t>* old_of = nullptr);
+    // The owner of each pair and the transposed index, from row and j.
+    void index_pairs();
 };
 
 }  // namespace sinterdem

@@ -325,7 +325,8 @@ void World::throw_if_blown_up() const {
 
 void World::neighbours() {
     const std::size_t n = particles.size();
-    bool need = !forces_valid_ || n != n_at_rebuild_;
+    const bool append = can_append();
+    bool need = !forces_valid_ || (n != n_at_rebuild_ && !append);
     if (!need) {
         double wall_moved = 0;
         for (const auto& w : walls_)
@@ -337,6 +338,8 @@ void World::neighbours() {
     if (decomposition) need = decomposition->any(need);
     if (need)
         rebuild();
+    else if (append)
+        append_to_lists();
     else if (decomposition)
         decomposition->update_ghosts(*this);
 }
@@ -433,7 +436,7 @@ void World::rebuild() {
     p.permute(order);
     permute_blocks(wall_entry_, 1, order);
     if (decomposition) decomposition->permuted(order);
-    set_margins();
+    set_margins(0);
     nbr_.build(p, grid, skin, threads, owned_end(), margin_);
     restore_pair_history();
     build_wall_candidates();
@@ -447,20 +450,115 @@ void World::rebuild() {
     stage_seconds_[static_cast<int>(Stage::neighbours)] += seconds;
 }
 
-void World::set_margins() {
-    margin_.clear();
-    inv_margin2_.clear();
-    if (!(skin_lookahead > 0) || !(skin > 0) || decomposition) return;
+void World::set_margins(std::size_t from) {
+    if (!(skin_lookahead > 0) || !(skin > 0) || decomposition) {
+        margin_.clear();
+        inv_margin2_.clear();
+        return;
+    }
     const auto& p = particles;
     const double base = 0.5 * skin, cap = 0.5 * std::max(skin, skin_max > 0 ? skin_max : 4 * skin);
     margin_.resize(p.size());
     inv_margin2_.resize(p.size());
-    for (std::size_t a = 0; a < p.size(); ++a) {
+    for (std::size_t a = from; a < p.size(); ++a) {
         const double m = std::clamp(p.v[a].norm() * skin_lookahead, base, cap);
         margin_[a] = m;
         // The drift is measured against skin / 2 (see max_drift_): a margin of
         // skin / 2 gives the same test as without margins.
         inv_margin2_[a] = 1 / (m * m);
+    }
+}
+
+bool World::can_append() const {
+    // A rebuild is due anyway if the new particles are many (the list build
+    // is then cheaper than the pass below per new particle).
+    const std::size_t n = particles.size(), n0 = n_at_rebuild_;
+    return forces_valid_ && !decomposition && ghosts_ == 0 && n > n0 &&
+           x_at_rebuild_.size() == n0 && wall_row_.size() == n0 + 1 && (n - n0) * 16 <= n0;
+}
+
+// The new particles [n0, n) keep their places: they are listed against every
+// particle at its place at the last rebuild (x_at_rebuild_), with the same
+// rule as a rebuild, so the lists stay valid until the drift test asks for the
+// next one. Their pairs with old particles come at the ends of the old rows
+// (a new index is larger than any listed one); the old pairs keep their history.
+void World::append_to_lists() {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto& p = particles;
+    const std::size_t n0 = n_at_rebuild_, n = p.size();
+    set_margins(n0);
+    x_at_rebuild_.insert(x_at_rebuild_.end(), p.x.begin() + static_cast<std::ptrdiff_t>(n0),
+                         p.x.end());
+    const double base = 0.5 * skin;
+    auto margin_of = [&](std::size_t a) { return margin_.empty() ? base : margin_[a]; };
+    // Only old particles in the new ones' box, widened by the largest reach, can pair with them.
+    double r_max = 0, m_max = base, r_new = 0, m_new = base;
+    Vec3 lo = x_at_rebuild_[n0], hi = lo;
+    for (std::size_t a = 0; a < n; ++a) {
+        r_max = std::max(r_max, p.radius[a]);
+        m_max = std::max(m_max, margin_of(a));
+        if (a < n0) continue;
+        r_new = std::max(r_new, p.radius[a]);
+        m_new = std::max(m_new, margin_of(a));
+        lo = lo.cwiseMin(x_at_rebuild_[a]);
+        hi = hi.cwiseMax(x_at_rebuild_[a]);
+    }
+    const Vec3 widen = Vec3::Constant(r_max + r_new + m_max + m_new);
+    lo -= widen;
+    hi += widen;
+    std::vector<NeighbourList::Pair> added;
+    for (std::size_t b = 0; b < n; ++b) {
+        const Vec3& xb = x_at_rebuild_[b];
+        if ((xb.array() < lo.array()).any() || (xb.array() > hi.array()).any()) continue;
+        for (std::size_t k = std::max(n0, b + 1); k < n; ++k) {
+            const double reach = p.radius[b] + p.radius[k] + margin_of(b) + margin_of(k);
+            if ((xb - x_at_rebuild_[k]).squaredNorm() < reach * reach)
+                added.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(k)});
+        }
+    }
+    std::vector<std::uint32_t> old_of;
+    nbr_.add_pairs(std::move(added), n, old_of);
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    std::vector<double> history(old_of.size() * h, 0.0);
+    std::vector<std::uint8_t> touching(old_of.size(), 0);
+    for (std::size_t q = 0; q < old_of.size(); ++q) {
+        if (old_of[q] == NeighbourList::new_pair) continue;
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(old_of[q] * h), h,
+                    history.begin() + static_cast<std::ptrdiff_t>(q * h));
+        touching[q] = pair_touching_[old_of[q]];
+    }
+    pair_history_.swap(history);
+    pair_touching_.swap(touching);
+    // The new particles' wall candidates, and a pool entry for each that has some.
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    for (std::size_t a = n0; a < n; ++a) {
+        const std::size_t before = wall_cand_feature_.size();
+        wall_candidates_of(a, wall_cand_feature_, wall_cand_wall_);
+        const auto count = static_cast<std::uint32_t>(wall_cand_feature_.size() - before);
+        wall_row_.push_back(wall_row_.back() + count);
+        if (count == 0) continue;
+        wall_entry_[a] = static_cast<std::uint32_t>(wall_key_.size() / wall_slots);
+        wall_key_.resize(wall_key_.size() + wall_slots, empty_slot);
+        wall_normal_.resize(wall_normal_.size() + wall_slots, Vec3::Zero());
+        wall_history_.resize(wall_history_.size() + wall_slots * hw, 0.0);
+    }
+    n_at_rebuild_ = n;
+    split_stale_ = true;
+    ++appends_;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rebuild_seconds_ += seconds;
+    stage_seconds_[static_cast<int>(Stage::neighbours)] += seconds;
+}
+
+void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& feature,
+                               std::vector<std::uint32_t>& wall) const {
+    // A ghost's wall contacts are its owner's to compute.
+    if (is_ghost(a)) return;
+    const double reach = margin_.empty() ? skin : 2 * margin_[a];
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+        walls_[w].wall->candidates(particles.x[a], particles.radius[a], reach, feature);
+        wall.resize(feature.size(), static_cast<std::uint32_t>(w));
     }
 }
 
@@ -475,12 +573,7 @@ void World::build_wall_candidates() {
         auto& of = part_feature[static_cast<std::size_t>(t)];
         for (std::size_t a = r.begin; a < r.end; ++a) {
             const std::size_t before = of.size();
-            // A ghost's wall contacts are its owner's to compute.
-            for (std::size_t w = 0; w < walls_.size() && !is_ghost(a); ++w) {
-                walls_[w].wall->candidates(particles.x[a], particles.radius[a],
-                                           margin_.empty() ? skin : 2 * margin_[a], of);
-                ow.resize(of.size(), static_cast<std::uint32_t>(w));
-            }
+            wall_candidates_of(a, of, ow);
             count[a] = static_cast<std::uint32_t>(of.size() - before);
         }
     });

@@ -146,6 +146,8 @@ class World {
 
     // Diagnostics.
     std::uint64_t rebuilds() const { return rebuilds_; }
+    // Insertion events whose particles were added to the lists without a rebuild.
+    std::uint64_t list_appends() const { return appends_; }
     // Touching pairs of the last step (with ghosts: those this rank counts, so
     // that the sum over ranks counts each pair once).
     std::size_t particle_contacts() const;
@@ -206,9 +208,16 @@ class World {
 
     void resize_per_particle();
     void rebuild();
+    // With particles only appended since the last rebuild (an insertion event,
+    // a few at a time), the lists can take them without a rebuild.
+    bool can_append() const;
+    void append_to_lists();
     void save_pair_history();
     void restore_pair_history();
     void build_wall_candidates();
+    // Appends particle a's wall candidates (features to `feature`, their walls to `wall`).
+    void wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& feature,
+                            std::vector<std::uint32_t>& wall) const;
     void throw_if_blown_up() const;  // names the first particle that is not finite
     void check_health() const;       // throws SimulationError (see max_overlap)
     [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
@@ -291,14 +300,15 @@ class World {
     // With margins by speed, each particle's (see skin_lookahead) and 1/margin^2;
     // empty without.
     std::vector<double> margin_, inv_margin2_;
-    void set_margins();
+    // The margins of the particles from `from` on (the others keep theirs).
+    void set_margins(std::size_t from);
     // m, the largest move since the rebuild (kick_drift); with margins, the
     // largest fraction of its margin a particle moved, times skin / 2.
     double max_drift_ = HUGE_VAL;
     std::vector<double> drift_of_;  // per thread
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;
-    std::uint64_t rebuilds_ = 0;
+    std::uint64_t rebuilds_ = 0, appends_ = 0;
     std::size_t pp_contacts_ = 0, wall_touches_ = 0;
     std::array<double, stage_count> stage_seconds_{};
     double rebuild_seconds_ = 0;  // all rebuilds so far, each timed

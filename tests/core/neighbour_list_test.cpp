@@ -224,6 +224,64 @@ TEST(neighbour_list, margins_by_speed_miss_no_contact_in_a_stream) {
     EXPECT_GT(touching, 5000u);  // the stream did hit the floor
 }
 
+TEST(neighbour_list, inserted_particles_join_the_lists_without_a_rebuild) {
+    // A resting layer on a floor. Every 40 steps two spheres appear: one 0.2 mm
+    // above a sphere of the layer (within the skin: a pair at once), one 0.2 mm
+    // above the floor beside it (a wall candidate at once). The lists take them
+    // without a rebuild; at every step every touching pair is listed, and the
+    // new spheres land on the layer and on the floor.
+    for (const double lookahead : {0.0, 0.003}) {
+        const double r = 0.004;
+        World w = floor_world(seed_law(), 2e-5);
+        w.skin = 0.0005;
+        w.skin_lookahead = lookahead;
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j)
+                w.particles.add(Vec3(0.0081 * i, 0.0081 * j, r), Vec3::Zero(), r, 2500, 0);
+        int events = 0;
+        w.insert_delete_stage.push_back([&](World& world) {
+            if (world.steps == 0 || world.steps % 40 != 0 || events == 5) return;
+            const std::size_t under = index_of(world, static_cast<std::uint32_t>(7 * events));
+            world.particles.add(world.particles.x[under] + Vec3(0, 0, 2 * r + 0.0002), Vec3::Zero(),
+                                r, 2500, 0);
+            world.particles.add(Vec3(0.1 + 0.02 * events, 0, r + 0.0002), Vec3::Zero(), r, 2500, 0);
+            ++events;
+        });
+        std::uint64_t rebuilds_at_insertions = 0;
+        for (int s = 0; s < 1200; ++s) {
+            const std::uint64_t before = w.rebuilds();
+            const std::size_t n = w.particles.size();
+            w.step();
+            if (w.particles.size() != n) rebuilds_at_insertions += w.rebuilds() - before;
+            const auto& p = w.particles;
+            std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
+            const auto& nb = w.neighbour_list();
+            for (std::size_t q = 0; q < nb.pairs(); ++q) listed.insert({nb.i[q], nb.j[q]});
+            for (std::uint32_t a = 0; a < p.size(); ++a)
+                for (std::uint32_t b = a + 1; b < p.size(); ++b)
+                    if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b]) {
+                        ASSERT_TRUE(listed.count({a, b})) << "step " << s << ": " << a << "-" << b;
+                    }
+            // And every sphere that dips into the floor feels it (a force that may
+            // pull at the end of a rebound: the dashpot is not clipped).
+            for (std::size_t a = 0; a < p.size(); ++a)
+                if (p.x[a].z() < p.radius[a]) {
+                    ASSERT_GT(w.wall_force(a).norm(), 0) << "step " << s << ": id " << p.cold.id[a];
+                }
+        }
+        EXPECT_EQ(events, 5);
+        EXPECT_EQ(w.list_appends(), 5u) << "lookahead " << lookahead;
+        EXPECT_EQ(rebuilds_at_insertions, 0u) << "lookahead " << lookahead;
+        // Every new sphere rests: those on the layer at about 3 r, those on the floor at r.
+        for (std::uint32_t id = 36; id < 46; ++id) {
+            const std::size_t a = index_of(w, id);
+            const double z = w.particles.x[a].z(), expected = id % 2 == 0 ? 3 * r : r;
+            EXPECT_NEAR(z, expected, 0.05 * r) << "id " << id;
+            EXPECT_LT(w.particles.v[a].norm(), 0.05) << "id " << id;
+        }
+    }
+}
+
 TEST(neighbour_list, rebuilds_only_after_half_the_skin) {
     World w;
     w.gravity = Vec3::Zero();
