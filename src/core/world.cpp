@@ -305,7 +305,8 @@ void World::kick_drift() {
                  std::min(n, split_[static_cast<std::size_t>(t) + 1])};
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] =
-            drift(p, r.begin, r.end, dt, reference, known ? inv_margin2_.data() : nullptr);
+            drift(p, r.begin, r.end, dt, reference,
+                  known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr);
     });
     max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
     if (!inv_margin2_.empty()) max_drift_ *= 0.5 * skin;
