@@ -194,14 +194,28 @@ void World::timed(Stage s, void (World::*stage)()) {
 void World::step() {
     require(!models_.empty(), "no contact law: call set_particle_model first");
     const std::size_t before = particles.size();
+    const bool running = forces_valid_;
     timed(Stage::insert_delete, &World::insert_delete);
     bool fresh = !forces_valid_ || particles.size() != before;
     if (decomposition) fresh = decomposition->any(fresh);  // the rebuild is collective
     if (fresh) {
-        // New particles need the forces at the current positions before the first kick.
+        // New particles need the forces at the current positions before the
+        // first kick. The others keep theirs, from the last step's evaluation
+        // at these same positions: a particle's path does not depend on
+        // insertions and removals elsewhere.
         resize_per_particle();
         timed(Stage::neighbours, &World::neighbours);
+        if (running) {
+            kept_force_ = particles.force;
+            kept_torque_ = particles.torque;
+        }
         timed(Stage::contacts, &World::contacts);
+        if (running)
+            for (std::size_t a = 0; a < particles.size(); ++a)
+                if (particles.cold.id[a] < forces_known_below_) {
+                    particles.force[a] = kept_force_[a];
+                    particles.torque[a] = kept_torque_[a];
+                }
     }
     timed(Stage::move_walls, &World::move_walls);
     timed(Stage::kick_drift, &World::kick_drift);
@@ -676,14 +690,14 @@ void World::match_wall_slots(std::size_t a, const std::vector<WallTouch>& touche
 }
 
 void World::contacts() {
-    contact_forces(false);
+    contact_forces(false, false);
 }
 
 void World::contacts_and_kick() {
-    contact_forces(true);
+    contact_forces(true, true);
 }
 
-void World::contact_forces(bool then_kick) {
+void World::contact_forces(bool then_kick, bool advance_history) {
     auto& p = particles;
     const std::size_t n = p.size();
     const int nt = team(n);
@@ -763,7 +777,7 @@ void World::contact_forces(bool then_kick) {
             b.load_history();
             b.clear_results();
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
-            b.store_history();
+            if (advance_history) b.store_history();
             if (k == 0 && phase == 1) {
                 // Add each pair's force to both particles now, in pair order.
                 for (int c = 0; c < b.size; ++c) {
@@ -1035,6 +1049,7 @@ void World::contact_forces(bool then_kick) {
         wall_touches_ += sc.wall_contacts;
     }
     forces_valid_ = true;
+    forces_known_below_ = p.next_id();
 }
 
 std::uint32_t World::first_crossing(std::size_t a, std::size_t end) const {

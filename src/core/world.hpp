@@ -201,9 +201,14 @@ class World {
     void move_walls();
     void kick_drift();
     void neighbours();
-    void contacts();           // the forces at the current positions
-    void contacts_and_kick();  // the same, then the second half kick
-    void contact_forces(bool then_kick);
+    // The forces at the current positions, without advancing the contacts'
+    // history: the places are those of the last evaluation (particles were
+    // added or removed since), whose step already advanced the springs.
+    void contacts();
+    // The forces at the new positions, advancing the history by the step, then
+    // the second half kick.
+    void contacts_and_kick();
+    void contact_forces(bool then_kick, bool advance_history);
     void observe();
 
     void resize_per_particle();
@@ -309,6 +314,10 @@ class World {
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;
     std::uint64_t rebuilds_ = 0, appends_ = 0;
+    // Particles with an id below this have forces from the last contact
+    // evaluation (step(): an insertion or removal keeps them).
+    std::uint32_t forces_known_below_ = 0;
+    std::vector<Vec3> kept_force_, kept_torque_;
     std::size_t pp_contacts_ = 0, wall_touches_ = 0;
     std::array<double, stage_count> stage_seconds_{};
     double rebuild_seconds_ = 0;  // all rebuilds so far, each timed

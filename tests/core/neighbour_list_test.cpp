@@ -338,3 +338,43 @@ TEST(contact_history, tangential_spring_survives_rebuild_and_resort) {
     // Spring force K_t v t after 200 steps, to 1% (the dragged sphere slows a little).
     EXPECT_NEAR(previous, 1000 * 0.01 * 200 * 1e-5, 0.01 * 1000 * 0.01 * 200 * 1e-5);
 }
+
+TEST(contact_history, a_far_insertion_or_removal_leaves_a_loaded_contact_alone) {
+    // A sphere pressed on another and dragged sideways, as above. Spheres
+    // inserted far away, and later removed, must not change its bits: the step
+    // of an insertion or a removal evaluates the forces once more at the same
+    // places, and that evaluation may not advance the springs a second time.
+    auto drag = [](bool disturb) {
+        World w;
+        w.gravity = Vec3::Zero();
+        w.dt = 1e-5;
+        w.skin = 2e-5;
+        w.set_particle_model(
+            law({{"voigt_normal", {{"stiffness", "2000"}, {"damping", "0"}}},
+                 {"tangential_spring", {{"stiffness", "1000"}, {"friction", "10"}}},
+                 {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
+        const double r = 0.004;
+        w.particles.add(Vec3(0.1, 0, 0), Vec3(0, 0, 0), r, 1e9, 0);
+        w.particles.add(Vec3(0.1, 0, 2 * r - 1e-4), Vec3(0.01, 0, 0), r, 1e9, 0);
+        if (disturb)
+            w.insert_delete_stage.push_back([](World& world) {
+                if (world.steps == 50 || world.steps == 90)  // one far away, then another
+                    world.particles.add(Vec3(0.5 + 0.01 * static_cast<double>(world.steps), 0, 0),
+                                        Vec3::Zero(), 0.004, 2500, 0);
+                if (world.steps == 130) {  // and both go again
+                    std::vector<char> far(world.particles.size(), 0);
+                    for (std::size_t a = 0; a < far.size(); ++a)
+                        far[a] = world.particles.x[a].x() > 0.3;
+                    world.remove_particles(far);
+                }
+            });
+        w.run(200);
+        const std::size_t b = index_of(w, 1);
+        return std::make_pair(w.particles.force[b], w.particles.x[b]);
+    };
+    const auto calm = drag(false), disturbed = drag(true);
+    EXPECT_EQ(calm.first, disturbed.first);
+    EXPECT_EQ(calm.second, disturbed.second);
+    // The spring holds K_t v t = 0.02 N against the drag: a load to disturb.
+    EXPECT_LT(calm.first.x(), -0.01) << "no tangential load: the test would not test it";
+}
