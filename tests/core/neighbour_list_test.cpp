@@ -7,6 +7,7 @@
 
 #include <array>
 #include <set>
+#include <string>
 
 #include "../physics/test_world.hpp"
 #include "core/insertion.hpp"
@@ -99,6 +100,22 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> pairs_within_margins(
             if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) out.insert({a, b});
         }
     return out;
+}
+
+// The first touching pair of w that its list lacks, as "a-b" (empty if none);
+// counts the touching pairs into *touching.
+std::string unlisted_touching_pair(const World& w, std::size_t* touching = nullptr) {
+    const auto& p = w.particles;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
+    const auto& nb = w.neighbour_list();
+    for (std::size_t q = 0; q < nb.pairs(); ++q) listed.insert({nb.i[q], nb.j[q]});
+    for (std::uint32_t a = 0; a < p.size(); ++a)
+        for (std::uint32_t b = a + 1; b < p.size(); ++b) {
+            if (!((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b])) continue;
+            if (touching) ++*touching;
+            if (!listed.count({a, b})) return std::to_string(a) + "-" + std::to_string(b);
+        }
+    return "";
 }
 
 }  // namespace
@@ -210,16 +227,7 @@ TEST(neighbour_list, margins_by_speed_miss_no_contact_in_a_stream) {
     std::size_t touching = 0;
     for (int s = 0; s < 600; ++s) {
         w.step();
-        const auto& p = w.particles;
-        std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
-        const auto& nb = w.neighbour_list();
-        for (std::size_t q = 0; q < nb.pairs(); ++q) listed.insert({nb.i[q], nb.j[q]});
-        for (std::uint32_t a = 0; a < p.size(); ++a)
-            for (std::uint32_t b = a + 1; b < p.size(); ++b)
-                if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b]) {
-                    ++touching;
-                    ASSERT_TRUE(listed.count({a, b})) << "step " << s << ": pair " << a << "-" << b;
-                }
+        ASSERT_EQ(unlisted_touching_pair(w, &touching), "") << "step " << s;
     }
     EXPECT_GT(touching, 5000u);  // the stream did hit the floor
 }
@@ -253,15 +261,8 @@ TEST(neighbour_list, inserted_particles_join_the_lists_without_a_rebuild) {
             const std::size_t n = w.particles.size();
             w.step();
             if (w.particles.size() != n) rebuilds_at_insertions += w.rebuilds() - before;
+            ASSERT_EQ(unlisted_touching_pair(w), "") << "step " << s;
             const auto& p = w.particles;
-            std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
-            const auto& nb = w.neighbour_list();
-            for (std::size_t q = 0; q < nb.pairs(); ++q) listed.insert({nb.i[q], nb.j[q]});
-            for (std::uint32_t a = 0; a < p.size(); ++a)
-                for (std::uint32_t b = a + 1; b < p.size(); ++b)
-                    if ((p.x[a] - p.x[b]).norm() < p.radius[a] + p.radius[b]) {
-                        ASSERT_TRUE(listed.count({a, b})) << "step " << s << ": " << a << "-" << b;
-                    }
             // And every sphere that dips into the floor feels it (a force that may
             // pull at the end of a rebound: the dashpot is not clipped).
             for (std::size_t a = 0; a < p.size(); ++a)
