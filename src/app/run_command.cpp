@@ -264,7 +264,7 @@ int run_command(const RunOptions& o) {
                     static_cast<unsigned long long>(total_steps), w.threads, w.skin);
         if (w.skin_lookahead > 0)
             std::printf("  margins by speed: lookahead %.3g s, skin up to %.3g m%s\n",
-                        w.skin_lookahead, w.skin_max > 0 ? w.skin_max : 4 * w.skin,
+                        w.skin_lookahead, w.largest_skin(),
                         d ? " (not with MPI ranks: every particle gets skin / 2)" : "");
         if (d) std::printf("  %d MPI ranks (recursive bisection by particle count)\n", d->ranks());
         for (const auto& line : sim->mesh_reports) std::printf("  %s\n", line.c_str());

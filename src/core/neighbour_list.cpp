@@ -192,13 +192,13 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             const auto c = grid.cell_of(p.x[a]);
             const Vec3 xa = p.x[a];
             const double ra = p.radius[a], ma = margin[a];
-            const int span = static_cast<int>(std::ceil((ra + r_max + ma + m_max) / grid.cell));
+            const double reach_max = ra + r_max + ma + m_max;
+            const int span = static_cast<int>(std::ceil(reach_max / grid.cell));
             const std::array<int, 3> lo = {std::max(0, c[0] - span), std::max(0, c[1] - span),
                                            std::max(0, c[2] - span)};
             const std::array<int, 3> hi = {std::min(grid.nx - 1, c[0] + span),
                                            std::min(grid.ny - 1, c[1] + span),
                                            std::min(grid.nz - 1, c[2] + span)};
-            const double reach_max = ra + r_max + ma + m_max;
             // How far x lies outside the cells [k, k] along axis e (0 inside).
             auto outside = [&](int e, int k) {
                 const double cell_lo = grid.origin[e] + k * grid.cell;

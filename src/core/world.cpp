@@ -472,7 +472,7 @@ void World::set_margins(std::size_t from) {
         return;
     }
     const auto& p = particles;
-    const double base = 0.5 * skin, cap = 0.5 * std::max(skin, skin_max > 0 ? skin_max : 4 * skin);
+    const double base = 0.5 * skin, cap = 0.5 * largest_skin();
     margin_.resize(p.size());
     inv_margin2_.resize(p.size());
     for (std::size_t a = from; a < p.size(); ++a) {
@@ -570,9 +570,9 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
                                std::vector<std::uint32_t>& wall) const {
     // A ghost's wall contacts are its owner's to compute.
     if (is_ghost(a)) return;
-    const double reach = margin_.empty() ? skin : 2 * margin_[a];
+    const double own_skin = margin_.empty() ? skin : 2 * margin_[a];
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-        walls_[w].wall->candidates(particles.x[a], particles.radius[a], reach, feature);
+        walls_[w].wall->candidates(particles.x[a], particles.radius[a], own_skin, feature);
         wall.resize(feature.size(), static_cast<std::uint32_t>(w));
     }
 }

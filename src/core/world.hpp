@@ -64,6 +64,8 @@ class World {
     // layers are as wide as the skin).
     double skin_lookahead = 0;  // s
     double skin_max = 0;        // m; 0: 4 skin
+    // The widest skin a fast particle gets (twice its largest margin).
+    double largest_skin() const { return std::max(skin, skin_max > 0 ? skin_max : 4 * skin); }
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
