@@ -42,14 +42,32 @@ class RollingFriction : public Effect {
     int history_size() const override { return 3; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
+        // The lever is chosen once per batch: the contact radius costs a square
+        // root per contact, which the particle_radius lever does not need.
+        if (contact_lever_)
+            run<true>(b, ctx);
+        else
+            run<false>(b, ctx);
+    }
+
+    std::optional<ContactTime> contact_time(double m_eff, double kn) const override {
+        // Rolling oscillation of a sphere on a wall: I = 2/5 m R^2 against k_r.
+        if (stiffness_ratio_ <= 0 || kn <= 0) return {};
+        std::ostringstream cause;
+        cause << "rolling_friction.stiffness_ratio = " << stiffness_ratio_;
+        return ContactTime{std::numbers::pi * std::sqrt(0.4 * m_eff / (stiffness_ratio_ * kn)),
+                           cause.str()};
+    }
+
+  private:
+    template <bool contact_lever>
+    void run(ContactBatch& b, const EffectContext& ctx) const {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
         const double dt = ctx.step.dt, mu_r = mu_r_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
         // Divisions and square roots set the pace of this loop: each is taken
         // once per contact and reused as a product.
-        // A double, not a bool: a loop-invariant bool select does not vectorise.
-        const double contact_lever = contact_lever_ ? 1.0 : 0.0;
         auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
         const int n = b.size;
 #pragma GCC ivdep
@@ -68,8 +86,8 @@ class RollingFriction : public Effect {
             const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            const double contact_radius = std::sqrt(r * b.overlap[k]);
-            const double lever = contact_lever > 0 ? contact_radius : r;
+            double lever = r;
+            if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
             const double m_max =
                 mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
@@ -112,16 +130,6 @@ class RollingFriction : public Effect {
         }
     }
 
-    std::optional<ContactTime> contact_time(double m_eff, double kn) const override {
-        // Rolling oscillation of a sphere on a wall: I = 2/5 m R^2 against k_r.
-        if (stiffness_ratio_ <= 0 || kn <= 0) return {};
-        std::ostringstream cause;
-        cause << "rolling_friction.stiffness_ratio = " << stiffness_ratio_;
-        return ContactTime{std::numbers::pi * std::sqrt(0.4 * m_eff / (stiffness_ratio_ * kn)),
-                           cause.str()};
-    }
-
-  private:
     double mu_r_;
     bool contact_lever_;
     double stiffness_ratio_, damping_ratio_;

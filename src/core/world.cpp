@@ -99,6 +99,24 @@ void guarded_phases(const std::vector<std::size_t>& bounds, bool two_phases, Fn&
         if (e) std::rethrow_exception(e);
 }
 
+// force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
+// of its own on the raw arrays, so that it vectorises: the three divisions per
+// particle, one at a time inside the loop over the wall results, were 3% of the
+// settled bed's time. Each component is computed as before, so the bits are the same.
+void add_weight_and_walls(Particles& p, const std::vector<Vec3>& wall_force, const Vec3& gravity,
+                          std::size_t b0, std::size_t b1) {
+    double* __restrict f = p.force.data()->data();
+    const double* __restrict w = wall_force.data()->data();
+    const double* __restrict inv_mass = p.inv_mass.data();
+    const double gx = gravity.x(), gy = gravity.y(), gz = gravity.z();
+    for (std::size_t a = b0; a < b1; ++a) {
+        const std::size_t k = 3 * a;
+        f[k] = gx / inv_mass[a] + w[k] + f[k];
+        f[k + 1] = gy / inv_mass[a] + w[k + 1] + f[k + 1];
+        f[k + 2] = gz / inv_mass[a] + w[k + 2] + f[k + 2];
+    }
+}
+
 }  // namespace
 
 void World::too_many_touches(std::size_t a, std::size_t n) const {
@@ -906,10 +924,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             return;
         }
         const auto started = std::chrono::steady_clock::now();
-        for (std::size_t a = r.begin; a < r.end; ++a) {
+        // On one thread no pair crosses: the sums start at zero.
+        if (nt == 1) {
+            std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
+            std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
+        }
+        for (std::size_t a = r.begin; nt > 1 && a < r.end; ++a) {
             Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-            // (On one thread no pair crosses: the loop is skipped.)
-            for (std::uint32_t s = nbr_.trow[a]; nt > 1 && s < nbr_.trow[a + 1]; ++s) {
+            for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
                 const std::uint32_t q = nbr_.pair_by_j[s];
                 if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
                 if (!pair_touching_[q]) continue;
@@ -991,12 +1013,12 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     tq += wall_results[k].torque_i;
                 }
                 wall_force_[a] = f;
-                // Gravity, the walls, and the pairs: every pair term of a particle
-                // in this range was added by this thread (see above), so the sum
-                // is complete here, without another pass of the team.
-                p.force[a] = gravity / p.inv_mass[a] + f + p.force[a];
                 p.torque[a] = tq + p.torque[a];
             }
+            // Gravity, the walls, and the pairs: every pair term of a particle
+            // in this range was added by this thread (see above), so the sum
+            // is complete here, without another pass of the team.
+            add_weight_and_walls(p, wall_force_, gravity, b0, b1);
         };
         // The range in blocks of particles, each done whole while its particles
         // are in cache (in a bed of a million spheres, a pass over the range for
