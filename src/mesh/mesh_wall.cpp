@@ -33,7 +33,20 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
     for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
         const Vec3 n = mesh_.normal(t);  // zero for a degenerate triangle
         plane_.push_back({n, n.dot(mesh_.corner(t, 0))});
+        FaceTest f;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 from = mesh_.corner(t, k), to = mesh_.corner(t, (k + 1) % 3);
+            f.inward[static_cast<std::size_t>(k)] = n.cross(to - from);  // towards the third corner
+            f.offset[static_cast<std::size_t>(k)] = f.inward[static_cast<std::size_t>(k)].dot(from);
+        }
+        face_test_.push_back(f);
     }
+    note_pose();
+}
+
+void MeshWall::note_pose() {
+    at_rest_pose_ =
+        pose_.rotation == Eigen::Matrix3d::Identity() && pose_.translation == Vec3::Zero();
 }
 
 void MeshWall::candidates(const Vec3& x, double r, double skin,
@@ -136,11 +149,13 @@ void MeshWall::load_state(const std::string& bytes) {
     time_ = r.pod<double>();
     motion_.set_state(r.pod<RigidMotion::State>());
     if (!r.done()) r.fail("unexpected bytes");
+    note_pose();
 }
 
 void MeshWall::advance(double t, double dt) {
     time_ = t;
     motion_.advance(pose_, t, dt);
+    note_pose();
 }
 
 double MeshWall::moved_since_rebuild() const {
@@ -163,7 +178,7 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     constexpr std::size_t max_raw = 64;
     std::array<Raw, max_raw> raw;
     std::size_t n = 0;
-    const Vec3 xb = pose_.to_body(x);
+    const Vec3 xb = at_rest_pose_ ? x : pose_.to_body(x);
     const double tol = 1e-7 * r;
     // Planes in which the centre projects inside a triangle: that face contact
     // is the deepest of its plane, and any other triangle of the same plane (a
@@ -188,9 +203,24 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
         // triangle: most candidates end here, without the closest point.
         const Plane& plane = plane_[t];
         const bool flat = plane.normal.x() != 0 || plane.normal.y() != 0 || plane.normal.z() != 0;
-        if (flat && (std::abs(plane.normal.dot(xb) - plane.offset) >= r ||
-                     (n_planes > 0 && in_a_face_plane(plane))))
+        const double height = plane.normal.dot(xb) - plane.offset;
+        if (flat && (std::abs(height) >= r || (n_planes > 0 && in_a_face_plane(plane)))) continue;
+        // Each feature once (an edge or a corner is shared by several triangles).
+        auto add = [&](std::uint32_t feature, Region region, const Vec3& point, const Vec3& normal,
+                       double overlap) {
+            bool seen = false;
+            for (std::size_t k = 0; k < n && !seen; ++k) seen = raw[k].feature == feature;
+            if (seen || n == max_raw) return;
+            raw[n++] = {feature, region, point, normal, overlap};
+            if (region == Region::face && n_planes < max_planes && flat)
+                planes[static_cast<std::size_t>(n_planes++)] = &plane;
+        };
+        if (flat && face_test_[t].inside(xb)) {
+            // The closest point is the centre's projection, |height| along the normal.
+            add(mesh_.face_feature(t), Region::face, xb - height * plane.normal,
+                height >= 0 ? plane.normal : Vec3(-plane.normal), r - std::abs(height));
             continue;
+        }
         const Vec3 v0 = mesh_.corner(t, 0), v1 = mesh_.corner(t, 1), v2 = mesh_.corner(t, 2);
         const ClosestPoint c = closest_point_on_triangle(xb, v0, v1, v2);
         const Vec3 d = xb - c.point;
@@ -202,22 +232,20 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
                 mesh_.edge_feature(mesh_.triangle_edges[t][static_cast<std::size_t>(c.index)]);
         else if (c.region == Region::vertex)
             feature = mesh_.vertex_feature(mesh_.triangles[t][static_cast<std::size_t>(c.index)]);
-        bool seen = false;
-        for (std::size_t k = 0; k < n && !seen; ++k) seen = raw[k].feature == feature;
-        if (seen || n == max_raw) continue;
-        Vec3 normal = dist > 0 ? Vec3(d / dist) : mesh_.normal(t);
-        raw[n++] = {feature, c.region, c.point, normal, r - dist};
-        if (c.region == Region::face && n_planes < max_planes && flat)
-            planes[static_cast<std::size_t>(n_planes++)] = &plane;
+        add(feature, c.region, c.point, dist > 0 ? Vec3(d / dist) : mesh_.normal(t), r - dist);
     }
     // Deepest first; ties (a sphere over a shared edge) by region then feature id,
     // so the same feature wins on every step.
-    std::sort(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(n),
-              [](const Raw& a, const Raw& b) {
-                  if (a.overlap != b.overlap) return a.overlap > b.overlap;
-                  if (a.region != b.region) return a.region < b.region;
-                  return a.feature < b.feature;
-              });
+    // (By insertion: one or two contacts, where std::sort's setup cost more; the
+    // order is total, features being distinct, so any sort gives the same.)
+    auto before = [](const Raw& a, const Raw& b) {
+        if (a.overlap != b.overlap) return a.overlap > b.overlap;
+        if (a.region != b.region) return a.region < b.region;
+        return a.feature < b.feature;
+    };
+    for (std::size_t k = 1; k < n; ++k)
+        for (std::size_t q = k; q > 0 && before(raw[q], raw[q - 1]); --q)
+            std::swap(raw[q], raw[q - 1]);
     std::array<std::size_t, max_raw> kept;
     std::size_t nk = 0;
     for (std::size_t k = 0; k < n; ++k) {
@@ -231,7 +259,11 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     }
     for (std::size_t q = 0; q < nk; ++q) {
         const Raw& c = raw[kept[q]];
-        out.push_back({c.feature, pose_.rotation * c.normal, c.overlap, pose_.to_world(c.point)});
+        if (at_rest_pose_)
+            out.push_back({c.feature, c.normal, c.overlap, c.point});
+        else
+            out.push_back(
+                {c.feature, pose_.rotation * c.normal, c.overlap, pose_.to_world(c.point)});
     }
 }
 

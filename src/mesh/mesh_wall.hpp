@@ -2,9 +2,11 @@
 // A triangle-mesh wall: equipment loaded from a file or generated.
 //
 // Contacts are found against the mesh in its own frame (the query point is moved
-// by the inverse pose; the BVH is never rebuilt) and reduced to what a smooth
-// surface would give. For one sphere, the raw contacts (closest point on each
-// touched triangle: face, edge or vertex region) are deduplicated by feature
+// by the inverse pose, unless the wall has not moved; the BVH is never rebuilt)
+// and reduced to what a smooth surface would give. For one sphere, the raw
+// contacts (closest point on each touched triangle: face, edge or vertex
+// region; the centre's projection, without the general closest point, when it
+// falls inside the triangle) are deduplicated by feature
 // (an edge or vertex shared by several triangles is one feature) and then taken
 // deepest first; a contact is dropped when
 //   - its closest point does not lie in front of the tangent plane of a deeper
@@ -15,6 +17,7 @@
 // A sphere on a flat patch of any number of triangles, or on a shared edge or
 // vertex, thus feels one contact, the same as from the plane, and a sphere in a
 // concave corner feels one per face.
+#include <array>
 #include <memory>
 #include <string>
 
@@ -64,6 +67,21 @@ class MeshWall : public Wall {
         double offset;
     };
     std::vector<Plane> plane_;
+    // Each triangle's edges as planes through the normal: the centre projects
+    // inside the triangle when inward[k] . x >= offset[k] for all three edges.
+    // A sphere on a face (most wall contacts) then needs no closest point.
+    struct FaceTest {
+        std::array<Vec3, 3> inward;
+        std::array<double, 3> offset;
+        bool inside(const Vec3& x) const {
+            return inward[0].dot(x) >= offset[0] && inward[1].dot(x) >= offset[1] &&
+                   inward[2].dot(x) >= offset[2];
+        }
+    };
+    std::vector<FaceTest> face_test_;
+    // The pose is the identity (a wall that has not moved): no transforms.
+    bool at_rest_pose_ = true;
+    void note_pose();
     FlatRegions flat_;
 
     struct Candidate {

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "mesh/closest_point.hpp"
 #include "mesh/mesh_loader.hpp"
 #include "mesh/mesh_wall.hpp"
 #include "mesh/shapes.hpp"
@@ -307,6 +308,54 @@ TEST(mesh_contact, touches_do_not_depend_on_the_order_of_candidates) {
     // The sample reaches faces, and edges or corners with two or more contacts.
     EXPECT_GT(compared, 1000);
     EXPECT_GT(with_two, 50);
+}
+
+// A sphere whose centre projects inside a triangle takes the projection as its
+// contact point without the general closest point (MeshWall::FaceTest). Over
+// an irregular floor and the corners of a box, the deepest contact must be the
+// nearest point of the whole mesh by closest_point_on_triangle: overlap to
+// 1e-15 m (round-off of a 4 mm radius) and normal to 1e-9. It fails if the
+// shortcut takes a centre outside its triangle, or flips the normal.
+TEST(mesh_contact, the_face_shortcut_gives_the_nearest_point_of_the_mesh) {
+    TriangleMesh floor = rectangle_mesh(-0.05, 0.05, -0.05, 0.05, 0, 20, 20, 0.35, 3);
+    TriangleMesh box = box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.1), 10, true);
+    LoadReport rep;
+    clean_mesh(box, 1e-9, rep);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> across(-0.05, 0.05), height(-0.9 * r, 0.9 * r);
+    int compared = 0;
+    for (const TriangleMesh* mesh : {&floor, &box}) {
+        const MeshWall wall("wall", *mesh);
+        for (int s = 0; s < 3000; ++s) {
+            const Vec3 x =
+                mesh == &floor ? Vec3(across(rng), across(rng), height(rng)) : place_near_box(rng);
+            std::vector<std::uint32_t> cand;
+            wall.candidates(x, r, 0.002, cand);
+            std::vector<WallTouch> found;
+            wall.touches(x, r, cand, found);
+            double nearest = HUGE_VAL;
+            Vec3 foot = Vec3::Zero();
+            for (std::uint32_t t = 0; t < mesh->triangles.size(); ++t) {
+                const Vec3 p = closest_point_on_triangle(x, mesh->corner(t, 0), mesh->corner(t, 1),
+                                                         mesh->corner(t, 2))
+                                   .point;
+                if ((x - p).norm() < nearest) {
+                    nearest = (x - p).norm();
+                    foot = p;
+                }
+            }
+            if (nearest >= r) {
+                EXPECT_TRUE(found.empty()) << "at " << x.transpose();
+                continue;
+            }
+            ASSERT_FALSE(found.empty()) << "at " << x.transpose();
+            EXPECT_NEAR(found[0].overlap, r - nearest, 1e-15) << "at " << x.transpose();
+            EXPECT_LT((found[0].normal - (x - foot) / nearest).norm(), 1e-9)
+                << "at " << x.transpose();
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 3000);
 }
 
 // MeshWall::candidates leaves out the inner triangles of a flat patch that a
