@@ -9,24 +9,33 @@
 namespace sinterdem {
 namespace {
 
-// The tops of the particles the gauge sees, skipping those `skip` names.
-template <class Skip>
-std::vector<double> tops_seen(const Particles& p, const BedGauge& g, Skip skip) {
-    std::vector<double> tops;
-    tops.reserve(p.size());
+// Calls top(x . up + r) for each particle the gauge sees, skipping those `skip` names.
+template <class Skip, class Top>
+void for_each_top(const Particles& p, const BedGauge& g, Skip skip, Top top) {
     const double v2 = g.max_speed * g.max_speed;
     for (std::size_t i = 0; i < p.size(); ++i)
         if (!skip(i) && inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2 &&
             std::none_of(g.ignore.begin(), g.ignore.end(),
                          [&](const auto& box) { return inside_box(p.x[i], box[0], box[1]); }))
-            tops.push_back(p.x[i].dot(g.up) + p.radius[i]);
+            top(p.x[i].dot(g.up) + p.radius[i]);
+}
+
+template <class Skip>
+std::vector<double> tops_seen(const Particles& p, const BedGauge& g, Skip skip) {
+    std::vector<double> tops;
+    tops.reserve(p.size());
+    for_each_top(p, g, skip, [&](double top) { tops.push_back(top); });
     return tops;
+}
+
+// The index of the quantile among n sorted tops.
+std::size_t quantile_index(std::size_t n, const BedGauge& g) {
+    return static_cast<std::size_t>(std::floor(g.quantile * static_cast<double>(n - 1)));
 }
 
 double quantile(std::vector<double> tops, const BedGauge& g) {
     if (tops.empty()) return 0;
-    const auto k =
-        static_cast<std::size_t>(std::floor(g.quantile * static_cast<double>(tops.size() - 1)));
+    const std::size_t k = quantile_index(tops.size(), g);
     std::nth_element(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(k), tops.end());
     return tops[k];
 }
@@ -46,7 +55,7 @@ double bed_height(const World& w, const BedGauge& g) {
     // each of those is among the m largest of its own rank.
     const auto n = static_cast<std::size_t>(d->sum(static_cast<double>(tops.size())));
     if (n == 0) return 0;
-    const auto k = static_cast<std::size_t>(std::floor(g.quantile * static_cast<double>(n - 1)));
+    const std::size_t k = quantile_index(n, g);
     const std::size_t m = n - k;
     if (tops.size() > m) {
         std::nth_element(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(tops.size() - m),
@@ -58,6 +67,24 @@ double bed_height(const World& w, const BedGauge& g) {
                      largest.begin() + static_cast<std::ptrdiff_t>(largest.size() - m),
                      largest.end());
     return largest[largest.size() - m];
+}
+
+bool bed_height_reaches(const World& w, const BedGauge& g, double height) {
+    std::size_t seen = 0, above = 0;
+    for_each_top(
+        w.particles, g, [&](std::size_t i) { return w.is_ghost(i); },
+        [&](double top) {
+            ++seen;
+            above += top >= height;
+        });
+    if (Decomposition* d = w.decomposition) {
+        seen = static_cast<std::size_t>(d->sum(static_cast<double>(seen)));
+        above = static_cast<std::size_t>(d->sum(static_cast<double>(above)));
+    }
+    if (seen == 0) return 0 >= height;  // bed_height is 0
+    // The quantile is the k-th of the sorted tops: at least `height` when the
+    // tops from the k-th on, seen - k of them, all are.
+    return above >= seen - quantile_index(seen, g);
 }
 
 }  // namespace sinterdem

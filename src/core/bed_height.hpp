@@ -41,13 +41,19 @@ inline double bed_height(const Particles& p) {
     return bed_height(p, BedGauge{});
 }
 
+// bed_height(w, gauge) >= height, decided by counting the tops at or above
+// `height` instead of selecting the quantile: one pass with no array of tops and
+// no selection, for the events that are asked before every step (a wall's
+// start_when cost 3% of the charging case's small version as a quantile).
+bool bed_height_reaches(const World& w, const BedGauge& gauge, double height);
+
 // "bed_height >= 630 mm": true once the gauge reads at least `height`.
 struct BedEvent {
     double height = 0;  // m
     BedGauge gauge;
     std::vector<std::string> ignore_walls;  // names, resolved into gauge.ignore by the case
     std::string origin;                     // where the event was given, for messages
-    bool reached(const World& w) const { return bed_height(w, gauge) >= height; }
+    bool reached(const World& w) const { return bed_height_reaches(w, gauge, height); }
 };
 
 }  // namespace sinterdem
