@@ -9,15 +9,28 @@
 namespace sinterdem {
 namespace {
 
+// Whether the gauge sees particle i, without a branch (`&`, not `&&`): which
+// particles it sees follows no order a predictor learns, and with branches the
+// events' pass over the particles cost as much as a step's kick and drift.
+bool inside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+    return (x.x() >= lo.x()) & (x.y() >= lo.y()) & (x.z() >= lo.z()) & (x.x() <= hi.x()) &
+           (x.y() <= hi.y()) & (x.z() <= hi.z());
+}
+bool sees(const Particles& p, const BedGauge& g, double v2, std::size_t i) {
+    bool seen = inside(p.x[i], g.lo, g.hi) & (p.v[i].squaredNorm() <= v2);
+    for (const auto& box : g.ignore) seen &= !inside(p.x[i], box[0], box[1]);
+    return seen;
+}
+double top_of(const Particles& p, const BedGauge& g, std::size_t i) {
+    return p.x[i].dot(g.up) + p.radius[i];
+}
+
 // Calls top(x . up + r) for each particle the gauge sees, skipping those `skip` names.
 template <class Skip, class Top>
 void for_each_top(const Particles& p, const BedGauge& g, Skip skip, Top top) {
     const double v2 = g.max_speed * g.max_speed;
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (!skip(i) && inside_box(p.x[i], g.lo, g.hi) && p.v[i].squaredNorm() <= v2 &&
-            std::none_of(g.ignore.begin(), g.ignore.end(),
-                         [&](const auto& box) { return inside_box(p.x[i], box[0], box[1]); }))
-            top(p.x[i].dot(g.up) + p.radius[i]);
+        if (!skip(i) && sees(p, g, v2, i)) top(top_of(p, g, i));
 }
 
 template <class Skip>
@@ -70,13 +83,14 @@ double bed_height(const World& w, const BedGauge& g) {
 }
 
 bool bed_height_reaches(const World& w, const BedGauge& g, double height) {
+    const Particles& p = w.particles;
+    const double v2 = g.max_speed * g.max_speed;
     std::size_t seen = 0, above = 0;
-    for_each_top(
-        w.particles, g, [&](std::size_t i) { return w.is_ghost(i); },
-        [&](double top) {
-            ++seen;
-            above += top >= height;
-        });
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const bool counted = !w.is_ghost(i) & sees(p, g, v2, i);
+        seen += counted;
+        above += counted & (top_of(p, g, i) >= height);
+    }
     if (Decomposition* d = w.decomposition) {
         seen = static_cast<std::size_t>(d->sum(static_cast<double>(seen)));
         above = static_cast<std::size_t>(d->sum(static_cast<double>(above)));
