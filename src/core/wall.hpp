@@ -33,6 +33,10 @@ class Wall {
     // Appends the contacts of a sphere (centre x, radius r) with the given candidates.
     virtual void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                          std::vector<WallTouch>& out) const = 0;
+    // Asks the cache for what touches() will read of these candidates, a few
+    // spheres ahead of the contact stage (a wall of many triangles misses the
+    // cache on each sphere's first one otherwise).
+    virtual void prefetch(std::span<const std::uint32_t> /*candidates*/) const {}
     // Velocity of the wall's surface at a point on it.
     virtual Vec3 velocity_at(const Vec3& /*point*/) const { return Vec3::Zero(); }
     // True when velocity_at is zero everywhere now: the contact stage then does

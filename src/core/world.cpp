@@ -949,7 +949,18 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
             wall_results.clear();
             wall_first.assign(b1 - b0 + 1, 0);
+            constexpr std::size_t wall_ahead = 8;  // particles
             for (std::size_t a = b0; a < b1; ++a) {
+                // The candidates of the particle `wall_ahead` later on its first
+                // wall (most have one).
+                if (const std::size_t ahead = a + wall_ahead; ahead < b1) {
+                    const std::uint32_t k0 = wall_row_[ahead], k1 = wall_row_[ahead + 1];
+                    std::uint32_t e = k0;
+                    while (e < k1 && wall_cand_wall_[e] == wall_cand_wall_[k0]) ++e;
+                    if (k0 < k1)
+                        walls_[wall_cand_wall_[k0]].wall->prefetch(
+                            std::span<const std::uint32_t>(&wall_cand_feature_[k0], e - k0));
+                }
                 const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
                 const double ra = p.radius[a];
                 // Wall contacts: candidates are grouped by wall. A particle with no

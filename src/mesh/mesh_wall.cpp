@@ -29,17 +29,17 @@ MeshWall::MeshWall(std::string name, TriangleMesh mesh, SearchBackend backend,
         box_hi_ = box_hi_.cwiseMax(v);
     }
     flat_ = find_flat_regions(mesh_);
-    plane_.reserve(mesh_.triangles.size());
+    face_.resize(mesh_.triangles.size());
     for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
         const Vec3 n = mesh_.normal(t);  // zero for a degenerate triangle
-        plane_.push_back({n, n.dot(mesh_.corner(t, 0))});
-        FaceTest f;
-        for (int k = 0; k < 3; ++k) {
-            const Vec3 from = mesh_.corner(t, k), to = mesh_.corner(t, (k + 1) % 3);
-            f.inward[static_cast<std::size_t>(k)] = n.cross(to - from);  // towards the third corner
-            f.offset[static_cast<std::size_t>(k)] = f.inward[static_cast<std::size_t>(k)].dot(from);
+        Face& f = face_[t];
+        f.plane = {n, n.dot(mesh_.corner(t, 0))};
+        for (std::size_t k = 0; k < 3; ++k) {
+            const Vec3 from = mesh_.corner(t, static_cast<int>(k)),
+                       to = mesh_.corner(t, static_cast<int>((k + 1) % 3));
+            f.test.inward[k] = n.cross(to - from);  // towards the third corner
+            f.test.offset[k] = f.test.inward[k].dot(from);
         }
-        face_test_.push_back(f);
     }
     note_pose();
 }
@@ -66,7 +66,8 @@ void MeshWall::candidates(const Vec3& x, double r, double skin,
         const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
                                                          mesh_.corner(t, 2));
         const double d2 = (xb - c.point).squaredNorm();
-        const double h = plane_[t].normal.dot(xb) - plane_[t].offset;
+        const Plane& plane = face_[t].plane;
+        const double h = plane.normal.dot(xb) - plane.offset;
         found.push_back({d2, std::max(0.0, d2 - h * h), t, c.region == Region::face});
     }
     // Nearest first: the triangle under a sphere then comes first, and touches()
@@ -201,7 +202,7 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     for (const std::uint32_t t : candidates) {
         // Farther than r from the triangle's plane is farther than r from the
         // triangle: most candidates end here, without the closest point.
-        const Plane& plane = plane_[t];
+        const Plane& plane = face_[t].plane;
         const bool flat = plane.normal.x() != 0 || plane.normal.y() != 0 || plane.normal.z() != 0;
         const double height = plane.normal.dot(xb) - plane.offset;
         if (flat && (std::abs(height) >= r || (n_planes > 0 && in_a_face_plane(plane)))) continue;
@@ -215,7 +216,7 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
             if (region == Region::face && n_planes < max_planes && flat)
                 planes[static_cast<std::size_t>(n_planes++)] = &plane;
         };
-        if (flat && face_test_[t].inside(xb)) {
+        if (flat && face_[t].test.inside(xb)) {
             // The closest point is the centre's projection, |height| along the normal.
             add(mesh_.face_feature(t), Region::face, xb - height * plane.normal,
                 height >= 0 ? plane.normal : Vec3(-plane.normal), r - std::abs(height));

@@ -38,6 +38,9 @@ class MeshWall : public Wall {
                     std::vector<std::uint32_t>& out) const override;
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
+    void prefetch(std::span<const std::uint32_t> candidates) const override {
+        for (const std::uint32_t t : candidates) __builtin_prefetch(&face_[t]);
+    }
     Vec3 velocity_at(const Vec3& point) const override { return motion_.velocity_at(point, time_); }
     bool still() const override { return motion_.still(time_); }
     void advance(double t, double dt) override;
@@ -66,7 +69,6 @@ class MeshWall : public Wall {
         Vec3 normal;
         double offset;
     };
-    std::vector<Plane> plane_;
     // Each triangle's edges as planes through the normal: the centre projects
     // inside the triangle when inward[k] . x >= offset[k] for all three edges.
     // A sphere on a face (most wall contacts) then needs no closest point.
@@ -78,7 +80,15 @@ class MeshWall : public Wall {
                    inward[2].dot(x) >= offset[2];
         }
     };
-    std::vector<FaceTest> face_test_;
+    // Both in one record, read one after the other, which prefetch() asks for
+    // (its first cache line: the plane and most of the edges). Without it, the
+    // first candidate of each sphere missed the cache on a box of 100k
+    // triangles, and touches() took 15 to 20% of the bed's samples.
+    struct alignas(64) Face {
+        Plane plane;
+        FaceTest test;
+    };
+    std::vector<Face> face_;
     // The pose is the identity (a wall that has not moved): no transforms.
     bool at_rest_pose_ = true;
     void note_pose();
