@@ -100,9 +100,10 @@ void guarded_phases(const std::vector<std::size_t>& bounds, bool two_phases, Fn&
 }
 
 // force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
-// of its own on the raw arrays, so that it vectorises: the three divisions per
-// particle, one at a time inside the loop over the wall results, were 3% of the
-// settled bed's time. Each component is computed as before, so the bits are the same.
+// of its own on the raw arrays, so that it vectorises: inside the loop over the
+// wall results, which does not, the three divisions per particle ran one at a
+// time (perf annotate showed the loop's stores waiting on them). Each component
+// is computed as before, so the bits are the same.
 void add_weight_and_walls(Particles& p, const std::vector<Vec3>& wall_force, const Vec3& gravity,
                           std::size_t b0, std::size_t b1) {
     double* __restrict f = p.force.data()->data();
