@@ -9,16 +9,11 @@
 namespace sinterdem {
 namespace {
 
-// Whether the gauge sees particle i, without a branch (`&`, not `&&`): which
-// particles it sees follows no order a predictor learns, and with branches the
-// events' pass over the particles cost as much as a step's kick and drift.
-bool inside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
-    return (x.x() >= lo.x()) & (x.y() >= lo.y()) & (x.z() >= lo.z()) & (x.x() <= hi.x()) &
-           (x.y() <= hi.y()) & (x.z() <= hi.z());
-}
+// Whether the gauge sees particle i, without a branch (`&`, not `&&`, as
+// inside_box): which particles it sees follows no order a predictor learns.
 bool sees(const Particles& p, const BedGauge& g, double v2, std::size_t i) {
-    bool seen = inside(p.x[i], g.lo, g.hi) & (p.v[i].squaredNorm() <= v2);
-    for (const auto& box : g.ignore) seen &= !inside(p.x[i], box[0], box[1]);
+    bool seen = inside_box(p.x[i], g.lo, g.hi) & (p.v[i].squaredNorm() <= v2);
+    for (const auto& box : g.ignore) seen &= !inside_box(p.x[i], box[0], box[1]);
     return seen;
 }
 double top_of(const Particles& p, const BedGauge& g, std::size_t i) {

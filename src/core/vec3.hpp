@@ -6,8 +6,13 @@
 namespace sinterdem {
 using Vec3 = Eigen::Vector3d;
 
-// Whether x lies in the axis-aligned box [lo, hi], faces included.
+// Whether x lies in the axis-aligned box [lo, hi], faces included (a NaN, or an
+// infinite x on an infinite face, is outside). Without a branch (`&`, not
+// `&&`): its callers test every particle, and which are inside follows no
+// order a predictor learns (the bed gauge's pass cost as much as a step's kick
+// and drift with branches).
 inline bool inside_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
-    return ((x - lo).array() >= 0).all() && ((hi - x).array() >= 0).all();
+    return (x.x() - lo.x() >= 0) & (x.y() - lo.y() >= 0) & (x.z() - lo.z() >= 0) &
+           (hi.x() - x.x() >= 0) & (hi.y() - x.y() >= 0) & (hi.z() - x.z() >= 0);
 }
 }  // namespace sinterdem

@@ -950,17 +950,24 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
             wall_results.clear();
             wall_first.assign(b1 - b0 + 1, 0);
+            // Particle a's candidates are grouped by wall: the end of the group
+            // that starts at k.
+            auto group_end = [&](std::size_t a, std::uint32_t k) {
+                std::uint32_t e = k;
+                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == wall_cand_wall_[k]) ++e;
+                return e;
+            };
+            auto group = [&](std::uint32_t k, std::uint32_t e) {
+                return std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k);
+            };
             constexpr std::size_t wall_ahead = 8;  // particles
             for (std::size_t a = b0; a < b1; ++a) {
                 // The candidates of the particle `wall_ahead` later on its first
                 // wall (most have one).
-                if (const std::size_t ahead = a + wall_ahead; ahead < b1) {
-                    const std::uint32_t k0 = wall_row_[ahead], k1 = wall_row_[ahead + 1];
-                    std::uint32_t e = k0;
-                    while (e < k1 && wall_cand_wall_[e] == wall_cand_wall_[k0]) ++e;
-                    if (k0 < k1)
-                        walls_[wall_cand_wall_[k0]].wall->prefetch(
-                            std::span<const std::uint32_t>(&wall_cand_feature_[k0], e - k0));
+                if (const std::size_t ahead = a + wall_ahead;
+                    ahead < b1 && wall_row_[ahead] < wall_row_[ahead + 1]) {
+                    const std::uint32_t k = wall_row_[ahead];
+                    walls_[wall_cand_wall_[k]].wall->prefetch(group(k, group_end(ahead, k)));
                 }
                 const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
                 const double ra = p.radius[a];
@@ -973,12 +980,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 touches.clear();
                 touch_wall.clear();
                 for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
-                    const std::uint32_t w = wall_cand_wall_[k];
-                    std::uint32_t e = k;
-                    while (e < wall_row_[a + 1] && wall_cand_wall_[e] == w) ++e;
-                    walls_[w].wall->touches(
-                        xa, ra, std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k),
-                        touches);
+                    const std::uint32_t w = wall_cand_wall_[k], e = group_end(a, k);
+                    walls_[w].wall->touches(xa, ra, group(k, e), touches);
                     touch_wall.resize(touches.size(), static_cast<int>(w));
                     k = e;
                 }

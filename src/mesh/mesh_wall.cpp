@@ -233,7 +233,7 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
                 mesh_.edge_feature(mesh_.triangle_edges[t][static_cast<std::size_t>(c.index)]);
         else if (c.region == Region::vertex)
             feature = mesh_.vertex_feature(mesh_.triangles[t][static_cast<std::size_t>(c.index)]);
-        add(feature, c.region, c.point, dist > 0 ? Vec3(d / dist) : mesh_.normal(t), r - dist);
+        add(feature, c.region, c.point, dist > 0 ? Vec3(d / dist) : plane.normal, r - dist);
     }
     // Deepest first; ties (a sphere over a shared edge) by region then feature id,
     // so the same feature wins on every step.
