@@ -9,6 +9,7 @@
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 //                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
+//                               [--prune F]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -36,6 +37,8 @@
 // this host give the bed at that moment (on a shared virtual machine it moved
 // between 1.5 and 2 times one copy's rate within an hour). One process only:
 // not under mpirun.
+// --prune F sets World::prune_fraction (default 0.5; 1 checks every listed pair,
+// as before stop 16): the contacts and the bits are the same for any F.
 // --system-malloc leaves glibc's default, which hands large freed blocks back to
 // the system (core/memory_policy.hpp: the sinterdem binary keeps them).
 //
@@ -85,6 +88,7 @@ struct Options {
     bool open_tiles = false;                 // one box around all tiles, not one box each
     std::vector<std::pair<int, int>> sizes;  // --sizes: the tilings run in each round
     bool scaling = false;                    // --scaling: threads against copies
+    double prune = World{}.prune_fraction;   // --prune
 };
 
 // "N" or "NxM": N x N or N x M tiles.
@@ -182,6 +186,7 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
     w.dt = 2e-5;
     w.skin = 0.002;  // LIGGGHTS: neighbor 0.002 bin
     w.threads = o.threads;
+    w.prune_fraction = o.prune;
     // hooke/stiffness with absolute damping, tangential history, rolling cdt.
     w.set_particle_model(std::make_shared<const ContactLaw>(std::vector<EffectConfig>{
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
@@ -204,7 +209,7 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
     const auto t0 = std::chrono::steady_clock::now();
     w.run(static_cast<std::uint64_t>(o.steps));
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::size_t pairs_listed = w.neighbour_list().pairs();
+    const std::size_t pairs_listed = w.neighbour_list().pairs(), checked = w.checked_pairs();
     BedStatistics b;
     double n = static_cast<double>(w.owned_count());
     if (d) {
@@ -231,8 +236,11 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         "timed steps\n",
         b.bed_height, b.coordination, b.kinetic_energy,
         static_cast<unsigned long long>(w.rebuilds() - rebuilds_before));
-    std::printf("    pairs listed %zu (rank 0), touching %.0f, wall contacts %zu\n", pairs_listed,
-                b.coordination * n / 2, b.wall_contacts);
+    std::printf(
+        "    pairs listed %zu (rank 0), checked %zu (pruned %llu times), touching %.0f, wall "
+        "contacts %zu\n",
+        pairs_listed, checked, static_cast<unsigned long long>(w.prunes()), b.coordination * n / 2,
+        b.wall_contacts);
     // The process's peak: after another world (--sizes), it is that one's.
     if (o.sizes.empty())
         std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
@@ -323,7 +331,8 @@ struct Child {
 };
 Child start_child(const Options& o, const std::string& self, const std::string& args) {
     const std::string cmd = "'" + self + "' --bench '" + o.bench + "' --steps " +
-                            std::to_string(o.steps) + " --rounds 1 --no-liggghts " + args;
+                            std::to_string(o.steps) + " --rounds 1 --no-liggghts --prune " +
+                            std::to_string(o.prune) + " " + args;
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot start " + cmd);
     return {f, cmd};
@@ -456,6 +465,8 @@ int main(int argc, char** argv) {
             o.cpus = next();
         else if (a == "--scaling")
             o.scaling = true;
+        else if (a == "--prune")
+            o.prune = std::atof(next().c_str());
         else {
             std::fprintf(stderr, "bench_settled_bed: unknown option %s\n", a.c_str());
             return 2;

@@ -383,6 +383,9 @@ int run_command(const RunOptions& o) {
         static_cast<double>(total_steps) /
             static_cast<double>(std::max<std::uint64_t>(1, w.rebuilds())),
         static_cast<unsigned long long>(w.list_appends()));
+    if (w.prune_fraction < 1)
+        std::printf("  the pair list pruned %llu times between rebuilds (run.prune_fraction %g)\n",
+                    static_cast<unsigned long long>(w.prunes()), w.prune_fraction);
     std::printf("  stages (s):");
     for (int k = 0; k < stage_count; ++k)
         std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),

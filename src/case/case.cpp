@@ -423,6 +423,10 @@ Case read_case(const toml::table& root, const std::string& file) {
     if (!(c.run.skin_max >= 0)) throw InputError(run->where("skin_max") + ": must be >= 0");
     if (c.run.skin_max > 0 && c.run.skin > 0 && c.run.skin_max < c.run.skin)
         throw InputError(run->where("skin_max") + ": must be at least run.skin");
+    c.run.prune_fraction = run->quantity("prune_fraction", dim::none, c.run.prune_fraction);
+    if (!(c.run.prune_fraction > 0 && c.run.prune_fraction <= 1))
+        throw InputError(run->where("prune_fraction") +
+                         ": must be in (0, 1] (of the skin; 1 checks every listed pair)");
     c.run.gravity = run->vector("gravity", dim::acceleration, Vec3(0, 0, -9.81));
     run->finish();
 
@@ -745,6 +749,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.skin = c.run.skin > 0 ? c.run.skin : 0.2 * r_min;
     w.skin_lookahead = c.run.skin_lookahead;
     w.skin_max = c.run.skin_max;
+    w.prune_fraction = c.run.prune_fraction;
     w.dt = c.run.dt ? *c.run.dt
                     : w.contact_time(sim->smallest_mass).seconds / World::auto_steps_per_contact;
     try {

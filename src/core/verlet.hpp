@@ -49,36 +49,60 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
 // x += dt v for the particles [begin, end). Returns the largest squared distance
 // of a particle from its place in `reference` (infinite where one is not finite,
 // and where there is no reference, a null one); with `inv_margin2`, the largest
-// squared distance times the particle's inv_margin2.
+// squared distance times the particle's inv_margin2. With `pruned`, the same
+// measure of the distance from `pruned->reference` goes to `pruned->worst` (the
+// pruned pair list's, World::prune_pairs), in the same pass.
+struct DriftSince {
+    const std::vector<Vec3>* reference;
+    double worst;
+};
 inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
-                    const std::vector<Vec3>* reference, const double* inv_margin2 = nullptr) {
+                    const std::vector<Vec3>* reference, const double* inv_margin2 = nullptr,
+                    DriftSince* pruned = nullptr) {
     using verlet_detail::raw;
     double* __restrict x = raw(p.x);
     const double* __restrict v = raw(p.v);
     if (reference == nullptr) {
         for (std::size_t k = 3 * begin; k < 3 * end; ++k) x[k] += dt * v[k];
+        if (pruned) pruned->worst = HUGE_VAL;
         return HUGE_VAL;
     }
     const double* __restrict x0 = raw(*reference);
-    double worst = 0;
-    // One loop for each case, the test taken out of it.
-    auto measure = [&](auto scaled) {
+    const double* __restrict x1 = pruned ? raw(*pruned->reference) : nullptr;
+    double worst = 0, worst_pruned = 0;
+    // A NaN compares false and so counts as infinite.
+    auto finite_max = [](double m, double d2) {
+        return std::max(m, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
+    };
+    auto distance2 = [&](const double* from, std::size_t i) {
+        const std::size_t k = 3 * i;
+        const double dx = x[k] - from[k], dy = x[k + 1] - from[k + 1], dz = x[k + 2] - from[k + 2];
+        return dx * dx + dy * dy + dz * dz;
+    };
+    // One loop for each case, the tests taken out of it.
+    auto measure = [&](auto scaled, auto with_pruned) {
         for (std::size_t i = begin; i < end; ++i) {
             const std::size_t k = 3 * i;
             x[k] += dt * v[k];
             x[k + 1] += dt * v[k + 1];
             x[k + 2] += dt * v[k + 2];
-            const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-            double d2 = dx * dx + dy * dy + dz * dz;
-            if constexpr (decltype(scaled)::value) d2 *= inv_margin2[i];
-            // A NaN compares false and so counts as infinite.
-            worst = std::max(worst, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
+            const double scale = decltype(scaled)::value ? inv_margin2[i] : 1.0;
+            worst = finite_max(worst, distance2(x0, i) * scale);
+            if constexpr (decltype(with_pruned)::value)
+                worst_pruned = finite_max(worst_pruned, distance2(x1, i) * scale);
         }
     };
+    auto with = [&](auto scaled) {
+        if (pruned)
+            measure(scaled, std::true_type{});
+        else
+            measure(scaled, std::false_type{});
+    };
     if (inv_margin2)
-        measure(std::true_type{});
+        with(std::true_type{});
     else
-        measure(std::false_type{});
+        with(std::false_type{});
+    if (pruned) pruned->worst = worst_pruned;
     return worst;
 }
 

@@ -327,7 +327,9 @@ void World::kick_drift() {
     // neighbours stage needs its largest), not in a pass of its own.
     const bool known = x_at_rebuild_.size() >= n;
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
+    prune_drift_of_.assign(drift_of_.size(), HUGE_VAL);
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
+    const bool pruned = pruned_list_ && x_at_prune_.size() >= n;
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
     const bool same = nt > 1 && split_.size() == static_cast<std::size_t>(nt) + 1 &&
@@ -337,12 +339,17 @@ void World::kick_drift() {
             r = {std::min(n, split_[static_cast<std::size_t>(t)]),
                  std::min(n, split_[static_cast<std::size_t>(t) + 1])};
         half_kick(p, r.begin, r.end, h);
+        DriftSince since_prune{&x_at_prune_, HUGE_VAL};
         drift_of_[static_cast<std::size_t>(t)] =
             drift(p, r.begin, r.end, dt, reference,
-                  known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr);
+                  known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr,
+                  pruned ? &since_prune : nullptr);
+        prune_drift_of_[static_cast<std::size_t>(t)] = since_prune.worst;
     });
-    max_drift_ = std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
-    if (!inv_margin2_.empty()) max_drift_ *= 0.5 * skin;
+    const double scale = inv_margin2_.empty() ? 1.0 : 0.5 * skin;
+    max_drift_ = scale * std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
+    prune_drift_ =
+        scale * std::sqrt(*std::max_element(prune_drift_of_.begin(), prune_drift_of_.end()));
 }
 
 void World::throw_if_blown_up() const {
@@ -369,13 +376,85 @@ void World::neighbours() {
         if (std::isinf(max_drift_)) throw_if_blown_up();
         need = max_drift_ + wall_moved > 0.5 * skin;
     }
-    if (decomposition) need = decomposition->any(need);
+    // The pruned list is redone when a particle has moved prune_fraction of its
+    // margin since the last prune (with ranks, any particle: a ghost moves
+    // with its owner). One reduction for both decisions: 2 rebuild, 1 prune.
+    bool prune = pruned_list_ && !(prune_drift_ <= prune_fraction * 0.5 * skin);
+    if (decomposition) {
+        const double due = decomposition->max(need ? 2.0 : prune ? 1.0 : 0.0);
+        need = due == 2.0;
+        prune = due == 1.0;
+    }
     if (need)
         rebuild();
     else if (append)
         append_to_lists();
     else if (decomposition)
         decomposition->update_ghosts(*this);
+    if (prune && !need && !append) {
+        // A pruned list that lasted only a few steps costs more than it saves
+        // (a pass over the full list per prune): the rest of this rebuild's
+        // interval checks the full list.
+        if (steps - step_at_prune_ < min_steps_per_prune) pruned_list_ = false;
+        prunes_ += pruned_list_;
+        prune_pairs();
+    }
+}
+
+void World::prune_after_rebuild() {
+    // Pruned if the last interval between rebuilds would have let a pruned
+    // list last min_steps_per_prune steps (drift grows about linearly with
+    // the steps); the first interval is tried.
+    const std::uint64_t interval = steps - step_at_rebuild_;
+    pruned_list_ = pruning() && (rebuilds_ == 0 || static_cast<double>(interval) * prune_fraction >=
+                                                       min_steps_per_prune);
+    step_at_rebuild_ = steps;
+    prune_pairs();
+}
+
+void World::prune_pairs() {
+    const auto& p = particles;
+    const std::size_t n = p.size();
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    step_at_prune_ = steps;
+    if (!pruned_list_) {  // every listed pair
+        active_.resize(nbr_.pairs());
+        std::iota(active_.begin(), active_.end(), 0u);
+        active_row_.assign(nbr_.row.begin(), nbr_.row.end());
+        active_row_.resize(n + 1, nbr_.row.empty() ? 0u : nbr_.row.back());
+        return;
+    }
+    active_.clear();
+    active_row_.assign(n + 1, 0);
+    const double base = 0.5 * skin, f = prune_fraction;
+    for (std::size_t a = 0; a < n; ++a) {
+        active_row_[a] = static_cast<std::uint32_t>(active_.size());
+        const double ma = margin_.empty() ? base : margin_[a];
+        for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
+            const std::uint32_t b = nbr_.j[q];
+            const double mb = margin_.empty() ? base : margin_[b];
+            // While each particle stays within f of its margin, this pair's
+            // surfaces close by less than f (ma + mb).
+            const double reach = p.radius[a] + p.radius[b] + f * (ma + mb);
+            if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) {
+                active_.push_back(q);
+            } else if (pair_touching_[q]) {
+                // It ended since the last step: cleared as the contact stage
+                // would at its next look.
+                std::fill_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h), h, 0.0);
+                pair_touching_[q] = 0;
+            }
+        }
+    }
+    active_row_[n] = static_cast<std::uint32_t>(active_.size());
+    x_at_prune_ = p.x;
+    prune_drift_ = 0;
+}
+
+std::uint32_t World::first_active(std::size_t a, std::uint32_t q) const {
+    return static_cast<std::uint32_t>(std::lower_bound(active_.begin() + active_row_[a],
+                                                       active_.begin() + active_row_[a + 1], q) -
+                                      active_.begin());
 }
 
 void World::save_pair_history() {
@@ -476,6 +555,7 @@ void World::rebuild() {
     build_wall_candidates();
     x_at_rebuild_ = p.x;
     n_at_rebuild_ = p.size();
+    prune_after_rebuild();
     for (auto& w : walls_) w.wall->mark_rebuilt();
     ++rebuilds_;
     const double seconds =
@@ -577,6 +657,7 @@ void World::append_to_lists() {
         wall_history_.resize(wall_history_.size() + wall_slots * hw, 0.0);
     }
     n_at_rebuild_ = n;
+    prune_pairs();
     split_stale_ = true;
     ++appends_;
     const double seconds =
@@ -733,7 +814,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // Pair results are kept only on several threads (for the pairs that cross
     // into another thread's range); rebuild() frees them.
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
-    const std::size_t n_pairs = nbr_.pairs();
+    const std::size_t n_checked = active_.size();
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
     // Past about 100k particles their state no longer fits in the cache: the
@@ -820,13 +901,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             b.size = 0;
         };
 
-        // Adds the listed pairs [q0, q1) that touch to the batch, in two passes over a chunk
+        // Adds the pairs active_[k0, k1) that touch to the batch, in two passes over a chunk
         // of 32 pairs: the first finds the touching pairs without a branch on it (half the
         // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, std::uint32_t q0, std::uint32_t q1)
+        auto detect_pairs = [&](auto far_tag, std::uint32_t k0, std::uint32_t k1)
             __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
@@ -834,9 +915,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // value and every vector's data pointer again after each one.
             const std::size_t h = hp;
             const std::size_t prefetch_end =
-                n_pairs > prefetch_pairs ? n_pairs - prefetch_pairs : 0;
+                n_checked > prefetch_pairs ? n_checked - prefetch_pairs : 0;
             constexpr std::uint32_t chunk = 32;
             std::array<std::uint32_t, chunk> touching;
+            const std::uint32_t* const checked = active_.data();
             const std::uint32_t* const owner = nbr_.i.data();
             const std::uint32_t* const partner = nbr_.j.data();
             const Vec3* const x = p.x.data();
@@ -851,10 +933,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const Vec3* const force_sum = p.force.data();
             const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
-            for (std::uint32_t from = q0; from < q1; from += chunk) {
-                const std::uint32_t to = std::min(q1, from + chunk);
+            for (std::uint32_t from = k0; from < k1; from += chunk) {
+                const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
-                for (std::uint32_t q = from; q < to; ++q) {
+                for (std::uint32_t k = from; k < to; ++k) {
+                    const std::uint32_t q = checked[k];
                     const std::uint32_t a = owner[q], b = partner[q];
                     const double reach = radius[a] + radius[b];
                     const double *const xa = xyz + 3 * std::size_t{a}, *const xb =
@@ -865,12 +948,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     n_touching += touch;
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
-                    if (q < prefetch_end) {
-                        __builtin_prefetch(history + (q + prefetch_pairs) * h, 1);
+                    if (k < prefetch_end) {
+                        const std::size_t q_ahead = checked[k + prefetch_pairs];
+                        __builtin_prefetch(history + q_ahead * h, 1);
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a Morton neighbour above is far
                         // in the order), and the lanes' stores waited on its loads.
-                        const std::size_t b_ahead = partner[q + prefetch_pairs];
+                        const std::size_t b_ahead = partner[q_ahead];
                         const std::size_t ahead = 3 * b_ahead;
                         __builtin_prefetch(xyz + ahead);
                         __builtin_prefetch(vel + ahead);
@@ -889,8 +973,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     if (ended) std::fill_n(history + q * h, h, 0.0);
                     was_touching[q] = touch;
                 }
-                for (int k = 0; k < n_touching; ++k) {
-                    const std::uint32_t q = touching[static_cast<std::size_t>(k)];
+                for (int m = 0; m < n_touching; ++m) {
+                    const std::uint32_t q = touching[static_cast<std::size_t>(m)];
                     ContactBatch& bt = batches[0];
                     const int c = bt.add(q, history + q * h);
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
@@ -906,11 +990,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         };
 
         // The loop for the case's size, chosen once (a branch in it cost 2%).
-        auto detect = [&](std::uint32_t q0, std::uint32_t q1) {
+        auto detect = [&](std::uint32_t k0, std::uint32_t k1) {
             if (far)
-                detect_pairs(std::true_type{}, q0, q1);
+                detect_pairs(std::true_type{}, k0, k1);
             else
-                detect_pairs(std::false_type{}, q0, q1);
+                detect_pairs(std::false_type{}, k0, k1);
         };
 
         if (phase == 0) {
@@ -919,7 +1003,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
                  c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
                 const std::size_t a = crossing_[c].particle;
-                detect(crossing_[c].first, nbr_.row[a + 1]);
+                detect(first_active(a, crossing_[c].first), active_row_[a + 1]);
             }
             flush(0);
             return;
@@ -1054,13 +1138,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // its partner comes after b. (A flush per such row, which the crossing
             // terms once waited for, left most batches a fraction full: in the
             // settled bed on two threads, a thousand flushes more per step.)
-            std::uint32_t from = nbr_.row[b0];
+            std::uint32_t from = active_row_[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
-                detect(from, row->first);
+                detect(from, first_active(row->particle, row->first));
                 rows_due.push_back(*row);
-                from = nbr_.row[row->particle + 1];
+                from = active_row_[row->particle + 1];
             }
-            detect(from, nbr_.row[b1]);
+            detect(from, active_row_[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             sum_forces(b0, b1);

@@ -66,6 +66,13 @@ class World {
     double skin_max = 0;        // m; 0: 4 skin
     // The widest skin a fast particle gets (twice its largest margin).
     double largest_skin() const { return std::max(skin, skin_max > 0 ? skin_max : 4 * skin); }
+    // The pruned pair list (World::prune_pairs): the contact stage checks only
+    // the listed pairs whose surfaces are closer than prune_fraction of the
+    // reach the list was built with, and prunes the list again from the full
+    // one whenever a particle has moved prune_fraction of its margin since.
+    // In (0, 1]; 1 checks every listed pair. Any value gives the same
+    // contacts and the same bits; only the time changes.
+    double prune_fraction = 0.5;
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
@@ -150,6 +157,10 @@ class World {
     std::uint64_t rebuilds() const { return rebuilds_; }
     // Insertion events whose particles were added to the lists without a rebuild.
     std::uint64_t list_appends() const { return appends_; }
+    // Times the pair list was pruned again between rebuilds, and the pairs the
+    // contact stage checks now (listed pairs: neighbour_list().pairs()).
+    std::uint64_t prunes() const { return prunes_; }
+    std::size_t checked_pairs() const { return active_.size(); }
     // Touching pairs of the last step (with ghosts: those this rank counts, so
     // that the sum over ranks counts each pair once).
     std::size_t particle_contacts() const;
@@ -221,6 +232,14 @@ class World {
     void append_to_lists();
     void save_pair_history();
     void restore_pair_history();
+    // The listed pairs the contact stage checks (active_), from the positions now
+    // (every listed pair unless pruned_list_).
+    void prune_pairs();
+    // After a rebuild: whether to prune in the coming interval, then prune.
+    void prune_after_rebuild();
+    static constexpr std::uint64_t min_steps_per_prune = 10;
+    // The first place in active_ of particle a's row that holds a pair q or a later one.
+    std::uint32_t first_active(std::size_t a, std::uint32_t q) const;
     void build_wall_candidates();
     // Appends particle a's wall candidates (features to `feature`, their walls to `wall`).
     void wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& feature,
@@ -278,6 +297,17 @@ class World {
     std::vector<std::size_t> crossing_split_;  // thread t evaluates [split[t], split[t + 1])
     std::vector<PairResult> pair_result_;      // written for touching pairs only (threads > 1)
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
+    // The pruned list: the listed pairs that can touch before the next prune,
+    // in pair order, with compressed rows (particle a's are
+    // [active_row_[a], active_row_[a + 1])), and the places at the prune.
+    std::vector<std::uint32_t> active_, active_row_;
+    std::vector<Vec3> x_at_prune_;
+    // Like max_drift_, the largest move since the prune.
+    double prune_drift_ = HUGE_VAL;
+    std::vector<double> prune_drift_of_;  // per thread
+    bool pruning() const { return prune_fraction < 1; }
+    bool pruned_list_ = false;  // active_ is pruned (not every listed pair)
+    std::uint64_t step_at_rebuild_ = 0, step_at_prune_ = 0;
     std::vector<SavedHistory> saved_;
     std::vector<double> saved_values_;
     bool history_saved_ = false;
@@ -315,7 +345,7 @@ class World {
     std::vector<double> drift_of_;  // per thread
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;
-    std::uint64_t rebuilds_ = 0, appends_ = 0;
+    std::uint64_t rebuilds_ = 0, appends_ = 0, prunes_ = 0;
     // Particles with an id below this have forces from the last contact
     // evaluation (step(): an insertion or removal keeps them).
     std::uint32_t forces_known_below_ = 0;

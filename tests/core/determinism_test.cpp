@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -17,9 +18,16 @@ using namespace sinterdem::testing;
 
 namespace {
 
-World pour(int threads, int steps, std::vector<double> shares = {}) {
+struct PourOptions {
+    double prune_fraction = World{}.prune_fraction;
+    double skin_lookahead = 0;
+};
+
+World pour(int threads, int steps, std::vector<double> shares = {}, PourOptions o = {}) {
     World w;
     w.threads = threads;
+    w.prune_fraction = o.prune_fraction;
+    w.skin_lookahead = o.skin_lookahead;
     w.contact_shares = std::move(shares);
     w.min_particles_per_thread = 1;  // two threads really share every pass
     w.dt = 2e-5;
@@ -77,4 +85,31 @@ TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
 TEST(determinism, a_share_that_is_not_positive_is_refused) {
     EXPECT_THROW(pour(2, 10, {0.5, 0.0}), std::invalid_argument);
     EXPECT_THROW(pour(2, 10, {1.0, -0.5}), std::invalid_argument);
+}
+
+// The pruned pair list (World::prune_fraction) leaves out only pairs that
+// cannot touch before the next prune, so the contacts, and the bits, are those
+// of the full list: a pair left out wrongly would start its contact a step
+// late. The pour's spheres fall at 0.5 m/s into a settling heap, so lists are
+// pruned again between rebuilds many times (asserted, so that the comparison
+// means something), with a uniform margin and with margins by speed, on one
+// thread and two.
+TEST(determinism, a_pruned_pair_list_gives_the_bits_of_the_full_list) {
+    for (const double lookahead : {0.0, 0.01}) {
+        World full = pour(1, 4000, {}, {1.0, lookahead});
+        EXPECT_EQ(full.prunes(), 0u);
+        EXPECT_EQ(full.checked_pairs(), full.neighbour_list().pairs());
+        for (const double fraction : {0.5, 0.25}) {
+            for (const int threads : {1, 2}) {
+                World w = pour(threads, 4000, {}, {fraction, lookahead});
+                const std::string what = "prune_fraction " + std::to_string(fraction) +
+                                         ", lookahead " + std::to_string(lookahead) + ", " +
+                                         std::to_string(threads) + " thread(s)";
+                EXPECT_GT(w.prunes(), 20u) << what;
+                EXPECT_TRUE(same_bits(full.particles.x, w.particles.x)) << what;
+                EXPECT_TRUE(same_bits(full.particles.v, w.particles.v)) << what;
+                EXPECT_TRUE(same_bits(full.particles.omega, w.particles.omega)) << what;
+            }
+        }
+    }
 }
