@@ -166,3 +166,15 @@ TEST(case_file, reads_margins_by_speed_and_names_bad_ones) {
     EXPECT_NE(small.find("run.skin_max"), std::string::npos) << small;
     EXPECT_NE(small.find("at least run.skin"), std::string::npos) << small;
 }
+
+TEST(case_file, reads_the_prune_fraction_and_names_a_bad_one) {
+    EXPECT_DOUBLE_EQ(build_simulation(parse_case(read_pour(), pour_path, {}))->world.prune_fraction,
+                     World{}.prune_fraction);
+    auto sim = build_simulation(parse_case(read_pour(), pour_path, {"run.prune_fraction=0.3"}));
+    EXPECT_DOUBLE_EQ(sim->world.prune_fraction, 0.3);
+    for (const char* bad : {"run.prune_fraction=0", "run.prune_fraction=1.5"}) {
+        const std::string e = error_of(read_pour(), {bad});
+        EXPECT_NE(e.find("run.prune_fraction"), std::string::npos) << e;
+        EXPECT_NE(e.find("(0, 1]"), std::string::npos) << e;
+    }
+}
