@@ -417,6 +417,7 @@ void World::prune_pairs() {
     const std::size_t n = p.size();
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     step_at_prune_ = steps;
+    ++prune_count_;
     if (!pruned_list_) {  // every listed pair
         active_.resize(nbr_.pairs());
         std::iota(active_.begin(), active_.end(), 0u);
@@ -814,7 +815,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // Pair results are kept only on several threads (for the pairs that cross
     // into another thread's range); rebuild() frees them.
     if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
-    const std::size_t n_checked = active_.size();
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
     // Past about 100k particles their state no longer fits in the cache: the
@@ -907,18 +907,18 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, std::uint32_t k0, std::uint32_t k1)
-            __attribute__((always_inline)) {
+        auto detect_pairs = [&](auto far_tag, const std::vector<std::uint32_t>& pairs,
+                                std::uint32_t k0, std::uint32_t k1) __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
             const std::size_t h = hp;
             const std::size_t prefetch_end =
-                n_checked > prefetch_pairs ? n_checked - prefetch_pairs : 0;
+                pairs.size() > prefetch_pairs ? pairs.size() - prefetch_pairs : 0;
             constexpr std::uint32_t chunk = 32;
             std::array<std::uint32_t, chunk> touching;
-            const std::uint32_t* const checked = active_.data();
+            const std::uint32_t* const checked = pairs.data();
             const std::uint32_t* const owner = nbr_.i.data();
             const std::uint32_t* const partner = nbr_.j.data();
             const Vec3* const x = p.x.data();
@@ -990,21 +990,20 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         };
 
         // The loop for the case's size, chosen once (a branch in it cost 2%).
-        auto detect = [&](std::uint32_t k0, std::uint32_t k1) {
+        auto detect = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
+                          std::uint32_t k1) {
             if (far)
-                detect_pairs(std::true_type{}, k0, k1);
+                detect_pairs(std::true_type{}, pairs, k0, k1);
             else
-                detect_pairs(std::false_type{}, k0, k1);
+                detect_pairs(std::false_type{}, pairs, k0, k1);
         };
 
         if (phase == 0) {
             // The crossing pairs of all rows, this thread's share of them (by the balance's
             // shares).
-            for (std::size_t c = crossing_split_[static_cast<std::size_t>(t)];
-                 c < crossing_split_[static_cast<std::size_t>(t) + 1]; ++c) {
-                const std::size_t a = crossing_[c].particle;
-                detect(first_active(a, crossing_[c].first), active_row_[a + 1]);
-            }
+            detect(crossing_pairs_,
+                   static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
+                   static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
             flush(0);
             return;
         }
@@ -1140,11 +1139,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // settled bed on two threads, a thousand flushes more per step.)
             std::uint32_t from = active_row_[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
-                detect(from, first_active(row->particle, row->first));
+                detect(active_, from, first_active(row->particle, row->first));
                 rows_due.push_back(*row);
                 from = active_row_[row->particle + 1];
             }
-            detect(from, active_row_[b1]);
+            detect(active_, from, active_row_[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             sum_forces(b0, b1);
@@ -1212,8 +1211,10 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
         split_stale_ = true;
     }
     if (split_.size() == static_cast<std::size_t>(nt) + 1 && split_.back() == n &&
-        split_rebuild_ == rebuilds_ && !split_stale_)
+        split_rebuild_ == rebuilds_ && !split_stale_) {
+        if (crossing_listed_at_ != prune_count_) list_crossing_pairs(nt);
         return split_;
+    }
     split_stale_ = false;
     // Equal work, not equal counts: a particle costs its listed pairs, and a
     // wall candidate about four (the closest point and the history slots); a
@@ -1235,29 +1236,38 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     for (std::size_t t = 0; t < split_work_.size(); ++t)
         split_work_[t] = work[split_[t + 1]] - work[split_[t]];
     split_rebuild_ = rebuilds_;
-    // Phase 0 evaluates the crossing pairs (those whose j lies in a later
-    // thread's range). They all belong to the ranges before the last, so they
-    // are shared out again, by count and the balance's shares, over every
-    // thread: which thread evaluates a pair does not change its bits.
+    // The rows with crossing pairs (those whose j lies in a later thread's range).
     crossing_.clear();
-    std::vector<std::size_t> count{0};
     for (int t = 0; t + 1 < nt; ++t) {
         const std::size_t end = split_[static_cast<std::size_t>(t) + 1];
         for (std::size_t a = split_[static_cast<std::size_t>(t)]; a < end; ++a) {
             const std::uint32_t first = first_crossing(a, end);
-            if (first == nbr_.row[a + 1]) continue;
-            crossing_.push_back({static_cast<std::uint32_t>(a), first});
-            count.push_back(count.back() + nbr_.row[a + 1] - first);
+            if (first != nbr_.row[a + 1])
+                crossing_.push_back({static_cast<std::uint32_t>(a), first});
         }
     }
-    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, crossing_.size());
+    list_crossing_pairs(nt);
+    return split_;
+}
+
+void World::list_crossing_pairs(int nt) {
+    // Phase 0 evaluates the crossing pairs that the pruned list checks, in one
+    // list (a detection per row ran a loop of three or four pairs). They all
+    // belong to the ranges before the last, so they are shared out again, by
+    // count and the balance's shares, over every thread: which thread
+    // evaluates a pair does not change its bits.
+    crossing_pairs_.clear();
+    for (const CrossingRow& c : crossing_)
+        for (std::uint32_t k = first_active(c.particle, c.first); k < active_row_[c.particle + 1];
+             ++k)
+            crossing_pairs_.push_back(active_[k]);
+    const double count = static_cast<double>(crossing_pairs_.size());
+    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, crossing_pairs_.size());
     crossing_split_[0] = 0;
     for (int t = 1; t < nt; ++t)
-        crossing_split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
-            std::lower_bound(count.begin(), count.end(),
-                             static_cast<double>(count.back()) * balance_.share_before(t)) -
-            count.begin());
-    return split_;
+        crossing_split_[static_cast<std::size_t>(t)] =
+            static_cast<std::size_t>(count * balance_.share_before(t));
+    crossing_listed_at_ = prune_count_;
 }
 
 void World::prepare_checkpoint() {

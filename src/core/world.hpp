@@ -294,7 +294,12 @@ class World {
     bool split_stale_ = false;
     ThreadBalance balance_;
     std::vector<CrossingRow> crossing_;
-    std::vector<std::size_t> crossing_split_;  // thread t evaluates [split[t], split[t + 1])
+    // The crossing pairs the pruned list checks, listed again after each prune;
+    // thread t evaluates crossing_pairs_[crossing_split_[t], crossing_split_[t + 1]).
+    std::vector<std::uint32_t> crossing_pairs_;
+    std::vector<std::size_t> crossing_split_;
+    void list_crossing_pairs(int threads);
+    std::uint64_t prune_count_ = 0, crossing_listed_at_ = ~std::uint64_t{0};  // prune_pairs() calls
     std::vector<PairResult> pair_result_;      // written for touching pairs only (threads > 1)
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     // The pruned list: the listed pairs that can touch before the next prune,
