@@ -55,10 +55,10 @@ struct RunSpec {
     std::string dt_origin;     // "case.toml:3: run.dt", for messages
     std::uint64_t seed = 1;
     int threads = 1;
-    double skin = 0;              // m; 0: a fifth of the smallest particle radius... set on load
-    double skin_lookahead = 0;    // s; margins by speed (World::skin_lookahead), 0: off
-    double skin_max = 0;          // m; 0: 4 skin
-    double prune_fraction = 0.5;  // of each margin: the pruned pair list (World::prune_fraction)
+    double skin = 0;               // m; 0: a fifth of the smallest particle radius... set on load
+    double skin_lookahead = 0;     // s; margins by speed (World::skin_lookahead), 0: off
+    double skin_max = 0;           // m; 0: 4 skin
+    double prune_fraction = 0.25;  // of each margin: the pruned pair list (World::prune_fraction)
     Vec3 gravity = Vec3(0, 0, -9.81);
     double max_overlap = 0.5;  // blow-up guard: fraction of the smaller radius
     double max_speed = 100;    // blow-up guard, m/s

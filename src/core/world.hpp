@@ -72,7 +72,7 @@ class World {
     // one whenever a particle has moved prune_fraction of its margin since.
     // In (0, 1]; 1 checks every listed pair. Any value gives the same
     // contacts and the same bits; only the time changes.
-    double prune_fraction = 0.5;
+    double prune_fraction = 0.25;
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
