@@ -49,51 +49,43 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
 // x += dt v for the particles [begin, end). Returns the largest squared distance
 // of a particle from its place in `reference` (infinite where one is not finite,
 // and where there is no reference, a null one); with `inv_margin2`, the largest
-// squared distance times the particle's inv_margin2. With `pruned`, the same
-// measure of the distance from `pruned->reference` goes to `pruned->worst` (the
-// pruned pair list's, World::prune_pairs), in the same pass.
-struct DriftSince {
-    const std::vector<Vec3>* reference;
-    double worst;
-};
+// squared distance times the particle's inv_margin2. With `speed2`, the largest
+// squared speed (times inv_margin2 with it) goes there too, from the same pass:
+// dt times its root bounds every particle's move in this step.
 inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
                     const std::vector<Vec3>* reference, const double* inv_margin2 = nullptr,
-                    DriftSince* pruned = nullptr) {
+                    double* speed2 = nullptr) {
     using verlet_detail::raw;
     double* __restrict x = raw(p.x);
     const double* __restrict v = raw(p.v);
+    if (speed2) *speed2 = HUGE_VAL;
     if (reference == nullptr) {
         for (std::size_t k = 3 * begin; k < 3 * end; ++k) x[k] += dt * v[k];
-        if (pruned) pruned->worst = HUGE_VAL;
         return HUGE_VAL;
     }
     const double* __restrict x0 = raw(*reference);
-    const double* __restrict x1 = pruned ? raw(*pruned->reference) : nullptr;
-    double worst = 0, worst_pruned = 0;
+    double worst = 0, fastest = 0;
     // A NaN compares false and so counts as infinite.
     auto finite_max = [](double m, double d2) {
         return std::max(m, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
     };
-    auto distance2 = [&](const double* from, std::size_t i) {
-        const std::size_t k = 3 * i;
-        const double dx = x[k] - from[k], dy = x[k + 1] - from[k + 1], dz = x[k + 2] - from[k + 2];
-        return dx * dx + dy * dy + dz * dz;
-    };
     // One loop for each case, the tests taken out of it.
-    auto measure = [&](auto scaled, auto with_pruned) {
+    auto measure = [&](auto scaled, auto with_speed) {
         for (std::size_t i = begin; i < end; ++i) {
             const std::size_t k = 3 * i;
             x[k] += dt * v[k];
             x[k + 1] += dt * v[k + 1];
             x[k + 2] += dt * v[k + 2];
+            const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
             const double scale = decltype(scaled)::value ? inv_margin2[i] : 1.0;
-            worst = finite_max(worst, distance2(x0, i) * scale);
-            if constexpr (decltype(with_pruned)::value)
-                worst_pruned = finite_max(worst_pruned, distance2(x1, i) * scale);
+            worst = finite_max(worst, (dx * dx + dy * dy + dz * dz) * scale);
+            if constexpr (decltype(with_speed)::value)
+                fastest = finite_max(
+                    fastest, (v[k] * v[k] + v[k + 1] * v[k + 1] + v[k + 2] * v[k + 2]) * scale);
         }
     };
     auto with = [&](auto scaled) {
-        if (pruned)
+        if (speed2)
             measure(scaled, std::true_type{});
         else
             measure(scaled, std::false_type{});
@@ -102,7 +94,7 @@ inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
         with(std::true_type{});
     else
         with(std::false_type{});
-    if (pruned) pruned->worst = worst_pruned;
+    if (speed2) *speed2 = fastest;
     return worst;
 }
 

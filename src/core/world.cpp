@@ -327,9 +327,8 @@ void World::kick_drift() {
     // neighbours stage needs its largest), not in a pass of its own.
     const bool known = x_at_rebuild_.size() >= n;
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
-    prune_drift_of_.assign(drift_of_.size(), HUGE_VAL);
+    speed_of_.assign(drift_of_.size(), HUGE_VAL);
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
-    const bool pruned = pruned_list_ && x_at_prune_.size() >= n;
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
     const bool same = nt > 1 && split_.size() == static_cast<std::size_t>(nt) + 1 &&
@@ -339,17 +338,15 @@ void World::kick_drift() {
             r = {std::min(n, split_[static_cast<std::size_t>(t)]),
                  std::min(n, split_[static_cast<std::size_t>(t) + 1])};
         half_kick(p, r.begin, r.end, h);
-        DriftSince since_prune{&x_at_prune_, HUGE_VAL};
         drift_of_[static_cast<std::size_t>(t)] =
             drift(p, r.begin, r.end, dt, reference,
                   known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr,
-                  pruned ? &since_prune : nullptr);
-        prune_drift_of_[static_cast<std::size_t>(t)] = since_prune.worst;
+                  pruned_list_ ? &speed_of_[static_cast<std::size_t>(t)] : nullptr);
     });
     const double scale = inv_margin2_.empty() ? 1.0 : 0.5 * skin;
     max_drift_ = scale * std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
-    prune_drift_ =
-        scale * std::sqrt(*std::max_element(prune_drift_of_.begin(), prune_drift_of_.end()));
+    // No particle moved farther since the prune than the steps' largest moves added up.
+    prune_drift_ += scale * dt * std::sqrt(*std::max_element(speed_of_.begin(), speed_of_.end()));
 }
 
 void World::throw_if_blown_up() const {
@@ -448,7 +445,6 @@ void World::prune_pairs() {
         }
     }
     active_row_[n] = static_cast<std::uint32_t>(active_.size());
-    x_at_prune_ = p.x;
     prune_drift_ = 0;
 }
 

@@ -304,12 +304,13 @@ class World {
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     // The pruned list: the listed pairs that can touch before the next prune,
     // in pair order, with compressed rows (particle a's are
-    // [active_row_[a], active_row_[a + 1])), and the places at the prune.
+    // [active_row_[a], active_row_[a + 1])).
     std::vector<std::uint32_t> active_, active_row_;
-    std::vector<Vec3> x_at_prune_;
-    // Like max_drift_, the largest move since the prune.
+    // Like max_drift_, a bound on the largest move since the prune: the sum of
+    // each step's largest move (dt times the largest speed), which needs no
+    // second reference of places (24 bytes a particle more to read per step).
     double prune_drift_ = HUGE_VAL;
-    std::vector<double> prune_drift_of_;  // per thread
+    std::vector<double> speed_of_;  // per thread, the largest squared (scaled) speed
     bool pruning() const { return prune_fraction < 1; }
     bool pruned_list_ = false;  // active_ is pruned (not every listed pair)
     std::uint64_t step_at_rebuild_ = 0, step_at_prune_ = 0;
