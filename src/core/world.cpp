@@ -897,15 +897,20 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             b.size = 0;
         };
 
-        // Adds the pairs active_[k0, k1) that touch to the batch, in two passes over a chunk
+        // Adds the pairs at [k0, k1) of a list of listed pairs (the pruned list,
+        // or phase 0's crossing pairs) that touch to the batch, in two passes over a chunk
         // of 32 pairs: the first finds the touching pairs without a branch on it (half the
         // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, const std::vector<std::uint32_t>& pairs,
-                                std::uint32_t k0, std::uint32_t k1) __attribute__((always_inline)) {
+        auto detect_pairs = [&](auto far_tag, auto indexed_tag,
+                                const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
+                                std::uint32_t k1) __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
+            // An unpruned list is every listed pair in order: q = k, without the
+            // index's loads (3 to 4% of the bed's time).
+            constexpr bool indexed = decltype(indexed_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
@@ -933,7 +938,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
                 for (std::uint32_t k = from; k < to; ++k) {
-                    const std::uint32_t q = checked[k];
+                    const std::uint32_t q = indexed ? checked[k] : k;
                     const std::uint32_t a = owner[q], b = partner[q];
                     const double reach = radius[a] + radius[b];
                     const double *const xa = xyz + 3 * std::size_t{a}, *const xb =
@@ -945,7 +950,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
                     if (k < prefetch_end) {
-                        const std::size_t q_ahead = checked[k + prefetch_pairs];
+                        const std::size_t q_ahead =
+                            indexed ? checked[k + prefetch_pairs] : k + prefetch_pairs;
                         __builtin_prefetch(history + q_ahead * h, 1);
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a Morton neighbour above is far
@@ -988,10 +994,15 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // The loop for the case's size, chosen once (a branch in it cost 2%).
         auto detect = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
                           std::uint32_t k1) {
-            if (far)
-                detect_pairs(std::true_type{}, pairs, k0, k1);
+            const bool indexed = pruned_list_ || &pairs != &active_;
+            if (far && indexed)
+                detect_pairs(std::true_type{}, std::true_type{}, pairs, k0, k1);
+            else if (far)
+                detect_pairs(std::true_type{}, std::false_type{}, pairs, k0, k1);
+            else if (indexed)
+                detect_pairs(std::false_type{}, std::true_type{}, pairs, k0, k1);
             else
-                detect_pairs(std::false_type{}, pairs, k0, k1);
+                detect_pairs(std::false_type{}, std::false_type{}, pairs, k0, k1);
         };
 
         if (phase == 0) {

@@ -67,11 +67,14 @@ class World {
     // The widest skin a fast particle gets (twice its largest margin).
     double largest_skin() const { return std::max(skin, skin_max > 0 ? skin_max : 4 * skin); }
     // The pruned pair list (World::prune_pairs): the contact stage checks only
-    // the listed pairs whose surfaces are closer than prune_fraction of the
-    // reach the list was built with, and prunes the list again from the full
-    // one whenever a particle has moved prune_fraction of its margin since.
-    // In (0, 1]; 1 checks every listed pair. Any value gives the same
-    // contacts and the same bits; only the time changes.
+    // the listed pairs whose surfaces were closer, at the last prune, than
+    // prune_fraction of the margins the list was built with, and prunes the
+    // list again from the full one once a particle may have moved that
+    // fraction of its margin (by the sum of each step's largest move). An
+    // interval between rebuilds too short for a pruned list to last
+    // min_steps_per_prune steps checks the full list. In (0, 1]; 1 checks
+    // every listed pair. Any value gives the same contacts and the same bits;
+    // only the time changes.
     double prune_fraction = 0.25;
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
