@@ -11,13 +11,15 @@
 #include <fstream>
 
 #include "../read_file.hpp"
+#include "../test_folder.hpp"
 
 namespace fs = std::filesystem;
 using sinterdem::testing::read_file;
+using sinterdem::testing::test_folder;
 
 namespace {
 
-const fs::path dir = fs::temp_directory_path() / "sinterdem_bar_study_test";
+fs::path dir;  // the running test's own (test_folder)
 
 std::string study_text(const std::string& variants) {
     return "case = \"" + std::string(SINTERDEM_SOURCE_DIR) +
@@ -55,8 +57,7 @@ bars = [{ type = "mesh", file = ")" +
 }  // namespace
 
 TEST(bar_study, runs_every_variant_once_and_tabulates_them) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    dir = test_folder("sinterdem_bar_study");
     std::string out;
     ASSERT_EQ(study(study_text(three_variants()), out), 0) << out;
     EXPECT_NE(out.find("3 runs to do, 0 done before"), std::string::npos) << out;
@@ -79,7 +80,7 @@ TEST(bar_study, runs_every_variant_once_and_tabulates_them) {
 }
 
 TEST(bar_study, bad_studies_name_the_study_and_the_variant) {
-    fs::create_directories(dir);
+    dir = test_folder("sinterdem_bar_study");
     std::string out;
     const char* bowtie = R"(
 [[variants]]

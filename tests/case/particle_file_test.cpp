@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../test_folder.hpp"
 #include "case/case.hpp"
 #include "case/particle_file.hpp"
 #include "core/error.hpp"
@@ -38,9 +39,7 @@ units = "mm"
 )";
 
 fs::path folder() {
-    const fs::path d = fs::temp_directory_path() / "sinterdem_particle_file_test";
-    fs::create_directories(d);
-    return d;
+    return sinterdem::testing::test_folder("sinterdem_particle_file");
 }
 
 std::vector<FileParticle> two_spheres(double gap_mm) {
