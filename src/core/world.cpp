@@ -424,13 +424,13 @@ void World::prune_pairs() {
     }
     active_.clear();
     active_row_.assign(n + 1, 0);
-    const double base = 0.5 * skin, f = prune_fraction;
+    const double f = prune_fraction;
     for (std::size_t a = 0; a < n; ++a) {
         active_row_[a] = static_cast<std::uint32_t>(active_.size());
-        const double ma = margin_.empty() ? base : margin_[a];
+        const double ma = margin_of(a);
         for (std::uint32_t q = nbr_.row[a]; q < nbr_.row[a + 1]; ++q) {
             const std::uint32_t b = nbr_.j[q];
-            const double mb = margin_.empty() ? base : margin_[b];
+            const double mb = margin_of(b);
             // While each particle stays within f of its margin, this pair's
             // surfaces close by less than f (ma + mb).
             const double reach = p.radius[a] + p.radius[b] + f * (ma + mb);
@@ -601,7 +601,6 @@ void World::append_to_lists() {
     x_at_rebuild_.insert(x_at_rebuild_.end(), p.x.begin() + static_cast<std::ptrdiff_t>(n0),
                          p.x.end());
     const double base = 0.5 * skin;
-    auto margin_of = [&](std::size_t a) { return margin_.empty() ? base : margin_[a]; };
     // Only old particles in the new ones' box, widened by the largest reach, can pair with them.
     double r_max = 0, m_max = base, r_new = 0, m_new = base;
     Vec3 lo = x_at_rebuild_[n0], hi = lo;
@@ -667,7 +666,7 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
                                std::vector<std::uint32_t>& wall) const {
     // A ghost's wall contacts are its owner's to compute.
     if (is_ghost(a)) return;
-    const double own_skin = margin_.empty() ? skin : 2 * margin_[a];
+    const double own_skin = 2 * margin_of(a);
     for (std::size_t w = 0; w < walls_.size(); ++w) {
         walls_[w].wall->candidates(particles.x[a], particles.radius[a], own_skin, feature);
         wall.resize(feature.size(), static_cast<std::uint32_t>(w));

@@ -348,6 +348,8 @@ class World {
     std::vector<double> margin_, inv_margin2_;
     // The margins of the particles from `from` on (the others keep theirs).
     void set_margins(std::size_t from);
+    // How far particle a may drift before the next rebuild: its margin, or skin / 2.
+    double margin_of(std::size_t a) const { return margin_.empty() ? 0.5 * skin : margin_[a]; }
     // m, the largest move since the rebuild (kick_drift); with margins, the
     // largest fraction of its margin a particle moved, times skin / 2.
     double max_drift_ = HUGE_VAL;
