@@ -426,7 +426,7 @@ Case read_case(const toml::table& root, const std::string& file) {
     c.run.prune_fraction = run->quantity("prune_fraction", dim::none, c.run.prune_fraction);
     if (!(c.run.prune_fraction > 0 && c.run.prune_fraction <= 1))
         throw InputError(run->where("prune_fraction") +
-                         ": must be in (0, 1] (of the skin; 1 checks every listed pair)");
+                         ": must be in (0, 1] (of each margin; 1 checks every listed pair)");
     c.run.gravity = run->vector("gravity", dim::acceleration, Vec3(0, 0, -9.81));
     run->finish();
 
