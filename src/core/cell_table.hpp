@@ -1,13 +1,20 @@
 #pragma once
-// The occupied cells of a grid, found by their Morton key, over the runs of a
-// sorted key array. Only occupied cells take memory, so a grid may span a
-// domain of any size with cells as small as the interaction range (a dense
-// array of cells has to coarsen them when the particles spread over a wide
-// floor, and each particle then tests hundreds of candidates).
+// The occupied cells of a grid, over the runs of a sorted key array. Only
+// occupied cells take memory, so a grid may span a domain of any size with
+// cells as small as the interaction range (a dense array of cells has to
+// coarsen them when the particles spread over a wide floor, and each particle
+// then tests hundreds of candidates). A cell is found by its Morton key through
+// a hash index; where the grid has few cells for its entries (a bed filling its
+// box), through a dense array of the runs by cell as well, which spares a
+// rebuild the Morton key and the hash lookup of each of a sphere's 27 cells:
+// with a sphere or two per cell, those took most of a list build's time (the
+// pour case's builds took 40% fewer perf samples with the dense array).
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "core/key_index.hpp"
+#include "core/neighbour_list.hpp"
 
 namespace sinterdem {
 
@@ -16,15 +23,23 @@ class CellTable {
     struct Run {
         std::uint32_t begin = 0, end = 0;
     };
+    // A dense array of cells is kept when the grid has at most this many cells
+    // per entry (8 bytes each).
+    static constexpr double dense_cells_per_entry = 16;
 
-    // keys[s] is the cell key of the s-th entry of a list sorted by key; the
-    // entries of one cell are then the run [begin, end) of equal keys.
-    explicit CellTable(const std::vector<std::uint64_t>& keys) : index_(count_runs(keys)) {
+    // keys[s] is the cell key, in `grid`, of the s-th entry of a list sorted by
+    // key; the entries of one cell are then the run [begin, end) of equal keys.
+    CellTable(const std::vector<std::uint64_t>& keys, const CellGrid& grid)
+        : index_(count_runs(keys)), nx_(grid.nx), ny_(grid.ny) {
+        const double cells = static_cast<double>(grid.nx) * grid.ny * grid.nz;
+        if (cells <= dense_cells_per_entry * static_cast<double>(keys.size()) + 64)
+            dense_.assign(static_cast<std::size_t>(cells), Run{});
         for (std::size_t s = 0; s < keys.size();) {
             std::size_t e = s;
             while (e < keys.size() && keys[e] == keys[s]) ++e;
             index_.insert(keys[s], static_cast<std::uint32_t>(runs_.size()));
             runs_.push_back({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(e)});
+            if (!dense_.empty()) dense_[linear(CellGrid::cell_of_key(keys[s]))] = runs_.back();
             s = e;
         }
     }
@@ -34,6 +49,11 @@ class CellTable {
         const std::uint32_t k = index_.find(key);
         return k == KeyIndex::not_found ? Run{} : runs_[k];
     }
+    bool dense() const { return !dense_.empty(); }
+    // The same for the cell c of the grid (each coordinate in range).
+    Run find(const std::array<int, 3>& c) const {
+        return dense_.empty() ? find(CellGrid::key_of(c)) : dense_[linear(c)];
+    }
 
   private:
     static std::size_t count_runs(const std::vector<std::uint64_t>& keys) {
@@ -41,8 +61,16 @@ class CellTable {
         for (std::size_t s = 0; s < keys.size(); ++s) runs += s == 0 || keys[s] != keys[s - 1];
         return runs;
     }
+    std::size_t linear(const std::array<int, 3>& c) const {
+        return (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(ny_) +
+                static_cast<std::size_t>(c[1])) *
+                   static_cast<std::size_t>(nx_) +
+               static_cast<std::size_t>(c[0]);
+    }
     KeyIndex index_;
     std::vector<Run> runs_;
+    int nx_, ny_;
+    std::vector<Run> dense_;  // the run of each cell (an empty one if not occupied), if kept
 };
 
 }  // namespace sinterdem

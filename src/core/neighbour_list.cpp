@@ -124,7 +124,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         for (std::size_t s = 0; s < n; ++s) sorted[s] = key[in_cell[s]];
         key.swap(sorted);
     }
-    const CellTable cells(key);
+    const CellTable cells(key, grid);
     std::vector<std::uint64_t>().swap(key);
 
     // The old list is not needed any more: freeing it first lowers the peak memory.
@@ -213,7 +213,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                         // farther (a lookup each spared).
                         const double oz = outside(2, z), oy = outside(1, y), ox = outside(0, x);
                         if (ox * ox + oy * oy + oz * oz >= reach_max * reach_max) continue;
-                        const auto run = cells.find(CellGrid::key_of({x, y, z}));
+                        const auto run = cells.find(std::array<int, 3>{x, y, z});
                         for (std::uint32_t s = run.begin; s < run.end; ++s) {
                             const std::uint32_t b = in_cell[s];
                             const double reach = ra + p.radius[b] + ma + margin[b];
@@ -235,7 +235,11 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                 if (c != around_of) {
                     around_of = c;
                     n_around = 0;
-                    const std::uint64_t own_key = CellGrid::key_of(c);
+                    // In cell order, the cells with a lower key than a's hold
+                    // only particles before a: such a cell is known by its key
+                    // before the hash lookup, or, in a dense table, by its run.
+                    const bool dense = cells.dense();
+                    const std::uint64_t own_key = dense ? 0 : CellGrid::key_of(c);
                     for (int dz = -1; dz <= 1; ++dz)
                         for (int dy = -1; dy <= 1; ++dy)
                             for (int dx = -1; dx <= 1; ++dx) {
@@ -243,9 +247,15 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                                 if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
                                     nc[1] >= grid.ny || nc[2] >= grid.nz)
                                     continue;
-                                const std::uint64_t k = CellGrid::key_of(nc);
-                                if (in_cell_order && k < own_key) continue;
-                                const auto run = cells.find(k);
+                                CellTable::Run run;
+                                if (dense) {
+                                    run = cells.find(nc);
+                                    if (in_cell_order && run.end <= a) continue;
+                                } else {
+                                    const std::uint64_t k = CellGrid::key_of(nc);
+                                    if (in_cell_order && k < own_key) continue;
+                                    run = cells.find(k);
+                                }
                                 if (run.begin < run.end) around[n_around++] = run;
                             }
                 }

@@ -16,8 +16,8 @@ namespace sinterdem {
 
 class Particles;
 
-// A grid of cubic cells over the particles' bounding box. Cells are never
-// stored densely (see cell_table.hpp): a cell is known by its Morton key.
+// A grid of cubic cells over the particles' bounding box. A cell is known by
+// its Morton key (the occupied ones only are stored, see cell_table.hpp).
 struct CellGrid {
     static constexpr int max_cells_per_axis = 1 << 21;  // 21 bits of a Morton key
     Vec3 origin = Vec3::Zero();
@@ -31,6 +31,11 @@ struct CellGrid {
                spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
                spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
     }
+    // The cell of a key (key_of's inverse).
+    static std::array<int, 3> cell_of_key(std::uint64_t key) {
+        return {static_cast<int>(compact_bits(key)), static_cast<int>(compact_bits(key >> 1)),
+                static_cast<int>(compact_bits(key >> 2))};
+    }
 
   private:
     static std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
@@ -40,6 +45,15 @@ struct CellGrid {
         v = (v | v << 8) & 0x100f00f00f00f00fULL;
         v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
         v = (v | v << 2) & 0x1249249249249249ULL;
+        return v;
+    }
+    static std::uint64_t compact_bits(std::uint64_t v) {  // every third bit -> 21 bits
+        v &= 0x1249249249249249ULL;
+        v = (v | v >> 2) & 0x10c30c30c30c30c3ULL;
+        v = (v | v >> 4) & 0x100f00f00f00f00fULL;
+        v = (v | v >> 8) & 0x1f0000ff0000ffULL;
+        v = (v | v >> 16) & 0x1f00000000ffffULL;
+        v = (v | v >> 32) & 0x1fffff;
         return v;
     }
 };

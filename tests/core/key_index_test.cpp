@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <set>
 
@@ -35,7 +36,10 @@ TEST(key_index, finds_every_key_inserted_and_no_other) {
 
 TEST(cell_table, runs_of_a_sorted_key_array) {
     const std::vector<std::uint64_t> keys = {3, 3, 3, 8, 9, 9, 1000000007};
-    const CellTable cells(keys);
+    CellGrid wide;  // far more cells than entries: found by hash alone
+    wide.nx = wide.ny = wide.nz = CellGrid::max_cells_per_axis;
+    const CellTable cells(keys, wide);
+    EXPECT_FALSE(cells.dense());
     auto run = cells.find(3);
     EXPECT_EQ(run.begin, 0u);
     EXPECT_EQ(run.end, 3u);
@@ -47,4 +51,46 @@ TEST(cell_table, runs_of_a_sorted_key_array) {
     EXPECT_EQ(run.end, 7u);
     run = cells.find(4);  // not occupied
     EXPECT_EQ(run.begin, run.end);
+}
+
+TEST(cell_table, a_key_gives_back_its_cell) {
+    std::mt19937 rng(3);
+    for (int t = 0; t < 1000; ++t) {
+        const std::array<int, 3> c = {static_cast<int>(rng() % CellGrid::max_cells_per_axis),
+                                      static_cast<int>(rng() % CellGrid::max_cells_per_axis),
+                                      static_cast<int>(rng() % CellGrid::max_cells_per_axis)};
+        EXPECT_EQ(CellGrid::cell_of_key(CellGrid::key_of(c)), c);
+    }
+}
+
+// A grid with few cells for its entries keeps a dense array of them as well:
+// every cell, occupied or not, has the same run by its coordinates as by its
+// key in the hash index.
+TEST(cell_table, a_dense_table_finds_the_runs_of_the_hash_index) {
+    CellGrid grid;
+    grid.nx = 7;
+    grid.ny = 5;
+    grid.nz = 3;
+    std::mt19937 rng(11);
+    std::vector<std::uint64_t> keys;
+    for (int k = 0; k < 40; ++k)
+        keys.push_back(CellGrid::key_of({static_cast<int>(rng() % 7), static_cast<int>(rng() % 5),
+                                         static_cast<int>(rng() % 3)}));
+    std::sort(keys.begin(), keys.end());
+    const CellTable cells(keys, grid);
+    ASSERT_TRUE(cells.dense());
+    int occupied = 0;
+    for (int z = 0; z < grid.nz; ++z)
+        for (int y = 0; y < grid.ny; ++y)
+            for (int x = 0; x < grid.nx; ++x) {
+                const std::array<int, 3> c = {x, y, z};
+                const auto by_cell = cells.find(c), by_key = cells.find(CellGrid::key_of(c));
+                EXPECT_EQ(by_cell.begin, by_key.begin);
+                EXPECT_EQ(by_cell.end, by_key.end);
+                const auto count = static_cast<std::uint32_t>(
+                    std::count(keys.begin(), keys.end(), CellGrid::key_of(c)));
+                EXPECT_EQ(by_cell.end - by_cell.begin, count);
+                occupied += count > 0;
+            }
+    EXPECT_GT(occupied, 20);  // 40 entries in 105 cells
 }
