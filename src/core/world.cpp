@@ -478,7 +478,41 @@ void World::restore_pair_history() {
     // Pairs with history may be touching; the others start apart with zero history.
     pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
-    if (h > 0 && !saved_.empty()) {
+    // Saved history e goes to listed pair q (a key saved twice: the first counts).
+    auto restore = [&](std::size_t q, const SavedHistory& e) {
+        if (pair_touching_[q]) return;
+        const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+        const double sign = (e.low_is_i == (a < b)) ? 1.0 : -1.0;
+        for (std::size_t k = 0; k < h; ++k)
+            pair_history_[q * h + k] = sign * saved_values_[e.offset + k];
+        pair_touching_[q] = 1;
+    };
+    std::uint32_t max_id = 0;
+    for (const std::uint32_t v : id) max_id = std::max(max_id, v);
+    if (h == 0 || saved_.empty()) {
+        // nothing to restore
+    } else if (max_id <= 8 * id.size() + 1024) {
+        // Each saved history finds its pair: the particles' places by id, then
+        // the partner in the row of the lower place (a row is sorted by
+        // partner). One lookup per saved history, a touching pair, instead of
+        // a hash lookup per listed pair, most of which find nothing.
+        constexpr std::uint32_t absent = 0xffffffffu;
+        std::vector<std::uint32_t> place(std::size_t{max_id} + 1, absent);
+        for (std::size_t a = 0; a < id.size(); ++a) place[id[a]] = static_cast<std::uint32_t>(a);
+        for (const SavedHistory& e : saved_) {
+            const std::uint64_t low = e.key >> 32, high = e.key & 0xffffffffu;
+            if (low > max_id || high > max_id) continue;
+            const std::uint32_t p = place[low], r = place[high];
+            if (p == absent || r == absent) continue;
+            const std::uint32_t i = std::min(p, r), j = std::max(p, r);
+            const auto row_begin = nbr_.j.begin() + nbr_.row[i],
+                       row_end = nbr_.j.begin() + nbr_.row[i + 1];
+            const auto at = std::lower_bound(row_begin, row_end, j);
+            if (at != row_end && *at == j)
+                restore(static_cast<std::size_t>(at - nbr_.j.begin()), e);
+        }
+    } else {
+        // Ids far beyond the particles' count (many removed): by key.
         KeyIndex by_key(saved_.size());
         for (std::size_t k = 0; k < saved_.size(); ++k)
             by_key.insert(saved_[k].key, static_cast<std::uint32_t>(k));
@@ -486,12 +520,7 @@ void World::restore_pair_history() {
             const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
             const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
             const std::uint32_t k = by_key.find(key);
-            if (k == KeyIndex::not_found) continue;
-            const SavedHistory& saved = saved_[k];
-            const double sign = (saved.low_is_i == (a < b)) ? 1.0 : -1.0;
-            for (std::size_t e = 0; e < h; ++e)
-                pair_history_[q * h + e] = sign * saved_values_[saved.offset + e];
-            pair_touching_[q] = 1;
+            if (k != KeyIndex::not_found) restore(q, saved_[k]);
         }
     }
     saved_.clear();

@@ -4,6 +4,7 @@
 // count, and also across 1 and 2 threads (the stated tolerance is zero).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -21,6 +22,7 @@ namespace {
 struct PourOptions {
     double prune_fraction = World{}.prune_fraction;
     double skin_lookahead = 0;
+    std::uint32_t first_id = 0;  // the id of the first sphere inserted
 };
 
 World pour(int threads, int steps, std::vector<double> shares = {}, PourOptions o = {}) {
@@ -28,6 +30,7 @@ World pour(int threads, int steps, std::vector<double> shares = {}, PourOptions 
     w.threads = threads;
     w.prune_fraction = o.prune_fraction;
     w.skin_lookahead = o.skin_lookahead;
+    w.particles.set_next_id(o.first_id);
     w.contact_shares = std::move(shares);
     w.min_particles_per_thread = 1;  // two threads really share every pass
     w.dt = 2e-5;
@@ -57,6 +60,21 @@ TEST(determinism, same_case_twice_is_bitwise_identical) {
     EXPECT_GT(a.wall_contacts(), 50u);
     EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
     EXPECT_TRUE(same_bits(a.particles.v, b.particles.v));
+    EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
+}
+
+// A rebuild hands each saved contact history to its pair by the particles'
+// places by id, or, when the ids run far beyond the count of particles, by a
+// hash of the pair's ids: the two ways give the same bits.
+TEST(determinism, pair_histories_find_their_pairs_by_place_and_by_key_alike) {
+    PourOptions far_ids;
+    far_ids.first_id = 50'000'000;  // more than 8 ids per sphere: by key
+    World a = pour(1, 5000), b = pour(1, 5000, {}, far_ids);
+    const auto& ids = b.particles.cold.id;
+    ASSERT_EQ(*std::min_element(ids.begin(), ids.end()), far_ids.first_id);
+    EXPECT_GT(a.rebuilds(), 20u);
+    EXPECT_GT(a.particle_contacts(), 300u);
+    EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
     EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
 }
 
