@@ -489,9 +489,8 @@ void World::restore_pair_history() {
     };
     std::uint32_t max_id = 0;
     for (const std::uint32_t v : id) max_id = std::max(max_id, v);
-    if (h == 0 || saved_.empty()) {
-        // nothing to restore
-    } else if (max_id <= 8 * id.size() + 1024) {
+    const bool any = h > 0 && !saved_.empty();
+    if (any && max_id <= 8 * id.size() + 1024) {
         // Each saved history finds its pair: the particles' places by id, then
         // the partner in the row of the lower place (a row is sorted by
         // partner). One lookup per saved history, a touching pair, instead of
@@ -511,7 +510,7 @@ void World::restore_pair_history() {
             if (at != row_end && *at == j)
                 restore(static_cast<std::size_t>(at - nbr_.j.begin()), e);
         }
-    } else {
+    } else if (any) {
         // Ids far beyond the particles' count (many removed): by key.
         KeyIndex by_key(saved_.size());
         for (std::size_t k = 0; k < saved_.size(); ++k)
