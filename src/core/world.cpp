@@ -465,8 +465,8 @@ void World::save_pair_history() {
         const double* v = &pair_history_[q * h];
         if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
         const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
-        const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-        saved_.push_back({key, a < b, static_cast<std::uint32_t>(saved_values_.size())});
+        saved_.push_back(
+            {SavedHistory::key_of(a, b), a < b, static_cast<std::uint32_t>(saved_values_.size())});
         saved_values_.insert(saved_values_.end(), v, v + h);
     }
     history_saved_ = true;
@@ -499,7 +499,7 @@ void World::restore_pair_history() {
         std::vector<std::uint32_t> place(std::size_t{max_id} + 1, absent);
         for (std::size_t a = 0; a < id.size(); ++a) place[id[a]] = static_cast<std::uint32_t>(a);
         for (const SavedHistory& e : saved_) {
-            const std::uint64_t low = e.key >> 32, high = e.key & 0xffffffffu;
+            const std::uint32_t low = e.low_id(), high = e.high_id();
             if (low > max_id || high > max_id) continue;
             const std::uint32_t p = place[low], r = place[high];
             if (p == absent || r == absent) continue;
@@ -517,8 +517,7 @@ void World::restore_pair_history() {
             by_key.insert(saved_[k].key, static_cast<std::uint32_t>(k));
         for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
             const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
-            const std::uint64_t key = std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-            const std::uint32_t k = by_key.find(key);
+            const std::uint32_t k = by_key.find(SavedHistory::key_of(a, b));
             if (k != KeyIndex::not_found) restore(q, saved_[k]);
         }
     }

@@ -198,9 +198,15 @@ class World {
     };
     struct State;
     struct SavedHistory {
-        std::uint64_t key;  // low id << 32 | high id
+        std::uint64_t key;  // low id << 32 | high id (key_of)
         bool low_is_i;
         std::uint32_t offset;
+        // The key of the pair of particles with ids a and b, in either order.
+        static std::uint64_t key_of(std::uint32_t a, std::uint32_t b) {
+            return std::uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+        }
+        std::uint32_t low_id() const { return static_cast<std::uint32_t>(key >> 32); }
+        std::uint32_t high_id() const { return static_cast<std::uint32_t>(key & 0xffffffffu); }
     };
     // Appends entry e (its h values in `from`) to a list of saved histories.
     static void copy_history(const SavedHistory& e, const std::vector<double>& from, std::size_t h,

@@ -16,10 +16,8 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
     std::vector<std::pair<std::uint32_t, std::uint32_t>> by_id;
     by_id.reserve(2 * saved_.size());
     for (std::size_t e = 0; e < saved_.size(); ++e) {
-        by_id.emplace_back(static_cast<std::uint32_t>(saved_[e].key >> 32),
-                           static_cast<std::uint32_t>(e));
-        by_id.emplace_back(static_cast<std::uint32_t>(saved_[e].key & 0xffffffffu),
-                           static_cast<std::uint32_t>(e));
+        by_id.emplace_back(saved_[e].low_id(), static_cast<std::uint32_t>(e));
+        by_id.emplace_back(saved_[e].high_id(), static_cast<std::uint32_t>(e));
     }
     std::sort(by_id.begin(), by_id.end());
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
@@ -133,8 +131,8 @@ void World::forget_foreign_history() {
     std::vector<SavedHistory> kept;
     std::vector<double> values;
     for (const SavedHistory& e : saved_)
-        if (owned.find(e.key >> 32) != KeyIndex::not_found ||
-            owned.find(e.key & 0xffffffffu) != KeyIndex::not_found)
+        if (owned.find(e.low_id()) != KeyIndex::not_found ||
+            owned.find(e.high_id()) != KeyIndex::not_found)
             copy_history(e, saved_values_, h, kept, values);
     saved_.swap(kept);
     saved_values_.swap(values);
