@@ -93,13 +93,6 @@ void NeighbourList::index_pairs() {
     i.resize(j.size());
     for (std::size_t a = 0; a < n; ++a)
         for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);
-
-    trow.assign(n + 1, 0);
-    for (auto b : j) ++trow[b + 1];
-    std::partial_sum(trow.begin(), trow.end(), trow.begin());
-    pair_by_j.resize(j.size());
-    std::vector<std::uint32_t> fill(trow.begin(), trow.end() - 1);
-    for (std::uint32_t q = 0; q < j.size(); ++q) pair_by_j[fill[j[q]]++] = q;
 }
 
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
@@ -128,7 +121,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     std::vector<std::uint64_t>().swap(key);
 
     // The old list is not needed any more: freeing it first lowers the peak memory.
-    for (auto* old : {&j, &i, &pair_by_j}) std::vector<std::uint32_t>().swap(*old);
+    for (auto* old : {&j, &i}) std::vector<std::uint32_t>().swap(*old);
 
     // Margins (see the header): which particles are wide, and the reach a wide
     // one needs to look around it.

@@ -2,9 +2,9 @@
 // Verlet neighbour list of particle pairs from a cell grid.
 //
 // Every pair (i, j) with i < j whose surfaces are closer than the skin is listed
-// once, grouped by i (compressed rows). A transposed index groups the same pairs
-// by j, so that each particle can sum the forces of all its pairs in a fixed
-// order on any thread: this is what makes the force loop bitwise repeatable.
+// once, grouped by i (compressed rows), each row sorted by j. Each particle sums
+// the forces of its pairs in this pair order on any thread count, which makes
+// the force loop bitwise repeatable (see World::contact_forces).
 #include <array>
 #include <cstdint>
 #include <utility>
@@ -69,9 +69,6 @@ struct NeighbourList {
     std::vector<std::uint32_t> row;  // pairs of particle i are [row[i], row[i+1])
     std::vector<std::uint32_t> j;    // partner of each pair
     std::vector<std::uint32_t> i;    // owner of each pair
-    std::vector<std::uint32_t>
-        trow;  // pairs where particle k is j: pair_by_j[trow[k] .. trow[k+1])
-    std::vector<std::uint32_t> pair_by_j;
 
     std::size_t pairs() const { return j.size(); }
     // Rebuilds the list for particles in any order; in the grid's Morton order (as
@@ -104,7 +101,7 @@ struct NeighbourList {
     // Adds pairs to the rows of their i, each row kept sorted by j (and, with
     // old_of, says where each pair was before).
     void add_to_rows(std::vector<Pair> extra, std::vector<std::uint32_t>* old_of = nullptr);
-    // The owner of each pair and the transposed index, from row and j.
+    // The owner of each pair, from row.
     void index_pairs();
 };
 

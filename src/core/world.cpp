@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <thread>
 #include <type_traits>
 
 #include "core/error.hpp"
@@ -53,50 +54,44 @@ void remove_blocks(std::vector<T>& a, std::size_t stride, const std::vector<char
     a.resize(n * stride);
 }
 
-// Runs fn on every thread's range; an exception on any thread is rethrown after
-// the team has finished (an exception may not leave an OpenMP region).
+// Calls fn(Range{bounds[t], bounds[t + 1]}, t) for every range t, one per
+// thread of a team. An exception on any thread is rethrown after the team has
+// finished (an exception may not leave an OpenMP region). Should the team be
+// smaller than asked for, a thread takes several ranges, the later first: a
+// range may wait on a later one (the contact stage's crossing pairs), never
+// on an earlier one.
 template <class Fn>
-void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(threads, 1)));
-    for_each_range(n, threads, [&](Range r, int t) {
+void guarded_ranges_of(const std::vector<std::size_t>& bounds, Fn&& fn) {
+    const int ranges = static_cast<int>(bounds.size()) - 1;
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(ranges));
+    auto run = [&](int t) {
         try {
-            fn(r, t);
+            fn(Range{bounds[static_cast<std::size_t>(t)], bounds[static_cast<std::size_t>(t) + 1]},
+               t);
         } catch (...) {
             errors[static_cast<std::size_t>(t)] = std::current_exception();
         }
-    });
+    };
+    if (ranges <= 1) {  // no team: an OpenMP region costs microseconds
+        if (ranges == 1) run(0);
+    } else {
+#pragma omp parallel num_threads(ranges)
+        {
+            const int k = omp_get_thread_num(), m = omp_get_num_threads();
+            for (int t = k + (ranges - 1 - k) / m * m; t >= 0; t -= m) run(t);
+        }
+    }
     for (auto& e : errors)
         if (e) std::rethrow_exception(e);
 }
 
-// Calls fn(phase, range, thread) over the given ranges, one per thread: phase 0
-// on every thread, then, once all have finished it, phase 1 (phase 0 only when
-// `two_phases`). One team with a barrier, not a team per phase: one start and
-// one join of the team fewer per step. An exception on any thread is rethrown
-// after the team has finished; one in phase 0 skips phase 1.
+// Runs fn on every thread's range of [0, n) (see thread_range).
 template <class Fn>
-void guarded_phases(const std::vector<std::size_t>& bounds, bool two_phases, Fn&& fn) {
-    const int threads = static_cast<int>(bounds.size()) - 1;
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(std::max(threads, 1)));
-    std::atomic<bool> failed{false};
-    for_each_range(bounds.back(), threads, [&](Range, int t) {
-        const Range r{bounds[t], bounds[t + 1]};
-        auto guarded = [&](int phase) {
-            try {
-                fn(phase, r, t);
-            } catch (...) {
-                errors[static_cast<std::size_t>(t)] = std::current_exception();
-                failed = true;
-            }
-        };
-        if (two_phases) {
-            guarded(0);
-#pragma omp barrier
-        }
-        if (!failed) guarded(1);
-    });
-    for (auto& e : errors)
-        if (e) std::rethrow_exception(e);
+void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
+    const int nt = std::max(threads, 1);
+    std::vector<std::size_t> bounds(static_cast<std::size_t>(nt) + 1, n);
+    for (int t = 0; t < nt; ++t) bounds[static_cast<std::size_t>(t)] = thread_range(n, t, nt).begin;
+    guarded_ranges_of(bounds, std::forward<Fn>(fn));
 }
 
 // force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
@@ -331,12 +326,12 @@ void World::kick_drift() {
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
-    const bool same = nt > 1 && split_.size() == static_cast<std::size_t>(nt) + 1 &&
-                      split_.back() == particles.size();
-    for_each_range(n, nt, [&](Range r, int t) {
-        if (same)
-            r = {std::min(n, split_[static_cast<std::size_t>(t)]),
-                 std::min(n, split_[static_cast<std::size_t>(t) + 1])};
+    std::vector<std::size_t> bounds(static_cast<std::size_t>(std::max(nt, 1)) + 1, n);
+    const bool same = nt > 1 && split_.size() == bounds.size() && split_.back() == particles.size();
+    for (int t = 0; t < nt; ++t)
+        bounds[static_cast<std::size_t>(t)] =
+            same ? std::min(n, split_[static_cast<std::size_t>(t)]) : thread_range(n, t, nt).begin;
+    guarded_ranges_of(bounds, [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] =
             drift(p, r.begin, r.end, dt, reference,
@@ -849,15 +844,26 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
-    // is evaluated first, in phase 0, and kept in pair_result_; in phase 1 each
-    // thread starts the sum of each of its particles with the crossing pairs in
-    // which it is j (all of them come before its own pairs in pair order), then
-    // adds its own pairs as they are made, and each row's crossing pairs, which
-    // are the end of the row (a row is sorted by j), after the rest of the row.
+    // is evaluated by the thread of j, before anything else: its term on j is
+    // the first of j's sum (every pair with a lower i comes before j's own in
+    // pair order), and its term on i, kept in pair_result_, is the last of
+    // i's (a row is sorted by j, so its crossing pairs are its end, and no later
+    // row holds i). The thread of i adds those once its block's own pairs are
+    // flushed, after the thread of j has published them (crossing_done_): no
+    // barrier, and each core reads the other's particles only at the boundary.
+    // (Before, a phase 0 shared the crossing pairs out by count, with a barrier
+    // after it, and each core read and wrote the other's boundary particles:
+    // on this project's 2-core virtual machine, a cache line written by the
+    // other core took 200 ns or more to reach.)
     const std::vector<std::size_t>& bounds = contact_ranges(nt);
     // Which walls stand still in this step (the same for every contact).
     for (auto& w : walls_) w.still = w.wall->still();
-    guarded_phases(bounds, nt > 1, [&](int phase, Range r, int t) {
+    const std::uint64_t stage = ++contact_stages_;
+    if (crossing_done_size_ < nt) {
+        crossing_done_ = std::make_unique<CrossingDone[]>(static_cast<std::size_t>(nt));
+        crossing_done_size_ = nt;
+    }
+    guarded_ranges_of(bounds, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
         // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
@@ -872,35 +878,18 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
         auto& wall_first = sc.wall_first;
 
-        // The rows whose own pairs are all in flushed batches or in the pair batch,
-        // and whose crossing pairs (evaluated in phase 0) are yet to be added: each
-        // such particle has all its other pair terms once the batch is flushed, and
-        // no later pair in it involves the particle (see below).
-        auto& rows_due = sc.rows_due;
-        rows_due.clear();  // (left over only if a stage before threw)
-        auto add_crossing_due = [&] {
-            for (const CrossingRow& due : rows_due) {
-                const std::size_t a = due.particle;
-                for (std::uint32_t q = due.first; q < nbr_.row[a + 1]; ++q) {
-                    if (!pair_touching_[q]) continue;
-                    p.force[a] += pair_result_[q].force;
-                    p.torque[a] += pair_result_[q].torque_i;
-                }
-            }
-            rows_due.clear();
-        };
+        // Pairs flushed while this is set are crossing pairs: their terms on j
+        // are added, and those on i kept for the thread of i.
+        bool incoming = false;
         auto flush = [&](std::size_t k) {
             ContactBatch& b = batches[k];
-            if (b.size == 0) {
-                if (k == 0) add_crossing_due();
-                return;
-            }
+            if (b.size == 0) return;
             if (k == 0) complete_pair_kinematics(b);
             b.load_history();
             b.clear_results();
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
             if (advance_history) b.store_history();
-            if (k == 0 && phase == 1) {
+            if (k == 0 && !incoming) {
                 // Add each pair's force to both particles now, in pair order.
                 for (int c = 0; c < b.size; ++c) {
                     const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
@@ -911,13 +900,19 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     p.force[j] -= f;
                     p.torque[j] += b.torque_j.at(c);
                 }
-                add_crossing_due();
-            } else {
+            } else if (k == 0) {
                 for (int c = 0; c < b.size; ++c) {
-                    PairResult& out = k == 0 ? pair_result_[b.slot[static_cast<std::size_t>(c)]]
-                                             : wall_results[b.slot[static_cast<std::size_t>(c)]];
-                    out = {b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
+                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t j = nbr_.j[q];
+                    p.force[j] -= b.force.at(c);
+                    p.torque[j] += b.torque_j.at(c);
+                    pair_result_[q].force = b.force.at(c);
+                    pair_result_[q].torque_i = b.torque_i.at(c);
                 }
+            } else {
+                for (int c = 0; c < b.size; ++c)
+                    wall_results[b.slot[static_cast<std::size_t>(c)]] = {
+                        b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
             }
             (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
             b.size = 0;
@@ -1031,36 +1026,47 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 detect_pairs(std::false_type{}, std::false_type{}, pairs, k0, k1);
         };
 
-        if (phase == 0) {
-            // The crossing pairs of all rows, this thread's share of them (by the balance's
-            // shares).
+        const auto started = std::chrono::steady_clock::now();
+        // The pair terms are summed in the particle's force and torque
+        // themselves, which sum_forces() then completes (a separate array of
+        // pair sums was 48 bytes more per particle to carry through the cache).
+        std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
+        std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
+        {
+            // Published on the way out even if the detection throws, so that no
+            // thread waits on this one forever (the error is rethrown after the team).
+            struct Publish {
+                std::atomic<std::uint64_t>& flag;
+                std::uint64_t stage;
+                ~Publish() { flag.store(stage, std::memory_order_release); }
+            } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
+            incoming = true;
             detect(crossing_pairs_,
                    static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
                    static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
             flush(0);
-            return;
+            incoming = false;
         }
-        const auto started = std::chrono::steady_clock::now();
-        // On one thread no pair crosses: the sums start at zero.
-        if (nt == 1) {
-            std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
-            std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
-        }
-        for (std::size_t a = r.begin; nt > 1 && a < r.end; ++a) {
-            Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-            for (std::uint32_t s = nbr_.trow[a]; s < nbr_.trow[a + 1]; ++s) {
-                const std::uint32_t q = nbr_.pair_by_j[s];
-                if (q >= nbr_.row[r.begin]) break;  // the transposed rows are in pair order
-                if (!pair_touching_[q]) continue;
-                f -= pair_result_[q].force;
-                tq += pair_result_[q].torque_j;
+        // The terms of this thread's crossing pairs on their i, once the later
+        // threads have published them; a row's are the last terms of its particle.
+        bool published = false;
+        auto add_crossing = [&](std::vector<CrossingRow>::const_iterator from,
+                                std::vector<CrossingRow>::const_iterator to) {
+            if (from == to) return;
+            for (int u = t + 1; !published && u < nt; ++u)
+                while (crossing_done_[static_cast<std::size_t>(u)].stage.load(
+                           std::memory_order_acquire) != stage)
+                    std::this_thread::yield();
+            published = true;
+            for (; from != to; ++from) {
+                const std::size_t a = from->particle;
+                for (std::uint32_t q = from->first; q < nbr_.row[a + 1]; ++q) {
+                    if (!pair_touching_[q]) continue;
+                    p.force[a] += pair_result_[q].force;
+                    p.torque[a] += pair_result_[q].torque_i;
+                }
             }
-            // The pair terms are summed in the particle's force and torque
-            // themselves, which sum_forces() then completes (a separate array of
-            // pair sums was 48 bytes more per particle to carry through the cache).
-            p.force[a] = f;
-            p.torque[a] = tq;
-        }
+        };
         // The wall contacts of the particles [b0, b1), into their batches; their
         // results are kept in wall_results, one run per particle from wall_first.
         auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
@@ -1162,23 +1168,22 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                              [](const CrossingRow& c, std::size_t a) { return c.particle < a; });
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
-            // The block's pairs, in pair order, in stretches between the rows with
-            // crossing pairs (at a row's end; none on one thread): such a row's own
-            // pairs are added first, then, after the flush of the batch that holds
-            // the last of them, its crossing ones. A pair after the row in that batch
-            // cannot involve its particle a: it lies in the row of some b > a, and
-            // its partner comes after b. (A flush per such row, which the crossing
-            // terms once waited for, left most batches a fraction full: in the
-            // settled bed on two threads, a thousand flushes more per step.)
+            // The block's own pairs, in pair order, in stretches between the rows'
+            // crossing pairs (at a row's end; none on one thread). Once the batches
+            // are flushed, the crossing terms are added: a pair after a row in
+            // pair order cannot involve its particle a (it lies in the row of
+            // some b > a, and its partner comes after b), so they are still the
+            // last of a's terms.
+            const auto block_rows = row;
             std::uint32_t from = active_row_[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
                 detect(active_, from, first_active(row->particle, row->first));
-                rows_due.push_back(*row);
                 from = active_row_[row->particle + 1];
             }
             detect(active_, from, active_row_[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+            add_crossing(block_rows, row);
             sum_forces(b0, b1);
             // The block's forces are complete and no later pair reads its
             // particles (a pair's partner comes after its owner), so the block
@@ -1284,22 +1289,25 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
 }
 
 void World::list_crossing_pairs(int nt) {
-    // Phase 0 evaluates the crossing pairs that the pruned list checks, in one
-    // list (a detection per row ran a loop of three or four pairs). They all
-    // belong to the ranges before the last, so they are shared out again, by
-    // count and the balance's shares, over every thread: which thread
-    // evaluates a pair does not change its bits.
-    crossing_pairs_.clear();
+    // The crossing pairs that the pruned list checks, grouped by the thread
+    // whose range holds their j, each group in pair order (a stable counting
+    // sort). They are all in rows of the ranges before the last.
+    std::vector<std::uint32_t> listed;
     for (const CrossingRow& c : crossing_)
         for (std::uint32_t k = first_active(c.particle, c.first); k < active_row_[c.particle + 1];
              ++k)
-            crossing_pairs_.push_back(active_[k]);
-    const double count = static_cast<double>(crossing_pairs_.size());
-    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, crossing_pairs_.size());
-    crossing_split_[0] = 0;
-    for (int t = 1; t < nt; ++t)
-        crossing_split_[static_cast<std::size_t>(t)] =
-            static_cast<std::size_t>(count * balance_.share_before(t));
+            listed.push_back(active_[k]);
+    auto thread_of_j = [&](std::uint32_t q) {
+        return static_cast<std::size_t>(
+            std::upper_bound(split_.begin(), split_.end(), std::size_t{nbr_.j[q]}) -
+            split_.begin() - 1);
+    };
+    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, 0);
+    for (const std::uint32_t q : listed) ++crossing_split_[thread_of_j(q) + 1];
+    std::partial_sum(crossing_split_.begin(), crossing_split_.end(), crossing_split_.begin());
+    crossing_pairs_.resize(listed.size());
+    std::vector<std::size_t> next(crossing_split_.begin(), crossing_split_.end() - 1);
+    for (const std::uint32_t q : listed) crossing_pairs_[next[thread_of_j(q)]++] = q;
     crossing_listed_at_ = prune_count_;
 }
 

@@ -17,6 +17,7 @@
 // first half before the forces are evaluated at the new positions, hence 3 and 6.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -282,7 +283,6 @@ class World {
         std::vector<int> touch_wall;
         std::vector<PairResult> wall_results;
         std::vector<std::uint32_t> wall_first;
-        std::vector<CrossingRow> rows_due;  // rows whose crossing terms wait for a flush
         std::size_t pair_contacts = 0, wall_contacts = 0;  // counted in this stage
         WallOverlap deepest;
     };
@@ -303,11 +303,20 @@ class World {
     bool split_stale_ = false;
     ThreadBalance balance_;
     std::vector<CrossingRow> crossing_;
-    // The crossing pairs the pruned list checks, listed again after each prune;
-    // thread t evaluates crossing_pairs_[crossing_split_[t], crossing_split_[t + 1]).
+    // The crossing pairs the pruned list checks, listed again after each prune,
+    // grouped by the thread whose range holds their j (each group in pair
+    // order): thread t evaluates crossing_pairs_[crossing_split_[t],
+    // crossing_split_[t + 1]) first, and publishes their results in
+    // crossing_done_[t] for the threads that own their i.
     std::vector<std::uint32_t> crossing_pairs_;
     std::vector<std::size_t> crossing_split_;
     void list_crossing_pairs(int threads);
+    struct alignas(64) CrossingDone {  // a line each: the owner polls while the thread works
+        std::atomic<std::uint64_t> stage{0};
+    };
+    std::unique_ptr<CrossingDone[]> crossing_done_;
+    int crossing_done_size_ = 0;
+    std::uint64_t contact_stages_ = 0;  // calls of contact_forces(), the flags' token
     std::uint64_t prune_count_ = 0, crossing_listed_at_ = ~std::uint64_t{0};  // prune_pairs() calls
     std::vector<PairResult> pair_result_;      // written for touching pairs only (threads > 1)
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)

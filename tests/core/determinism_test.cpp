@@ -3,6 +3,7 @@
 // threads, so the same case gives bitwise-identical states for the same thread
 // count, and also across 1 and 2 threads (the stated tolerance is zero).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstring>
@@ -98,6 +99,24 @@ TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
         EXPECT_TRUE(same_bits(one.particles.v, w.particles.v));
         EXPECT_TRUE(same_bits(one.particles.omega, w.particles.omega));
     }
+}
+
+// The crossing pairs of a range (those whose j lies in a later range) are
+// evaluated by the range of their j and waited on by that of their i. Should
+// the OpenMP team be smaller than the ranges (here a team of one: no parallel
+// region may be active), one thread takes them all, the later ones first: the
+// run ends, with the bits of one thread (taken in order, range 0 would wait
+// for range 1 forever).
+TEST(determinism, a_team_smaller_than_its_ranges_gives_the_bits_of_one_thread) {
+    World one = pour(1, 3000);
+    const int levels = omp_get_max_active_levels();
+    omp_set_max_active_levels(0);
+    ASSERT_EQ(omp_get_max_active_levels(), 0);
+    World w = pour(3, 3000, {0.5, 0.1, 0.4});
+    omp_set_max_active_levels(levels);
+    EXPECT_GT(w.particle_contacts(), 300u);
+    EXPECT_TRUE(same_bits(one.particles.x, w.particles.x));
+    EXPECT_TRUE(same_bits(one.particles.omega, w.particles.omega));
 }
 
 TEST(determinism, a_share_that_is_not_positive_is_refused) {

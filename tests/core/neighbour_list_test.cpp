@@ -165,8 +165,6 @@ TEST(neighbour_list, margins_by_particle_match_brute_force) {
                 }
             const auto expected = in_order ? pairs_within_margins(q, m) : expected_unsorted;
             EXPECT_EQ(got, expected) << "in cell order " << in_order << ", threads " << threads;
-            // The transposed index holds every pair once.
-            EXPECT_EQ(list.pair_by_j.size(), list.pairs());
         }
     EXPECT_GT(expected_unsorted.size(), 1000u);
     // The wide particles add pairs beyond the skin: the test covers them.
