@@ -61,3 +61,9 @@ target_link_libraries(make_geometry PRIVATE sinterdem_mesh)
 
 add_executable(bench_settled_bed ${PROJECT_SOURCE_DIR}/tools/bench_settled_bed.cpp)
 target_link_libraries(bench_settled_bed PRIVATE sinterdem_mesh sinterdem_contact sinterdem_analysis sinterdem_parallel)
+
+# How long one CPU takes to read what another wrote (the cost where the ranges of
+# a team of threads meet); see tools/results/settled_bed.md.
+find_package(Threads REQUIRED)
+add_executable(core_to_core ${PROJECT_SOURCE_DIR}/tools/core_to_core.cpp)
+target_link_libraries(core_to_core PRIVATE Threads::Threads sinterdem_warnings)

@@ -545,7 +545,6 @@ void World::rebuild() {
     // The list's history now lives in saved_ until restore_pair_history() fills
     // the new list's: freeing it here lowers the peak memory of a rebuild.
     std::vector<double>().swap(pair_history_);
-    std::vector<PairResult>().swap(pair_result_);
     resize_per_particle();
     if (decomposition) {
         // Now owned particles, then ghosts. The owned ones carry their forces,
@@ -829,9 +828,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         sc.pair_contacts = sc.wall_contacts = 0;
         sc.deepest = {};
     }
-    // Pair results are kept only on several threads (for the pairs that cross
-    // into another thread's range); rebuild() frees them.
-    if (nt > 1 && pair_result_.size() != nbr_.pairs()) pair_result_.resize(nbr_.pairs());
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
     // Past about 100k particles their state no longer fits in the cache: the
@@ -846,7 +842,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
     // is evaluated by the thread of j, before anything else: its term on j is
     // the first of j's sum (every pair with a lower i comes before j's own in
-    // pair order), and its term on i, kept in pair_result_, is the last of
+    // pair order), and its term on i, kept in crossing_term_, is the last of
     // i's (a row is sorted by j, so its crossing pairs are its end, and no later
     // row holds i). The thread of i adds those once its block's own pairs are
     // flushed, after the thread of j has published them (crossing_done_): no
@@ -901,13 +897,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     p.torque[j] += b.torque_j.at(c);
                 }
             } else if (k == 0) {
+                // The slot is the pair's place in crossing_pairs_.
                 for (int c = 0; c < b.size; ++c) {
-                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
-                    const std::uint32_t j = nbr_.j[q];
+                    const std::uint32_t s = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t j = nbr_.j[crossing_pairs_[s]];
                     p.force[j] -= b.force.at(c);
                     p.torque[j] += b.torque_j.at(c);
-                    pair_result_[q].force = b.force.at(c);
-                    pair_result_[q].torque_i = b.torque_i.at(c);
+                    crossing_term_[s] = {b.force.at(c), b.torque_i.at(c)};
                 }
             } else {
                 for (int c = 0; c < b.size; ++c)
@@ -919,19 +915,22 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         };
 
         // Adds the pairs at [k0, k1) of a list of listed pairs (the pruned list,
-        // or phase 0's crossing pairs) that touch to the batch, in two passes over a chunk
+        // or a thread's crossing pairs) that touch to the batch, in two passes over a chunk
         // of 32 pairs: the first finds the touching pairs without a branch on it (half the
         // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, auto indexed_tag,
+        auto detect_pairs = [&](auto far_tag, auto indexed_tag, auto incoming_tag,
                                 const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
                                 std::uint32_t k1) __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
             // An unpruned list is every listed pair in order: q = k, without the
             // index's loads (3 to 4% of the bed's time).
             constexpr bool indexed = decltype(indexed_tag)::value;
+            // The crossing pairs of this thread's j (indexed): a touching one's slot
+            // is its place k in the list, where its terms and touch go.
+            constexpr bool crossing = decltype(incoming_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
@@ -952,6 +951,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const double* const inv_inertia = p.inv_inertia.data();
             double* const history = pair_history_.data();
             std::uint8_t* const was_touching = pair_touching_.data();
+            std::uint8_t* const crossing_touch = crossing_touch_.data();
             const Vec3* const force_sum = p.force.data();
             const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
@@ -966,8 +966,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                                                                            xyz + 3 * std::size_t{b};
                     const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
                     const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
-                    touching[static_cast<std::size_t>(n_touching)] = q;
+                    touching[static_cast<std::size_t>(n_touching)] = crossing ? k : q;
                     n_touching += touch;
+                    if constexpr (crossing) crossing_touch[k] = touch;
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
                     if (k < prefetch_end) {
@@ -997,9 +998,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     was_touching[q] = touch;
                 }
                 for (int m = 0; m < n_touching; ++m) {
-                    const std::uint32_t q = touching[static_cast<std::size_t>(m)];
+                    const std::uint32_t slot = touching[static_cast<std::size_t>(m)];
+                    const std::uint32_t q = crossing ? checked[slot] : slot;
                     ContactBatch& bt = batches[0];
-                    const int c = bt.add(q, history + q * h);
+                    const int c = bt.add(slot, history + q * h);
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
                     // later: a partner beyond the block is often out of cache.
@@ -1013,17 +1015,24 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         };
 
         // The loop for the case's size, chosen once (a branch in it cost 2%).
-        auto detect = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
-                          std::uint32_t k1) {
-            const bool indexed = pruned_list_ || &pairs != &active_;
-            if (far && indexed)
-                detect_pairs(std::true_type{}, std::true_type{}, pairs, k0, k1);
+        // The pairs [k0, k1) of the pruned list (or of every listed pair).
+        auto detect = [&](std::uint32_t k0, std::uint32_t k1) {
+            constexpr std::false_type own;
+            if (far && pruned_list_)
+                detect_pairs(std::true_type{}, std::true_type{}, own, active_, k0, k1);
             else if (far)
-                detect_pairs(std::true_type{}, std::false_type{}, pairs, k0, k1);
-            else if (indexed)
-                detect_pairs(std::false_type{}, std::true_type{}, pairs, k0, k1);
+                detect_pairs(std::true_type{}, std::false_type{}, own, active_, k0, k1);
+            else if (pruned_list_)
+                detect_pairs(std::false_type{}, std::true_type{}, own, active_, k0, k1);
             else
-                detect_pairs(std::false_type{}, std::false_type{}, pairs, k0, k1);
+                detect_pairs(std::false_type{}, std::false_type{}, own, active_, k0, k1);
+        };
+        auto detect_crossing = [&](std::uint32_t k0, std::uint32_t k1) {
+            constexpr std::true_type yes;
+            if (far)
+                detect_pairs(yes, yes, yes, crossing_pairs_, k0, k1);
+            else
+                detect_pairs(std::false_type{}, yes, yes, crossing_pairs_, k0, k1);
         };
 
         const auto started = std::chrono::steady_clock::now();
@@ -1041,29 +1050,30 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 ~Publish() { flag.store(stage, std::memory_order_release); }
             } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
             incoming = true;
-            detect(crossing_pairs_,
-                   static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
-                   static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
+            detect_crossing(
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
             flush(0);
             incoming = false;
         }
         // The terms of this thread's crossing pairs on their i, once the later
         // threads have published them; a row's are the last terms of its particle.
         bool published = false;
-        auto add_crossing = [&](std::vector<CrossingRow>::const_iterator from,
-                                std::vector<CrossingRow>::const_iterator to) {
+        auto add_crossing = [&](std::size_t from, std::size_t to) {
             if (from == to) return;
             for (int u = t + 1; !published && u < nt; ++u)
                 while (crossing_done_[static_cast<std::size_t>(u)].stage.load(
                            std::memory_order_acquire) != stage)
                     std::this_thread::yield();
             published = true;
-            for (; from != to; ++from) {
-                const std::size_t a = from->particle;
-                for (std::uint32_t q = from->first; q < nbr_.row[a + 1]; ++q) {
-                    if (!pair_touching_[q]) continue;
-                    p.force[a] += pair_result_[q].force;
-                    p.torque[a] += pair_result_[q].torque_i;
+            for (std::size_t c = from; c < to; ++c) {
+                const std::size_t a = crossing_[c].particle;
+                for (std::uint32_t m = crossing_row_first_[c]; m < crossing_row_first_[c + 1];
+                     ++m) {
+                    const std::uint32_t s = crossing_slot_[m];
+                    if (!crossing_touch_[s]) continue;
+                    p.force[a] += crossing_term_[s].force;
+                    p.torque[a] += crossing_term_[s].torque;
                 }
             }
         };
@@ -1177,13 +1187,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const auto block_rows = row;
             std::uint32_t from = active_row_[b0];
             for (; row != crossing_.end() && row->particle < b1; ++row) {
-                detect(active_, from, first_active(row->particle, row->first));
+                detect(from, first_active(row->particle, row->first));
                 from = active_row_[row->particle + 1];
             }
-            detect(active_, from, active_row_[b1]);
+            detect(from, active_row_[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
-            add_crossing(block_rows, row);
+            add_crossing(static_cast<std::size_t>(block_rows - crossing_.begin()),
+                         static_cast<std::size_t>(row - crossing_.begin()));
             sum_forces(b0, b1);
             // The block's forces are complete and no later pair reads its
             // particles (a pair's partner comes after its owner), so the block
@@ -1293,10 +1304,14 @@ void World::list_crossing_pairs(int nt) {
     // whose range holds their j, each group in pair order (a stable counting
     // sort). They are all in rows of the ranges before the last.
     std::vector<std::uint32_t> listed;
-    for (const CrossingRow& c : crossing_)
+    crossing_row_first_.clear();
+    for (const CrossingRow& c : crossing_) {
+        crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
         for (std::uint32_t k = first_active(c.particle, c.first); k < active_row_[c.particle + 1];
              ++k)
             listed.push_back(active_[k]);
+    }
+    crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
     auto thread_of_j = [&](std::uint32_t q) {
         return static_cast<std::size_t>(
             std::upper_bound(split_.begin(), split_.end(), std::size_t{nbr_.j[q]}) -
@@ -1306,8 +1321,15 @@ void World::list_crossing_pairs(int nt) {
     for (const std::uint32_t q : listed) ++crossing_split_[thread_of_j(q) + 1];
     std::partial_sum(crossing_split_.begin(), crossing_split_.end(), crossing_split_.begin());
     crossing_pairs_.resize(listed.size());
+    crossing_slot_.resize(listed.size());
     std::vector<std::size_t> next(crossing_split_.begin(), crossing_split_.end() - 1);
-    for (const std::uint32_t q : listed) crossing_pairs_[next[thread_of_j(q)]++] = q;
+    for (std::size_t m = 0; m < listed.size(); ++m) {
+        const std::size_t s = next[thread_of_j(listed[m])]++;
+        crossing_pairs_[s] = listed[m];
+        crossing_slot_[m] = static_cast<std::uint32_t>(s);
+    }
+    crossing_term_.resize(listed.size());
+    crossing_touch_.assign(listed.size(), 0);
     crossing_listed_at_ = prune_count_;
 }
 

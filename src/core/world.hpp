@@ -310,6 +310,17 @@ class World {
     // crossing_done_[t] for the threads that own their i.
     std::vector<std::uint32_t> crossing_pairs_;
     std::vector<std::size_t> crossing_split_;
+    // Where the thread of i finds them: the crossing pairs of crossing_[r] are
+    // crossing_pairs_[crossing_slot_[m]] for m in [crossing_row_first_[r],
+    // crossing_row_first_[r + 1]), in row order. Their terms on i, and whether
+    // they touch, by place in crossing_pairs_ (a line each thread of j writes
+    // and the thread of i reads, 49 bytes a pair, not 72 for every listed pair).
+    std::vector<std::uint32_t> crossing_slot_, crossing_row_first_;
+    struct CrossingTerm {
+        Vec3 force, torque;
+    };
+    std::vector<CrossingTerm> crossing_term_;
+    std::vector<std::uint8_t> crossing_touch_;
     void list_crossing_pairs(int threads);
     struct alignas(64) CrossingDone {  // a line each: the owner polls while the thread works
         std::atomic<std::uint64_t> stage{0};
@@ -318,7 +329,6 @@ class World {
     int crossing_done_size_ = 0;
     std::uint64_t contact_stages_ = 0;  // calls of contact_forces(), the flags' token
     std::uint64_t prune_count_ = 0, crossing_listed_at_ = ~std::uint64_t{0};  // prune_pairs() calls
-    std::vector<PairResult> pair_result_;      // written for touching pairs only (threads > 1)
     std::vector<std::uint8_t> pair_touching_;  // 1 while the pair touches (or has history)
     // The pruned list: the listed pairs that can touch before the next prune,
     // in pair order, with compressed rows (particle a's are
