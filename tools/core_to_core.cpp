@@ -9,14 +9,15 @@
 //   - the time to read 1 MB that the other CPU has just written, against the
 //     same read of what the reading CPU wrote itself (us, best of N rounds).
 // On this project's 2-core virtual machine (tools/results/settled_bed.md,
-// stop 18) the round trip was 430 to 470 ns and the other CPU's megabyte took
-// 3.5 to 6 times as long to read as one's own.
+// stop 18) the round trip took 460 to 480 ns, and the other CPU's megabyte 2.4
+// to 3.9 times as long to read as one's own.
 #include <pthread.h>
 #include <sched.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -63,15 +64,15 @@ double round_trip_ns(int a, int b, int passes) {
     return s / passes * 1e9;
 }
 
-// Sums the buffer with four independent partial sums (the loads overlap).
-double read_all(const std::vector<double>& buffer) {
-    double s[4] = {0, 0, 0, 0};
-    for (std::size_t k = 0; k + 3 < buffer.size(); k += 4)
-        for (int m = 0; m < 4; ++m) s[m] += buffer[k + static_cast<std::size_t>(m)];
-    return s[0] + s[1] + s[2] + s[3];
+// Adds up the buffer's words (integer adds, which the compiler vectorises: the
+// loads, not the adds, set the time).
+std::uint64_t read_all(const std::vector<std::uint64_t>& buffer) {
+    std::uint64_t s = 0;
+    for (const std::uint64_t w : buffer) s += w;
+    return s;
 }
 
-void write_all(std::vector<double>& buffer, double value) {
+void write_all(std::vector<std::uint64_t>& buffer, std::uint64_t value) {
     std::fill(buffer.begin(), buffer.end(), value);
 }
 
@@ -81,25 +82,25 @@ struct ReadTimes {
 
 // The read on CPU a of 1 MB just written on CPU b, then of 1 MB written on a.
 ReadTimes read_times(int a, int b, int rounds) {
-    std::vector<double> buffer(131072, 1.0);  // 1 MB
+    std::vector<std::uint64_t> buffer(131072, 1);  // 1 MB
     ReadTimes best{1e30, 1e30};
-    double sink = 0;
+    std::uint64_t sink = 0;
     pin_to(a);
     for (int r = 0; r < rounds; ++r) {
         std::thread writer([&] {
             pin_to(b);
-            write_all(buffer, r);
+            write_all(buffer, static_cast<std::uint64_t>(r));
         });
         writer.join();
         auto t0 = Clock::now();
         sink += read_all(buffer);
         best.other_us = std::min(best.other_us, seconds_since(t0) * 1e6);
-        write_all(buffer, r + 1);
+        write_all(buffer, static_cast<std::uint64_t>(r) + 1);
         t0 = Clock::now();
         sink += read_all(buffer);
         best.own_us = std::min(best.own_us, seconds_since(t0) * 1e6);
     }
-    if (sink < 0) std::printf("%g\n", sink);  // keeps the sums
+    if (sink == 42) std::printf("\n");  // keeps the sums
     return best;
 }
 
@@ -122,6 +123,8 @@ int main(int argc, char** argv) {
                 throw std::invalid_argument(arg);
             }
         }
+        pin_to(b);  // both CPUs usable: a thread that could not pin itself would abort
+        pin_to(a);
         std::printf("CPUs %d and %d: one cache line there and back %.0f ns\n", a, b,
                     round_trip_ns(a, b, 200000));
         const ReadTimes t = read_times(a, b, rounds);
