@@ -988,6 +988,17 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                             __builtin_prefetch(inv_mass + b_ahead);
                             __builtin_prefetch(inv_inertia + b_ahead);
                         }
+                        // A crossing pair's i is the other thread's, its state in
+                        // the other core's cache: fetched ahead too.
+                        if constexpr (crossing) {
+                            const std::size_t a_ahead = owner[q_ahead];
+                            __builtin_prefetch(xyz + 3 * a_ahead);
+                            __builtin_prefetch(vel + 3 * a_ahead);
+                            __builtin_prefetch(spin + 3 * a_ahead);
+                            __builtin_prefetch(radius + a_ahead);
+                            __builtin_prefetch(inv_mass + a_ahead);
+                            __builtin_prefetch(inv_inertia + a_ahead);
+                        }
                     }
                     // The contact ended: clear its history once. One branch on both
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
