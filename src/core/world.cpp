@@ -85,13 +85,19 @@ void guarded_ranges_of(const std::vector<std::size_t>& bounds, Fn&& fn) {
         if (e) std::rethrow_exception(e);
 }
 
-// Runs fn on every thread's range of [0, n) (see thread_range).
-template <class Fn>
-void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
+// The bounds of the threads' ranges of [0, n) (see thread_range): thread t's
+// is [bounds[t], bounds[t + 1]).
+std::vector<std::size_t> thread_bounds(std::size_t n, int threads) {
     const int nt = std::max(threads, 1);
     std::vector<std::size_t> bounds(static_cast<std::size_t>(nt) + 1, n);
     for (int t = 0; t < nt; ++t) bounds[static_cast<std::size_t>(t)] = thread_range(n, t, nt).begin;
-    guarded_ranges_of(bounds, std::forward<Fn>(fn));
+    return bounds;
+}
+
+// Runs fn on every thread's range of [0, n).
+template <class Fn>
+void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
+    guarded_ranges_of(thread_bounds(n, threads), std::forward<Fn>(fn));
 }
 
 // force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
@@ -326,11 +332,9 @@ void World::kick_drift() {
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
-    std::vector<std::size_t> bounds(static_cast<std::size_t>(std::max(nt, 1)) + 1, n);
-    const bool same = nt > 1 && split_.size() == bounds.size() && split_.back() == particles.size();
-    for (int t = 0; t < nt; ++t)
-        bounds[static_cast<std::size_t>(t)] =
-            same ? std::min(n, split_[static_cast<std::size_t>(t)]) : thread_range(n, t, nt).begin;
+    std::vector<std::size_t> bounds = thread_bounds(n, nt);
+    if (nt > 1 && split_.size() == bounds.size() && split_.back() == particles.size())
+        for (std::size_t t = 0; t + 1 < bounds.size(); ++t) bounds[t] = std::min(n, split_[t]);
     guarded_ranges_of(bounds, [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] =
@@ -874,10 +878,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
         auto& wall_first = sc.wall_first;
 
-        // Pairs flushed while this is set are crossing pairs: their terms on j
-        // are added, and those on i kept for the thread of i.
-        bool incoming = false;
-        auto flush = [&](std::size_t k) {
+        // Runs batch k's law and adds its terms. Pair batch 0 with `crossing`
+        // holds crossing pairs: their terms on j are added, those on i kept for
+        // the thread of i.
+        auto flush = [&](std::size_t k, bool crossing = false) {
             ContactBatch& b = batches[k];
             if (b.size == 0) return;
             if (k == 0) complete_pair_kinematics(b);
@@ -885,7 +889,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             b.clear_results();
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
             if (advance_history) b.store_history();
-            if (k == 0 && !incoming) {
+            if (k == 0 && !crossing) {
                 // Add each pair's force to both particles now, in pair order.
                 for (int c = 0; c < b.size; ++c) {
                     const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
@@ -907,8 +911,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 }
             } else {
                 for (int c = 0; c < b.size; ++c)
-                    wall_results[b.slot[static_cast<std::size_t>(c)]] = {
-                        b.force.at(c), b.torque_i.at(c), b.torque_j.at(c)};
+                    wall_results[b.slot[static_cast<std::size_t>(c)]] = {b.force.at(c),
+                                                                         b.torque_i.at(c)};
             }
             (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
             b.size = 0;
@@ -921,7 +925,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, auto indexed_tag, auto incoming_tag,
+        auto detect_pairs = [&](auto far_tag, auto indexed_tag, auto crossing_tag,
                                 const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
                                 std::uint32_t k1) __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
@@ -930,7 +934,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             constexpr bool indexed = decltype(indexed_tag)::value;
             // The crossing pairs of this thread's j (indexed): a touching one's slot
             // is its place k in the list, where its terms and touch go.
-            constexpr bool crossing = decltype(incoming_tag)::value;
+            constexpr bool crossing = decltype(crossing_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
@@ -1020,7 +1024,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         __builtin_prefetch(force_sum + partner[q], 1);
                         __builtin_prefetch(torque_sum + partner[q], 1);
                     }
-                    if (bt.full()) flush(0);
+                    if (bt.full()) flush(0, crossing);
                 }
             }
         };
@@ -1060,15 +1064,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 std::uint64_t stage;
                 ~Publish() { flag.store(stage, std::memory_order_release); }
             } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
-            incoming = true;
             detect_crossing(
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
-            flush(0);
-            incoming = false;
+            flush(0, true);
         }
-        // The terms of this thread's crossing pairs on their i, once the later
-        // threads have published them; a row's are the last terms of its particle.
+        // The terms of this thread's crossing pairs on their i, for the rows
+        // crossing_[from, to), once the later threads have published them; a
+        // row's are the last terms of its particle.
         bool published = false;
         auto add_crossing = [&](std::size_t from, std::size_t to) {
             if (from == to) return;
@@ -1168,7 +1171,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
                 for (std::uint32_t k = wall_first[a - b0]; k < wall_first[a - b0 + 1]; ++k) {
                     f += wall_results[k].force;
-                    tq += wall_results[k].torque_i;
+                    tq += wall_results[k].torque;
                 }
                 wall_force_[a] = f;
                 p.torque[a] = tq + p.torque[a];
@@ -1184,9 +1187,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // block's pairs, its wall contacts, then its sums. Once a block's pairs
         // are flushed, each of its particles has all its pair terms: a pair is in
         // the row of its lower index, in this block or an earlier one.
-        auto row =
+        // The first of this range's rows with crossing pairs, an index into crossing_.
+        std::size_t row = static_cast<std::size_t>(
             std::lower_bound(crossing_.begin(), crossing_.end(), r.begin,
-                             [](const CrossingRow& c, std::size_t a) { return c.particle < a; });
+                             [](const CrossingRow& c, std::size_t a) { return c.particle < a; }) -
+            crossing_.begin());
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             // The block's own pairs, in pair order, in stretches between the rows'
@@ -1195,17 +1200,17 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // pair order cannot involve its particle a (it lies in the row of
             // some b > a, and its partner comes after b), so they are still the
             // last of a's terms.
-            const auto block_rows = row;
+            const std::size_t block_rows = row;
             std::uint32_t from = active_row_[b0];
-            for (; row != crossing_.end() && row->particle < b1; ++row) {
-                detect(from, first_active(row->particle, row->first));
-                from = active_row_[row->particle + 1];
+            for (; row < crossing_.size() && crossing_[row].particle < b1; ++row) {
+                const CrossingRow& c = crossing_[row];
+                detect(from, first_active(c.particle, c.first));
+                from = active_row_[c.particle + 1];
             }
             detect(from, active_row_[b1]);
             wall_contacts(b0, b1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
-            add_crossing(static_cast<std::size_t>(block_rows - crossing_.begin()),
-                         static_cast<std::size_t>(row - crossing_.begin()));
+            add_crossing(block_rows, row);
             sum_forces(b0, b1);
             // The block's forces are complete and no later pair reads its
             // particles (a pair's partner comes after its owner), so the block

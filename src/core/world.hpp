@@ -268,8 +268,10 @@ class World {
     std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law
     NeighbourList nbr_;
     std::vector<double> pair_history_;
-    struct PairResult {
-        Vec3 force, torque_i, torque_j;
+    // A contact's force and torque on its sphere i (a wall contact's, or a
+    // crossing pair's kept for the thread of i).
+    struct TermOnI {
+        Vec3 force, torque;
     };
     struct CrossingRow {
         std::uint32_t particle, first;  // the row's crossing pairs are [first, row end)
@@ -281,7 +283,7 @@ class World {
         std::vector<ContactBatch> batches;
         std::vector<WallTouch> touches;
         std::vector<int> touch_wall;
-        std::vector<PairResult> wall_results;
+        std::vector<TermOnI> wall_results;
         std::vector<std::uint32_t> wall_first;
         std::size_t pair_contacts = 0, wall_contacts = 0;  // counted in this stage
         WallOverlap deepest;
@@ -316,10 +318,7 @@ class World {
     // they touch, by place in crossing_pairs_ (a line each thread of j writes
     // and the thread of i reads, 49 bytes a pair, not 72 for every listed pair).
     std::vector<std::uint32_t> crossing_slot_, crossing_row_first_;
-    struct CrossingTerm {
-        Vec3 force, torque;
-    };
-    std::vector<CrossingTerm> crossing_term_;
+    std::vector<TermOnI> crossing_term_;
     std::vector<std::uint8_t> crossing_touch_;
     void list_crossing_pairs(int threads);
     struct alignas(64) CrossingDone {  // a line each: the owner polls while the thread works
