@@ -16,9 +16,13 @@ using sinterdem::testing::read_file;
 
 namespace {
 
+// 3 s of simulated time, about 12 s of running on this project's machine: the
+// 24 tries below sleep at most 12 s in all, so they land before the run ends
+// (with 1 s, about 3.5 s of running, a fast host finished the run after 11 to
+// 15 kills and the test failed).
 const std::string args = std::string(SINTERDEM_SOURCE_DIR) +
                          "/cases/pour/pour.toml --quiet --set insertions[0].count=600 "
-                         "--set run.duration=\"1 s\" --set output.checkpoint_every=\"0.01 s\" "
+                         "--set run.duration=\"3 s\" --set output.checkpoint_every=\"0.01 s\" "
                          "--set output.vtk_every=\"1 s\"";
 
 }  // namespace
@@ -64,7 +68,11 @@ exit 0
     std::printf("killed %d times\n", kills);
     const std::string whole = read_file(dir / "whole" / "particles_0.vtp");
     ASSERT_GT(whole.size(), 10000u);
-    EXPECT_EQ(whole, read_file(dir / "killed" / "particles_0.vtp"));
+    EXPECT_EQ(whole, read_file(dir / "killed" / "particles_0.vtp"));  // at 1 s
+    // The final state, at 3 s.
+    const std::string whole_end = read_file(dir / "whole" / "particles.csv");
+    ASSERT_GT(whole_end.size(), 10000u);
+    EXPECT_EQ(whole_end, read_file(dir / "killed" / "particles.csv"));
     fs::remove_all(dir);
 }
 
