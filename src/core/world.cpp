@@ -265,8 +265,9 @@ void World::check_health() const {
     const auto& id = p.cold.id;
     double worst = 0;
     std::size_t worst_pair = 0;
+    // Every listed pair: one apart has no overlap, and the flags of the
+    // crossing pairs are elsewhere while they are listed.
     for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
-        if (!pair_touching_[q]) continue;
         const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
         const double overlap = p.radius[a] + p.radius[b] - (p.x[a] - p.x[b]).norm();
         const double fraction = overlap / std::min(p.radius[a], p.radius[b]);
@@ -409,6 +410,7 @@ void World::prune_after_rebuild() {
 }
 
 void World::prune_pairs() {
+    return_crossing_history();
     const auto& p = particles;
     const std::size_t n = p.size();
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
@@ -454,6 +456,7 @@ std::uint32_t World::first_active(std::size_t a, std::uint32_t q) const {
 }
 
 void World::save_pair_history() {
+    return_crossing_history();
     if (history_saved_) return;
     saved_.clear();
     saved_values_.clear();
@@ -464,8 +467,10 @@ void World::save_pair_history() {
         const double* v = &pair_history_[q * h];
         if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
         const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
-        saved_.push_back(
-            {SavedHistory::key_of(a, b), a < b, static_cast<std::uint32_t>(saved_values_.size())});
+        saved_.push_back({SavedHistory::key_of(a, b),
+                          a < b,
+                          {},
+                          static_cast<std::uint32_t>(saved_values_.size())});
         saved_values_.insert(saved_values_.end(), v, v + h);
     }
     history_saved_ = true;
@@ -620,6 +625,7 @@ bool World::can_append() const {
 // (a new index is larger than any listed one); the old pairs keep their history.
 void World::append_to_lists() {
     const auto t0 = std::chrono::steady_clock::now();
+    return_crossing_history();
     auto& p = particles;
     const std::size_t n0 = n_at_rebuild_, n = p.size();
     set_margins(n0);
@@ -939,8 +945,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
             const std::size_t h = hp;
-            const std::size_t prefetch_end =
-                pairs.size() > prefetch_pairs ? pairs.size() - prefetch_pairs : 0;
+            // The prefetches stay within [k0, k1): past it lie a row's crossing
+            // pairs or another thread's, whose lines a prefetch would pull into
+            // this core (their partners' places, which the other core writes in
+            // its drift, and their histories, with the intent to write).
+            const std::size_t prefetch_end = k1 > prefetch_pairs ? k1 - prefetch_pairs : 0;
             constexpr std::uint32_t chunk = 32;
             std::array<std::uint32_t, chunk> touching;
             const std::uint32_t* const checked = pairs.data();
@@ -953,9 +962,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const double* const radius = p.radius.data();
             const double* const inv_mass = p.inv_mass.data();
             const double* const inv_inertia = p.inv_inertia.data();
-            double* const history = pair_history_.data();
-            std::uint8_t* const was_touching = pair_touching_.data();
-            std::uint8_t* const crossing_touch = crossing_touch_.data();
+            // A crossing pair's history and flag are by place k (see
+            // crossing_history_), another pair's by its index q.
+            double* const history = crossing ? crossing_history_.data() : pair_history_.data();
+            std::uint8_t* const was_touching =
+                crossing ? crossing_touch_.data() : pair_touching_.data();
             const Vec3* const force_sum = p.force.data();
             const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
@@ -972,13 +983,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
                     touching[static_cast<std::size_t>(n_touching)] = crossing ? k : q;
                     n_touching += touch;
-                    if constexpr (crossing) crossing_touch[k] = touch;
+                    const std::size_t at = crossing ? k : q;  // its history and flag
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
                     if (k < prefetch_end) {
                         const std::size_t q_ahead =
                             indexed ? checked[k + prefetch_pairs] : k + prefetch_pairs;
-                        __builtin_prefetch(history + q_ahead * h, 1);
+                        __builtin_prefetch(history + (crossing ? k + prefetch_pairs : q_ahead) * h,
+                                           1);
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a Morton neighbour above is far
                         // in the order), and the lanes' stores waited on its loads.
@@ -1008,15 +1020,15 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
                     // flag alone, which is one for half the pairs in no order a
                     // predictor learns.
-                    const unsigned ended = was_touching[q] & static_cast<unsigned>(!touch);
-                    if (ended) std::fill_n(history + q * h, h, 0.0);
-                    was_touching[q] = touch;
+                    const unsigned ended = was_touching[at] & static_cast<unsigned>(!touch);
+                    if (ended) std::fill_n(history + at * h, h, 0.0);
+                    was_touching[at] = touch;
                 }
                 for (int m = 0; m < n_touching; ++m) {
                     const std::uint32_t slot = touching[static_cast<std::size_t>(m)];
                     const std::uint32_t q = crossing ? checked[slot] : slot;
                     ContactBatch& bt = batches[0];
-                    const int c = bt.add(slot, history + q * h);
+                    const int c = bt.add(slot, history + (crossing ? slot : q) * h);
                     add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
                     // later: a partner beyond the block is often out of cache.
@@ -1246,7 +1258,7 @@ std::uint32_t World::first_crossing(std::size_t a, std::size_t end) const {
 
 void World::copy_history(const SavedHistory& e, const std::vector<double>& from, std::size_t h,
                          std::vector<SavedHistory>& to, std::vector<double>& to_values) {
-    to.push_back({e.key, e.low_is_i, static_cast<std::uint32_t>(to_values.size())});
+    to.push_back({e.key, e.low_is_i, {}, static_cast<std::uint32_t>(to_values.size())});
     to_values.insert(to_values.end(), from.begin() + e.offset,
                      from.begin() + e.offset + static_cast<std::ptrdiff_t>(h));
 }
@@ -1316,6 +1328,7 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
 }
 
 void World::list_crossing_pairs(int nt) {
+    return_crossing_history();
     // The crossing pairs that the pruned list checks, grouped by the thread
     // whose range holds their j, each group in pair order (a stable counting
     // sort). They are all in rows of the ranges before the last.
@@ -1345,8 +1358,32 @@ void World::list_crossing_pairs(int nt) {
         crossing_slot_[m] = static_cast<std::uint32_t>(s);
     }
     crossing_term_.resize(listed.size());
-    crossing_touch_.assign(listed.size(), 0);
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    crossing_history_.resize(listed.size() * h);
+    crossing_touch_.resize(listed.size());
+    for (std::size_t s = 0; s < listed.size(); ++s) {
+        const std::size_t q = crossing_pairs_[s];
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h), h,
+                    crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h));
+        crossing_touch_[s] = pair_touching_[q];
+    }
     crossing_listed_at_ = prune_count_;
+}
+
+void World::return_crossing_history() {
+    const std::size_t h =
+        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    for (std::size_t s = 0; s < crossing_pairs_.size(); ++s) {
+        const std::size_t q = crossing_pairs_[s];
+        std::copy_n(crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h), h,
+                    pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h));
+        pair_touching_[q] = crossing_touch_[s];
+    }
+    crossing_pairs_.clear();
+    crossing_history_.clear();
+    crossing_touch_.clear();
+    crossing_split_.clear();
+    crossing_listed_at_ = ~std::uint64_t{0};  // listed again by the next contact stage
 }
 
 void World::prepare_checkpoint() {

@@ -201,6 +201,10 @@ class World {
     struct SavedHistory {
         std::uint64_t key;  // low id << 32 | high id (key_of)
         bool low_is_i;
+        // Written as zeros: a checkpoint stores the entries as bytes, and
+        // padding left to the compiler held whatever the stack had (two runs
+        // to the same state wrote different files).
+        std::uint8_t unused[3];
         std::uint32_t offset;
         // The key of the pair of particles with ids a and b, in either order.
         static std::uint64_t key_of(std::uint32_t a, std::uint32_t b) {
@@ -209,6 +213,7 @@ class World {
         std::uint32_t low_id() const { return static_cast<std::uint32_t>(key >> 32); }
         std::uint32_t high_id() const { return static_cast<std::uint32_t>(key & 0xffffffffu); }
     };
+    static_assert(sizeof(SavedHistory) == 16, "the checkpoint's layout of a saved history");
     // Appends entry e (its h values in `from`) to a list of saved histories.
     static void copy_history(const SavedHistory& e, const std::vector<double>& from, std::size_t h,
                              std::vector<SavedHistory>& to, std::vector<double>& to_values);
@@ -319,8 +324,16 @@ class World {
     // and the thread of i reads, 49 bytes a pair, not 72 for every listed pair).
     std::vector<std::uint32_t> crossing_slot_, crossing_row_first_;
     std::vector<TermOnI> crossing_term_;
+    // While the crossing pairs are listed, their histories and touch flags live
+    // here, by place, and not in pair_history_ and pair_touching_: a crossing
+    // pair sits at its row's end, next to the row's own pairs in the same
+    // cache lines, which the thread of i writes in the same step (each such
+    // line moved between the cores twice a step). return_crossing_history()
+    // puts them back before anything else reads or changes the pair list.
+    std::vector<double> crossing_history_;
     std::vector<std::uint8_t> crossing_touch_;
     void list_crossing_pairs(int threads);
+    void return_crossing_history();
     struct alignas(64) CrossingDone {  // a line each: the owner polls while the thread works
         std::atomic<std::uint64_t> stage{0};
     };

@@ -85,6 +85,20 @@ TEST(determinism, one_and_two_threads_agree_bitwise) {
     EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega));
 }
 
+// While listed, the crossing pairs' histories live apart from the pair list's
+// (World::crossing_history_); a checkpoint taken between steps must hold them
+// all the same: two threads save the bytes of one, and the run goes on to the
+// same bits after the save.
+TEST(determinism, a_state_saved_on_two_threads_holds_the_crossing_pairs_histories) {
+    World one = pour(1, 3000), two = pour(2, 3000);
+    // Compared without printing them: a megabyte each.
+    EXPECT_TRUE(one.save_state() == two.save_state());
+    one.run(500);
+    two.run(500);
+    EXPECT_TRUE(same_bits(one.particles.x, two.particles.x));
+    EXPECT_TRUE(same_bits(one.particles.omega, two.particles.omega));
+}
+
 // The contact stage's ranges follow the threads' measured times (thread_balance.hpp),
 // so a run's split changes from run to run; fixed uneven splits, one thread's
 // share six times the other's and a team of three, must still give the bits of
