@@ -36,7 +36,45 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
     g.nx = static_cast<int>(std::ceil(extent.x() / g.cell)) + 1;
     g.ny = static_cast<int>(std::ceil(extent.y() / g.cell)) + 1;
     g.nz = static_cast<int>(std::ceil(extent.z() / g.cell)) + 1;
+    centre_top_split(g, x);
     return g;
+}
+
+namespace {
+int highest_bit(int v) {  // of v > 0
+    int b = 0;
+    while (v >> (b + 1)) ++b;
+    return b;
+}
+}  // namespace
+
+void centre_top_split(CellGrid& g, const std::vector<Vec3>& x) {
+    // The key's most significant bit: bit b of axis a sits at 3 b + a.
+    std::array<int*, 3> n{&g.nx, &g.ny, &g.nz};
+    int axis = 0, top = -1;
+    for (int a = 0; a < 3; ++a)
+        if (*n[a] > 1 && 3 * highest_bit(*n[a] - 1) + a > top) {
+            top = 3 * highest_bit(*n[a] - 1) + a;
+            axis = a;
+        }
+    if (top < 0 || x.size() < 2) return;
+    std::vector<int> c(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k)
+        c[k] = g.cell_of(x[k])[static_cast<std::size_t>(axis)];
+    const auto mid = c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2);
+    std::nth_element(c.begin(), mid, c.end());
+    const int median = *mid;
+    // The plane at cell 2^k of the axis, k its highest bit (or the next one up
+    // when the median lies beyond 2^k): the cells are shifted by that much, and
+    // the axis keeps the key's top bit.
+    int k = top / 3;
+    if (median > (1 << k)) ++k;
+    const int shift = (1 << k) - median;
+    if (shift <= 0 || *n[axis] + shift > (1 << (k + 1)) ||
+        *n[axis] + shift > CellGrid::max_cells_per_axis)
+        return;
+    g.origin[axis] -= shift * g.cell;
+    *n[axis] += shift;
 }
 
 std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGrid& grid) {

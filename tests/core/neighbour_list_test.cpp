@@ -309,6 +309,27 @@ TEST(neighbour_list, morton_order_keeps_neighbours_close_in_memory) {
     EXPECT_LT(jump_sorted, 0.5 * jump_raw);
 }
 
+// The first half of the Morton order is the particles on one side of a plane
+// (centre_top_split): there two threads split it, and a plane crosses fewer
+// pairs than a ragged prefix. A lattice of 20 x 20 x 26 cells: z holds the
+// key's top bit, which turns on at cell 16 of 32, so without the shift the
+// order would turn at the 16th layer of 26 (62% of the particles), not the 13th.
+TEST(neighbour_list, the_morton_order_turns_at_a_plane_through_the_median) {
+    std::vector<Vec3> x;
+    for (int i = 0; i < 26; ++i)
+        for (int j = 0; j < 20; ++j)
+            for (int k = 0; k < 20; ++k)
+                x.emplace_back((k + 0.5) * 0.01, (j + 0.5) * 0.01, (i + 0.5) * 0.01);
+    const CellGrid g = make_grid(x, 0.01);
+    const auto order = morton_order(x, g);
+    // Where the order first reaches a particle above the median plane, z = 0.13 m.
+    std::size_t turn = 0;
+    while (turn < order.size() && x[order[turn]].z() < 0.13) ++turn;
+    EXPECT_EQ(turn, x.size() / 2);
+    for (std::size_t k = turn; k < order.size(); ++k)
+        ASSERT_GT(x[order[k]].z(), 0.13) << "the order comes back below the plane at " << k;
+}
+
 TEST(contact_history, tangential_spring_survives_rebuild_and_resort) {
     // A sphere pressed on another and dragged slowly sideways: the tangential
     // force builds up smoothly; a rebuild (with re-sort, ids reversed in order)
