@@ -30,7 +30,7 @@ class CellTable {
     // keys[s] is the cell key, in `grid`, of the s-th entry of a list sorted by
     // key; the entries of one cell are then the run [begin, end) of equal keys.
     CellTable(const std::vector<std::uint64_t>& keys, const CellGrid& grid)
-        : index_(count_runs(keys)), nx_(grid.nx), ny_(grid.ny) {
+        : index_(count_runs(keys)), grid_(grid) {
         const double cells = static_cast<double>(grid.nx) * grid.ny * grid.nz;
         if (cells <= dense_cells_per_entry * static_cast<double>(keys.size()) + 64)
             dense_.assign(static_cast<std::size_t>(cells), Run{});
@@ -39,7 +39,7 @@ class CellTable {
             while (e < keys.size() && keys[e] == keys[s]) ++e;
             index_.insert(keys[s], static_cast<std::uint32_t>(runs_.size()));
             runs_.push_back({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(e)});
-            if (!dense_.empty()) dense_[linear(CellGrid::cell_of_key(keys[s]))] = runs_.back();
+            if (!dense_.empty()) dense_[linear(grid.cell_of_grid_key(keys[s]))] = runs_.back();
             s = e;
         }
     }
@@ -52,7 +52,7 @@ class CellTable {
     bool dense() const { return !dense_.empty(); }
     // The same for the cell c of the grid (each coordinate in range).
     Run find(const std::array<int, 3>& c) const {
-        return dense_.empty() ? find(CellGrid::key_of(c)) : dense_[linear(c)];
+        return dense_.empty() ? find(grid_.key(c)) : dense_[linear(c)];
     }
 
   private:
@@ -62,14 +62,14 @@ class CellTable {
         return runs;
     }
     std::size_t linear(const std::array<int, 3>& c) const {
-        return (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(ny_) +
+        return (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(grid_.ny) +
                 static_cast<std::size_t>(c[1])) *
-                   static_cast<std::size_t>(nx_) +
+                   static_cast<std::size_t>(grid_.nx) +
                static_cast<std::size_t>(c[0]);
     }
     KeyIndex index_;
     std::vector<Run> runs_;
-    int nx_, ny_;
+    CellGrid grid_;           // its size and key shift
     std::vector<Run> dense_;  // the run of each cell (an empty one if not occupied), if kept
 };
 

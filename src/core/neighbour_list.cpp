@@ -65,7 +65,7 @@ void centre_top_split(CellGrid& g, const std::vector<Vec3>& x) {
     std::nth_element(c.begin(), mid, c.end());
     const int median = *mid;
     // The plane at cell 2^k of the axis, k its highest bit (or the next one up
-    // when the median lies beyond 2^k): the cells are shifted by that much, and
+    // when the median lies beyond 2^k): the keys are shifted by that much, and
     // the axis keeps the key's top bit.
     int k = top / 3;
     if (median > (1 << k)) ++k;
@@ -73,13 +73,12 @@ void centre_top_split(CellGrid& g, const std::vector<Vec3>& x) {
     if (shift <= 0 || *n[axis] + shift > (1 << (k + 1)) ||
         *n[axis] + shift > CellGrid::max_cells_per_axis)
         return;
-    g.origin[axis] -= shift * g.cell;
-    *n[axis] += shift;
+    g.key_shift[static_cast<std::size_t>(axis)] = shift;
 }
 
 std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGrid& grid) {
     std::vector<std::uint64_t> key(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) key[k] = CellGrid::key_of(grid.cell_of(x[k]));
+    for (std::size_t k = 0; k < x.size(); ++k) key[k] = grid.key(grid.cell_of(x[k]));
     std::vector<std::uint32_t> order(x.size());
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(),
@@ -140,7 +139,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     // when they are already in Morton order), so each occupied cell is a run.
     std::vector<std::uint64_t> key(n);
     std::vector<std::uint32_t> in_cell(n);
-    for (std::size_t k = 0; k < n; ++k) key[k] = CellGrid::key_of(grid.cell_of(p.x[k]));
+    for (std::size_t k = 0; k < n; ++k) key[k] = grid.key(grid.cell_of(p.x[k]));
     std::iota(in_cell.begin(), in_cell.end(), 0u);
     // In cell order (as World::rebuild leaves them, without ghosts) a cell with
     // a lower key holds only particles before any of a cell with a higher one,
@@ -270,7 +269,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                     // only particles before a: such a cell is known by its key
                     // before the hash lookup, or, in a dense table, by its run.
                     const bool dense = cells.dense();
-                    const std::uint64_t own_key = dense ? 0 : CellGrid::key_of(c);
+                    const std::uint64_t own_key = dense ? 0 : grid.key(c);
                     for (int dz = -1; dz <= 1; ++dz)
                         for (int dy = -1; dy <= 1; ++dy)
                             for (int dx = -1; dx <= 1; ++dx) {
@@ -283,7 +282,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                                     run = cells.find(nc);
                                     if (in_cell_order && run.end <= a) continue;
                                 } else {
-                                    const std::uint64_t k = CellGrid::key_of(nc);
+                                    const std::uint64_t k = grid.key(nc);
                                     if (in_cell_order && k < own_key) continue;
                                     run = cells.find(k);
                                 }

@@ -23,7 +23,18 @@ struct CellGrid {
     Vec3 origin = Vec3::Zero();
     double cell = 1.0;
     int nx = 1, ny = 1, nz = 1;
+    // Added to a cell's coordinates in its key, not in its place: see
+    // centre_top_split (the grid and its dense table keep their size).
+    std::array<int, 3> key_shift{0, 0, 0};
     std::array<int, 3> cell_of(const Vec3& x) const;
+    // The key of cell c of this grid, and the cell of such a key.
+    std::uint64_t key(const std::array<int, 3>& c) const {
+        return key_of({c[0] + key_shift[0], c[1] + key_shift[1], c[2] + key_shift[2]});
+    }
+    std::array<int, 3> cell_of_grid_key(std::uint64_t k) const {
+        const std::array<int, 3> c = cell_of_key(k);
+        return {c[0] - key_shift[0], c[1] - key_shift[1], c[2] - key_shift[2]};
+    }
     // The Morton (Z-order) key of a cell; cells next to each other mostly have
     // keys close together.
     static std::uint64_t key_of(const std::array<int, 3>& c) {
@@ -62,9 +73,9 @@ struct CellGrid {
 // axis would need more than max_cells_per_axis cells).
 CellGrid make_grid(const std::vector<Vec3>& x, double min_cell);
 
-// Moves the grid's origin along the axis of the Morton key's top bit, by whole
-// cells, so that the plane where that bit turns on lies at the particles'
-// median along it: the first half of the Morton order is then the particles on
+// Shifts the cells' keys along the axis of the Morton key's top bit, by whole
+// cells (grid.key_shift), so that the plane where that bit turns on lies at
+// the particles' median along it: the first half of the Morton order is then the particles on
 // one side of a plane. Two threads split the order near its middle, and a
 // plane crosses fewer pairs than the ragged edge of a Morton prefix (in the
 // settled bed, a half of the order that was not one plane had 3400 listed pairs
