@@ -1,6 +1,7 @@
 #include "core/neighbour_list.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 
@@ -40,23 +41,18 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
     return g;
 }
 
-namespace {
-int highest_bit(int v) {  // of v > 0
-    int b = 0;
-    while (v >> (b + 1)) ++b;
-    return b;
-}
-}  // namespace
-
 void centre_top_split(CellGrid& g, const std::vector<Vec3>& x) {
     // The key's most significant bit: bit b of axis a sits at 3 b + a.
     std::array<int*, 3> n{&g.nx, &g.ny, &g.nz};
     int axis = 0, top = -1;
-    for (int a = 0; a < 3; ++a)
-        if (*n[a] > 1 && 3 * highest_bit(*n[a] - 1) + a > top) {
-            top = 3 * highest_bit(*n[a] - 1) + a;
+    for (int a = 0; a < 3; ++a) {
+        if (*n[a] <= 1) continue;
+        const int highest = std::bit_width(static_cast<unsigned>(*n[a] - 1)) - 1;
+        if (3 * highest + a > top) {
+            top = 3 * highest + a;
             axis = a;
         }
+    }
     if (top < 0 || x.size() < 2) return;
     std::vector<int> c(x.size());
     for (std::size_t k = 0; k < x.size(); ++k)
