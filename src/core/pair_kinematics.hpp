@@ -29,12 +29,19 @@ struct SphereArrays {
     const double *radius, *inv_mass, *inv_inertia;
 };
 
-inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::uint32_t i,
-                           std::uint32_t j) {
-    const double *xi = s.x[i].data(), *xj = s.x[j].data();
-    const double *vi = s.v[i].data(), *vj = s.v[j].data();
-    const double *wi = s.omega[i].data(), *wj = s.omega[j].data();
-    const double ri = s.radius[i], rj = s.radius[j];
+// A sphere's state as the thread of a crossing pair's j reads it: a copy that
+// the thread of i writes each contact stage, so that the other core never holds
+// the lines of i's own arrays, which i's thread writes in its kick and drift.
+struct SphereCopy {
+    Vec3 x, v, omega;
+    double radius, inv_mass, inv_inertia;
+};
+
+// Puts the raw state of spheres i and j in lane c (see above).
+inline void set_pair_lanes(ContactBatch& b, int c, const double* xi, const double* vi,
+                           const double* wi, double ri, double inv_mi, double inv_ii,
+                           const double* xj, const double* vj, const double* wj, double rj,
+                           double inv_mj, double inv_ij) {
     b.normal.x[c] = xi[0] - xj[0];
     b.normal.y[c] = xi[1] - xj[1];
     b.normal.z[c] = xi[2] - xj[2];
@@ -45,8 +52,23 @@ inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::u
     b.scratch_v.set(c, vj);
     b.omega_relative.set(c, wi);
     b.scratch_w.set(c, wj);
-    b.m_eff[c] = s.inv_mass[i] + s.inv_mass[j];
-    b.inv_inertia_sum[c] = s.inv_inertia[i] + s.inv_inertia[j];
+    b.m_eff[c] = inv_mi + inv_mj;
+    b.inv_inertia_sum[c] = inv_ii + inv_ij;
+}
+
+inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::uint32_t i,
+                           std::uint32_t j) {
+    set_pair_lanes(b, c, s.x[i].data(), s.v[i].data(), s.omega[i].data(), s.radius[i],
+                   s.inv_mass[i], s.inv_inertia[i], s.x[j].data(), s.v[j].data(), s.omega[j].data(),
+                   s.radius[j], s.inv_mass[j], s.inv_inertia[j]);
+}
+
+// The same with sphere i from its copy.
+inline void add_pair_state(ContactBatch& b, int c, const SphereCopy& i, const SphereArrays& s,
+                           std::uint32_t j) {
+    set_pair_lanes(b, c, i.x.data(), i.v.data(), i.omega.data(), i.radius, i.inv_mass,
+                   i.inv_inertia, s.x[j].data(), s.v[j].data(), s.omega[j].data(), s.radius[j],
+                   s.inv_mass[j], s.inv_inertia[j]);
 }
 
 // The contact point lies midway in the overlap: arm = R - d/2 on each side.

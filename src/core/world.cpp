@@ -970,15 +970,22 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const Vec3* const force_sum = p.force.data();
             const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
+            const SphereCopy* const copy = crossing_copy_.data();
+            const std::uint32_t* const row_of = crossing_row_of_.data();
             for (std::uint32_t from = k0; from < k1; from += chunk) {
                 const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
                 for (std::uint32_t k = from; k < to; ++k) {
                     const std::uint32_t q = indexed ? checked[k] : k;
                     const std::uint32_t a = owner[q], b = partner[q];
-                    const double reach = radius[a] + radius[b];
-                    const double *const xa = xyz + 3 * std::size_t{a}, *const xb =
-                                                                           xyz + 3 * std::size_t{b};
+                    const double* xa = xyz + 3 * std::size_t{a};
+                    double ra = radius[a];
+                    if constexpr (crossing) {
+                        xa = copy[row_of[k]].x.data();
+                        ra = copy[row_of[k]].radius;
+                    }
+                    const double reach = ra + radius[b];
+                    const double* const xb = xyz + 3 * std::size_t{b};
                     const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
                     const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
                     touching[static_cast<std::size_t>(n_touching)] = crossing ? k : q;
@@ -1004,16 +1011,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                             __builtin_prefetch(inv_mass + b_ahead);
                             __builtin_prefetch(inv_inertia + b_ahead);
                         }
-                        // A crossing pair's i is the other thread's, its state in
-                        // the other core's cache: fetched ahead too.
+                        // A crossing pair's i is the other thread's copy, in the
+                        // other core's cache: fetched ahead too.
                         if constexpr (crossing) {
-                            const std::size_t a_ahead = owner[q_ahead];
-                            __builtin_prefetch(xyz + 3 * a_ahead);
-                            __builtin_prefetch(vel + 3 * a_ahead);
-                            __builtin_prefetch(spin + 3 * a_ahead);
-                            __builtin_prefetch(radius + a_ahead);
-                            __builtin_prefetch(inv_mass + a_ahead);
-                            __builtin_prefetch(inv_inertia + a_ahead);
+                            const char* const c_ahead =
+                                reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
+                            __builtin_prefetch(c_ahead);
+                            __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
                         }
                     }
                     // The contact ended: clear its history once. One branch on both
@@ -1029,7 +1033,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const std::uint32_t q = crossing ? checked[slot] : slot;
                     ContactBatch& bt = batches[0];
                     const int c = bt.add(slot, history + (crossing ? slot : q) * h);
-                    add_pair_state(bt, c, arrays, owner[q], partner[q]);
+                    if constexpr (crossing)
+                        add_pair_state(bt, c, copy[row_of[slot]], arrays, partner[q]);
+                    else
+                        add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
                     // later: a partner beyond the block is often out of cache.
                     if constexpr (far_prefetch) {
@@ -1063,6 +1070,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         };
 
         const auto started = std::chrono::steady_clock::now();
+        // The first of this range's rows with crossing pairs, an index into crossing_.
+        const std::size_t first_row = first_crossing_row(r.begin);
+        // Their spheres' state, for the threads of their j (see crossing_copy_).
+        copy_crossing_spheres(bounds, t, stage);
         // The pair terms are summed in the particle's force and torque
         // themselves, which sum_forces() then completes (a separate array of
         // pair sums was 48 bytes more per particle to carry through the cache).
@@ -1076,6 +1087,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 std::uint64_t stage;
                 ~Publish() { flag.store(stage, std::memory_order_release); }
             } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
+            // The copies of the earlier ranges' spheres that this range's crossing pairs read.
+            if (crossing_split_[static_cast<std::size_t>(t)] <
+                crossing_split_[static_cast<std::size_t>(t) + 1])
+                for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
             detect_crossing(
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
@@ -1199,11 +1214,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // block's pairs, its wall contacts, then its sums. Once a block's pairs
         // are flushed, each of its particles has all its pair terms: a pair is in
         // the row of its lower index, in this block or an earlier one.
-        // The first of this range's rows with crossing pairs, an index into crossing_.
-        std::size_t row = static_cast<std::size_t>(
-            std::lower_bound(crossing_.begin(), crossing_.end(), r.begin,
-                             [](const CrossingRow& c, std::size_t a) { return c.particle < a; }) -
-            crossing_.begin());
+        std::size_t row = first_row;
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             // The block's own pairs, in pair order, in stretches between the rows'
@@ -1327,6 +1338,40 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     return split_;
 }
 
+std::size_t World::first_crossing_row(std::size_t a) const {
+    return static_cast<std::size_t>(
+        std::lower_bound(crossing_.begin(), crossing_.end(), a,
+                         [](const CrossingRow& c, std::size_t b) { return c.particle < b; }) -
+        crossing_.begin());
+}
+
+// Range u's rows are copied once per stage, by whichever thread claims them
+// first: range u's own thread at its start, or a thread that needs them and
+// finds them unclaimed (in a team smaller than its ranges, a thread runs the
+// later ranges first, and range u may not have started). The copy is the same
+// either way; only its cost moves.
+void World::copy_crossing_spheres(const std::vector<std::size_t>& bounds, int u,
+                                  std::uint64_t stage, bool wait) {
+    std::atomic<std::uint64_t>& state = crossing_done_[static_cast<std::size_t>(u)].copied;
+    const std::uint64_t claimed = 2 * stage, done = 2 * stage + 1;
+    std::uint64_t seen = state.load(std::memory_order_acquire);
+    while (seen < claimed)
+        if (state.compare_exchange_weak(seen, claimed, std::memory_order_acquire)) {
+            const auto& p = particles;
+            const std::size_t end = bounds[static_cast<std::size_t>(u) + 1];
+            for (std::size_t c = first_crossing_row(bounds[static_cast<std::size_t>(u)]);
+                 c < crossing_.size() && crossing_[c].particle < end; ++c) {
+                const std::size_t a = crossing_[c].particle;
+                crossing_copy_[c] = {p.x[a],      p.v[a],        p.omega[a],
+                                     p.radius[a], p.inv_mass[a], p.inv_inertia[a]};
+            }
+            state.store(done, std::memory_order_release);
+            return;
+        }
+    if (wait)
+        while (state.load(std::memory_order_acquire) != done) std::this_thread::yield();
+}
+
 void World::list_crossing_pairs(int nt) {
     return_crossing_history();
     // The crossing pairs that the pruned list checks, grouped by the thread
@@ -1357,6 +1402,11 @@ void World::list_crossing_pairs(int nt) {
         crossing_pairs_[s] = listed[m];
         crossing_slot_[m] = static_cast<std::uint32_t>(s);
     }
+    crossing_row_of_.resize(listed.size());
+    for (std::size_t c = 0; c < crossing_.size(); ++c)
+        for (std::uint32_t m = crossing_row_first_[c]; m < crossing_row_first_[c + 1]; ++m)
+            crossing_row_of_[crossing_slot_[m]] = static_cast<std::uint32_t>(c);
+    crossing_copy_.resize(crossing_.size());
     crossing_term_.resize(listed.size());
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     crossing_history_.resize(listed.size() * h);
@@ -1380,6 +1430,7 @@ void World::return_crossing_history() {
         pair_touching_[q] = crossing_touch_[s];
     }
     crossing_pairs_.clear();
+    crossing_row_of_.clear();
     crossing_history_.clear();
     crossing_touch_.clear();
     crossing_split_.clear();

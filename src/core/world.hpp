@@ -28,6 +28,7 @@
 #include "core/contact_model.hpp"
 #include "core/decomposition.hpp"
 #include "core/neighbour_list.hpp"
+#include "core/pair_kinematics.hpp"
 #include "core/particles.hpp"
 #include "core/thread_balance.hpp"
 #include "core/wall.hpp"
@@ -332,10 +333,26 @@ class World {
     // puts them back before anything else reads or changes the pair list.
     std::vector<double> crossing_history_;
     std::vector<std::uint8_t> crossing_touch_;
+    // The state of each row's sphere (crossing_[r].particle), which the thread
+    // of i copies at the start of each contact stage, before the threads of j
+    // read it (crossing_done_'s `copied`); and the row of each crossing pair, by
+    // place. Read from its own arrays, each of these spheres' lines would be in
+    // the other core's cache when the thread of i next wrote it, in its kick
+    // and drift: about 650 such spheres in the bench's bed cost that thread 30
+    // to 40 us a step.
+    std::vector<SphereCopy> crossing_copy_;
+    std::vector<std::uint32_t> crossing_row_of_;
     void list_crossing_pairs(int threads);
+    std::size_t first_crossing_row(std::size_t a) const;  // the first row of a particle >= a
+    // Copies range u's rows' spheres into crossing_copy_ unless a thread has
+    // claimed them in this stage; with `wait`, returns once they are copied.
+    void copy_crossing_spheres(const std::vector<std::size_t>& bounds, int u, std::uint64_t stage,
+                               bool wait = false);
     void return_crossing_history();
     struct alignas(64) CrossingDone {  // a line each: the owner polls while the thread works
         std::atomic<std::uint64_t> stage{0};
+        // Its rows' crossing_copy_: 2 stage once claimed, 2 stage + 1 once written.
+        std::atomic<std::uint64_t> copied{0};
     };
     std::unique_ptr<CrossingDone[]> crossing_done_;
     int crossing_done_size_ = 0;
