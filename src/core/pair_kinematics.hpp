@@ -29,12 +29,13 @@ struct SphereArrays {
     const double *radius, *inv_mass, *inv_inertia;
 };
 
-// A sphere's state as the thread of a crossing pair's j reads it: a copy that
-// the thread of i writes each contact stage, so that the other core never holds
-// the lines of i's own arrays, which i's thread writes in its kick and drift.
+// The motion of a sphere as the thread of a crossing pair's j reads it: a copy
+// that the thread of i writes each contact stage, so that the other core never
+// holds the lines of i's own arrays, which i's thread writes in its kick and
+// drift. (The radius and inverse mass and inertia are read from their arrays:
+// no step writes them, and a line that two cores only read costs neither.)
 struct SphereCopy {
     Vec3 x, v, omega;
-    double radius, inv_mass, inv_inertia;
 };
 
 // Puts the raw state of spheres i and j in lane c (see above).
@@ -63,12 +64,12 @@ inline void add_pair_state(ContactBatch& b, int c, const SphereArrays& s, std::u
                    s.radius[j], s.inv_mass[j], s.inv_inertia[j]);
 }
 
-// The same with sphere i from its copy.
-inline void add_pair_state(ContactBatch& b, int c, const SphereCopy& i, const SphereArrays& s,
-                           std::uint32_t j) {
-    set_pair_lanes(b, c, i.x.data(), i.v.data(), i.omega.data(), i.radius, i.inv_mass,
-                   i.inv_inertia, s.x[j].data(), s.v[j].data(), s.omega[j].data(), s.radius[j],
-                   s.inv_mass[j], s.inv_inertia[j]);
+// The same with sphere i's motion from its copy.
+inline void add_pair_state(ContactBatch& b, int c, const SphereCopy& copy, const SphereArrays& s,
+                           std::uint32_t i, std::uint32_t j) {
+    set_pair_lanes(b, c, copy.x.data(), copy.v.data(), copy.omega.data(), s.radius[i],
+                   s.inv_mass[i], s.inv_inertia[i], s.x[j].data(), s.v[j].data(), s.omega[j].data(),
+                   s.radius[j], s.inv_mass[j], s.inv_inertia[j]);
 }
 
 // The contact point lies midway in the overlap: arm = R - d/2 on each side.

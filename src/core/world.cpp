@@ -979,10 +979,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const std::uint32_t q = indexed ? checked[k] : k;
                     const std::uint32_t a = owner[q], b = partner[q];
                     const double* xa = xyz + 3 * std::size_t{a};
-                    double ra = radius[a];
+                    const double ra = radius[a];
                     if constexpr (crossing) {
                         xa = copy[row_of[k]].x.data();
-                        ra = copy[row_of[k]].radius;
                     }
                     const double reach = ra + radius[b];
                     const double* const xb = xyz + 3 * std::size_t{b};
@@ -1018,6 +1017,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                                 reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
                             __builtin_prefetch(c_ahead);
                             __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
+                            const std::size_t a_ahead = owner[q_ahead];
+                            __builtin_prefetch(radius + a_ahead);
+                            __builtin_prefetch(inv_mass + a_ahead);
+                            __builtin_prefetch(inv_inertia + a_ahead);
                         }
                     }
                     // The contact ended: clear its history once. One branch on both
@@ -1034,7 +1037,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     ContactBatch& bt = batches[0];
                     const int c = bt.add(slot, history + (crossing ? slot : q) * h);
                     if constexpr (crossing)
-                        add_pair_state(bt, c, copy[row_of[slot]], arrays, partner[q]);
+                        add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
                     else
                         add_pair_state(bt, c, arrays, owner[q], partner[q]);
                     // The partner's sums, which the flush adds to up to a batch
@@ -1362,8 +1365,7 @@ void World::copy_crossing_spheres(const std::vector<std::size_t>& bounds, int u,
             for (std::size_t c = first_crossing_row(bounds[static_cast<std::size_t>(u)]);
                  c < crossing_.size() && crossing_[c].particle < end; ++c) {
                 const std::size_t a = crossing_[c].particle;
-                crossing_copy_[c] = {p.x[a],      p.v[a],        p.omega[a],
-                                     p.radius[a], p.inv_mass[a], p.inv_inertia[a]};
+                crossing_copy_[c] = {p.x[a], p.v[a], p.omega[a]};
             }
             state.store(done, std::memory_order_release);
             return;

@@ -333,7 +333,7 @@ class World {
     // puts them back before anything else reads or changes the pair list.
     std::vector<double> crossing_history_;
     std::vector<std::uint8_t> crossing_touch_;
-    // The state of each row's sphere (crossing_[r].particle), which the thread
+    // The motion of each row's sphere (crossing_[r].particle), which the thread
     // of i copies at the start of each contact stage, before the threads of j
     // read it (crossing_done_'s `copied`); and the row of each crossing pair, by
     // place. Read from its own arrays, each of these spheres' lines would be in
