@@ -80,11 +80,26 @@ double bed_height(const World& w, const BedGauge& g) {
 bool bed_height_reaches(const World& w, const BedGauge& g, double height) {
     const Particles& p = w.particles;
     const double v2 = g.max_speed * g.max_speed;
+    // Checked before every step until the event: each thread counts its own
+    // particles (counts, so the answer does not depend on the split), and no
+    // core reads the lines another is about to write.
+    struct alignas(64) Counts {
+        std::size_t seen = 0, above = 0;
+    };
+    std::vector<Counts> part(static_cast<std::size_t>(std::max(w.threads, 1)));
+    w.for_each_particle_range([&](Range r, int t) {
+        Counts c;
+        for (std::size_t i = r.begin; i < r.end; ++i) {
+            const bool counted = !w.is_ghost(i) & sees(p, g, v2, i);
+            c.seen += counted;
+            c.above += counted & (top_of(p, g, i) >= height);
+        }
+        part[static_cast<std::size_t>(t)] = c;
+    });
     std::size_t seen = 0, above = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const bool counted = !w.is_ghost(i) & sees(p, g, v2, i);
-        seen += counted;
-        above += counted & (top_of(p, g, i) >= height);
+    for (const Counts& c : part) {
+        seen += c.seen;
+        above += c.above;
     }
     if (Decomposition* d = w.decomposition) {
         seen = static_cast<std::size_t>(d->sum(static_cast<double>(seen)));

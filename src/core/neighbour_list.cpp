@@ -232,13 +232,19 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                 return d > 0 ? d : 0.0;
             };
             mine.clear();
-            for (int z = lo[2]; z <= hi[2]; ++z)
-                for (int y = lo[1]; y <= hi[1]; ++y)
+            // Only the cells that reach: the corners of the block are farther (a
+            // lookup each spared). A layer or a row of cells farther than the
+            // reach is passed over whole: no cell in it is nearer.
+            const double reach2 = reach_max * reach_max;
+            for (int z = lo[2]; z <= hi[2]; ++z) {
+                const double oz = outside(2, z);
+                if (oz * oz >= reach2) continue;
+                for (int y = lo[1]; y <= hi[1]; ++y) {
+                    const double oy = outside(1, y);
+                    if (oy * oy + oz * oz >= reach2) continue;
                     for (int x = lo[0]; x <= hi[0]; ++x) {
-                        // Only the cells that reach: the corners of the block are
-                        // farther (a lookup each spared).
-                        const double oz = outside(2, z), oy = outside(1, y), ox = outside(0, x);
-                        if (ox * ox + oy * oy + oz * oz >= reach_max * reach_max) continue;
+                        const double ox = outside(0, x);
+                        if (ox * ox + oy * oy + oz * oz >= reach2) continue;
                         const auto run = cells.find(std::array<int, 3>{x, y, z});
                         for (std::uint32_t s = run.begin; s < run.end; ++s) {
                             const std::uint32_t b = in_cell[s];
@@ -250,6 +256,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                                 extra.push_back({b, static_cast<std::uint32_t>(a)});
                         }
                     }
+                }
+            }
             return mine.size();
         };
         for (std::size_t a = r.begin; a < std::min(r.end, rows_end); ++a) {

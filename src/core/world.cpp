@@ -333,10 +333,7 @@ void World::kick_drift() {
     const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
-    std::vector<std::size_t> bounds = thread_bounds(n, nt);
-    if (nt > 1 && split_.size() == bounds.size() && split_.back() == particles.size())
-        for (std::size_t t = 0; t + 1 < bounds.size(); ++t) bounds[t] = std::min(n, split_[t]);
-    guarded_ranges_of(bounds, [&](Range r, int t) {
+    guarded_ranges_of(particle_bounds(n), [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
         drift_of_[static_cast<std::size_t>(t)] =
             drift(p, r.begin, r.end, dt, reference,
@@ -347,6 +344,18 @@ void World::kick_drift() {
     max_drift_ = scale * std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
     // No particle moved farther since the prune than the steps' largest moves added up.
     prune_drift_ += scale * dt * std::sqrt(*std::max_element(speed_of_.begin(), speed_of_.end()));
+}
+
+std::vector<std::size_t> World::particle_bounds(std::size_t n) const {
+    const int nt = team(n);
+    std::vector<std::size_t> bounds = thread_bounds(n, nt);
+    if (nt > 1 && split_.size() == bounds.size() && split_.back() == particles.size())
+        for (std::size_t t = 0; t + 1 < bounds.size(); ++t) bounds[t] = std::min(n, split_[t]);
+    return bounds;
+}
+
+void World::for_each_particle_range(const std::function<void(Range, int)>& fn) const {
+    guarded_ranges_of(particle_bounds(particles.size()), fn);
 }
 
 void World::throw_if_blown_up() const {

@@ -29,6 +29,7 @@
 #include "core/decomposition.hpp"
 #include "core/neighbour_list.hpp"
 #include "core/pair_kinematics.hpp"
+#include "core/parallel.hpp"
 #include "core/particles.hpp"
 #include "core/thread_balance.hpp"
 #include "core/wall.hpp"
@@ -104,6 +105,14 @@ class World {
     std::size_t ghost_count() const { return ghosts_; }
     std::size_t owned_count() const { return particles.size() - ghosts_; }
     bool is_ghost(std::size_t i) const { return i - ghost_begin_ < ghosts_; }
+    // Calls fn(range, thread) once for each thread's range of the particles
+    // (ghosts too: skip them with is_ghost), on the team of `threads` (one
+    // thread for a small world), with thread < max(threads, 1): the ranges of
+    // the last contact stage, so that each thread reads the particles its core
+    // wrote last. For passes over every particle (events, probes) whose result
+    // does not depend on the split; an exception from fn is rethrown once the
+    // team is done.
+    void for_each_particle_range(const std::function<void(Range, int)>& fn) const;
 
     // For a Decomposition at a rebuild. The particles of each list as bytes,
     // with the saved pair histories that involve them and, when
@@ -391,6 +400,9 @@ class World {
 
     std::size_t ghost_begin_ = 0, ghosts_ = 0;  // ghosts are [ghost_begin_, +ghosts_)
     std::size_t owned_end() const { return ghosts_ == 0 ? particles.size() : ghost_begin_; }
+    // The threads' ranges of the particles [0, n): the contact stage's while
+    // they still fit the particles, else even ones.
+    std::vector<std::size_t> particle_bounds(std::size_t n) const;
     struct ViewSaved {
         Decomposition* decomposition;
         std::size_t ghost_begin, ghosts, contacts, wall_contacts;

@@ -12,8 +12,10 @@ using namespace sinterdem::testing;
 
 // bed_height_reaches(w, g, H) must be bed_height(w, g) >= H for every H: at
 // each seen top exactly (where >= and > part), just below and above it, and
-// for gauges with a box, a speed limit, ignored columns and several quantiles.
-// It fails if the count is off by one at the quantile's index or the boundary.
+// for gauges with a box, a speed limit, ignored columns and several quantiles,
+// on 1, 2 and 3 threads (each counts its own range of the particles). It fails
+// if the count is off by one at the quantile's index or the boundary, or if a
+// thread's range is left out of the sum.
 TEST(bed_height, the_event_count_agrees_with_the_quantile_at_every_height) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> across(-0.1, 0.1), up(0, 0.3), speed(0, 0.1),
@@ -22,6 +24,8 @@ TEST(bed_height, the_event_count_agrees_with_the_quantile_at_every_height) {
     for (int trial = 0; trial < 40; ++trial) {
         World w;
         w.set_particle_model(seed_law());
+        w.threads = 1 + trial % 3;
+        w.min_particles_per_thread = 1;
         const int n = 1 + trial * 7;
         for (int i = 0; i < n; ++i)
             w.particles.add(Vec3(across(rng), across(rng), up(rng)), Vec3(0, 0, speed(rng)),
