@@ -174,12 +174,16 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     // Each thread lists the pairs of its own range of i, in index order; a wide
     // particle's pairs with a partner before it that is not wide go to `extra`
     // as (partner, particle), for the partner's row.
-    std::vector<std::vector<std::uint32_t>> part_j(static_cast<std::size_t>(threads));
-    std::vector<std::vector<Pair>> part_extra(static_cast<std::size_t>(threads));
+    // The rows in chunks, several per thread, taken as the threads come free:
+    // a falling stream's particles are wide and crowd one part of the order, so
+    // one range per thread left one thread with most of the work.
+    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    std::vector<std::vector<std::uint32_t>> part_j(chunks);
+    std::vector<std::vector<Pair>> part_extra(chunks);
     std::vector<std::uint32_t> count(n, 0);
-    for_each_range(n, threads, [&](Range r, int t) {
-        auto& out = part_j[static_cast<std::size_t>(t)];
-        auto& extra = part_extra[static_cast<std::size_t>(t)];
+    for_each_chunk(n, threads, chunks, [&](Range r, std::size_t t) {
+        auto& out = part_j[t];
+        auto& extra = part_extra[t];
         out.clear();
         extra.clear();
         std::vector<std::uint32_t> mine;
@@ -308,7 +312,10 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     } else {
         j.clear();
         j.reserve(row[n]);
-        for (auto& part : part_j) j.insert(j.end(), part.begin(), part.end());
+        for (auto& part : part_j) {
+            j.insert(j.end(), part.begin(), part.end());
+            std::vector<std::uint32_t>().swap(part);
+        }
     }
     std::vector<Pair> extra;
     for (auto& part : part_extra) extra.insert(extra.end(), part.begin(), part.end());

@@ -30,4 +30,21 @@ void for_each_range(std::size_t n, int threads, Fn&& fn) {
     }
 }
 
+// Calls fn(Range, chunk) for each of `chunks` contiguous chunks of [0, n), in
+// chunk order on one thread, or taken by a team of `threads` as its threads
+// come free: for work whose cost per index varies along the range (a list
+// build where fast particles crowd one part of the order). What fn writes must
+// go by chunk, not by thread, so that the result does not depend on who took
+// which chunk.
+template <class Fn>
+void for_each_chunk(std::size_t n, int threads, std::size_t chunks, Fn&& fn) {
+    const auto chunk = [&](std::size_t c) { return Range{n * c / chunks, n * (c + 1) / chunks}; };
+    if (threads <= 1) {
+        for (std::size_t c = 0; c < chunks; ++c) fn(chunk(c), c);
+        return;
+    }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (std::size_t c = 0; c < chunks; ++c) fn(chunk(c), c);
+}
+
 }  // namespace sinterdem
