@@ -987,12 +987,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 for (std::uint32_t k = from; k < to; ++k) {
                     const std::uint32_t q = indexed ? checked[k] : k;
                     const std::uint32_t a = owner[q], b = partner[q];
-                    const double* xa = xyz + 3 * std::size_t{a};
-                    const double ra = radius[a];
-                    if constexpr (crossing) {
-                        xa = copy[row_of[k]].x.data();
-                    }
-                    const double reach = ra + radius[b];
+                    // A crossing pair's i: its place from the copy.
+                    const double* const xa =
+                        crossing ? copy[row_of[k]].x.data() : xyz + 3 * std::size_t{a};
+                    const double reach = radius[a] + radius[b];
                     const double* const xb = xyz + 3 * std::size_t{b};
                     const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
                     const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
