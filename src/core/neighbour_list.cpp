@@ -171,19 +171,19 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         }
     }
 
-    // Each thread lists the pairs of its own range of i, in index order; a wide
-    // particle's pairs with a partner before it that is not wide go to `extra`
-    // as (partner, particle), for the partner's row.
-    // The rows in chunks, several per thread, taken as the threads come free:
-    // a falling stream's particles are wide and crowd one part of the order, so
-    // one range per thread left one thread with most of the work.
+    // Each chunk of rows lists the pairs of its range of i, in index order; a
+    // wide particle's pairs with a partner before it that is not wide go to
+    // `extra` as (partner, particle), for the partner's row. Several chunks per
+    // thread, taken as the threads come free: a falling stream's particles are
+    // wide and crowd one part of the order, so one range per thread left one
+    // thread with most of the work.
     const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
     std::vector<std::vector<std::uint32_t>> part_j(chunks);
     std::vector<std::vector<Pair>> part_extra(chunks);
     std::vector<std::uint32_t> count(n, 0);
-    for_each_chunk(n, threads, chunks, [&](Range r, std::size_t t) {
-        auto& out = part_j[t];
-        auto& extra = part_extra[t];
+    for_each_chunk(n, threads, chunks, [&](Range r, std::size_t chunk) {
+        auto& out = part_j[chunk];
+        auto& extra = part_extra[chunk];
         out.clear();
         extra.clear();
         std::vector<std::uint32_t> mine;

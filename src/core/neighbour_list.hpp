@@ -75,11 +75,11 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell);
 
 // Shifts the cells' keys along the axis of the Morton key's top bit, by whole
 // cells (grid.key_shift), so that the plane where that bit turns on lies at
-// the particles' median along it: the first half of the Morton order is then the particles on
-// one side of a plane. Two threads split the order near its middle, and a
-// plane crosses fewer pairs than the ragged edge of a Morton prefix (in the
-// settled bed, a half of the order that was not one plane had 3400 listed pairs
-// across it). A grid too small to be shifted so is left as it is. The order is
+// the particles' median along it: the first half of the Morton order is then
+// the particles on one side of a plane. Two threads split the order near its
+// middle, and a plane crosses fewer pairs than the ragged edge of a Morton
+// prefix (in the settled bed, a half of the order that was not one plane had
+// 3400 listed pairs across it). A grid too small to be shifted so is left as it is. The order is
 // the same for any thread count (the median is by count, not by measured time).
 void centre_top_split(CellGrid& grid, const std::vector<Vec3>& x);
 
