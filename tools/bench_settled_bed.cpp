@@ -24,10 +24,10 @@
 // long instead, so the sides of every tile but the outer ones slump (the bed
 // flows, and rebuilds its lists far more often than the settled bed);
 // --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
-// --sizes 1,2x3,8 runs those tilings back to back in each round (--steps for one
-// tile, fewer for more) and prints the cost per particle-step of each against
-// the first's, the median of the rounds (the peak memory is then not printed:
-// run one size alone with --tiles for it).
+// --sizes 1,2x3,8 builds those tilings' beds once, then times them in turn in
+// each round (--steps for one tile, fewer for more), and prints the cost per
+// particle-step of each against the first's, the median of the rounds (the
+// peak memory is then not printed: run one size alone with --tiles for it).
 // --scaling (with --threads T, T > 1) measures the threads against what the host
 // allows: each round runs, as child processes of this one, the bed on one thread
 // on each CPU of --cpus (default 0 to T-1) in turn, on T threads over those
@@ -177,11 +177,20 @@ TriangleMesh tiled_boxes(const Options& o) {
 
 struct Result {
     double rate, seconds, height, coordination, kinetic;
+    double particles = 0;
+    std::array<double, stage_count> stages{};  // seconds of each stage in the timed steps
 };
 
-Result run_sinterdem(const Options& o, Decomposition* d) {
-    const bool root = !d || d->rank() == 0;
-    World w;
+// A bed ready to time: its world after the 100 steps that build the lists and
+// settle the restart's transient.
+struct Bed {
+    std::unique_ptr<World> world;
+    std::size_t triangles = 0, rss_before_kb = 0;
+};
+
+Bed make_bed(const Options& o, Decomposition* d) {
+    Bed bed{std::make_unique<World>()};
+    World& w = *bed.world;
     w.decomposition = d;
     w.dt = 2e-5;
     w.skin = 0.002;  // LIGGGHTS: neighbor 0.002 bin
@@ -198,12 +207,20 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         LoadReport r;
         clean_mesh(box, 1e-9, r);
     }
-    const std::size_t triangles = box.triangles.size();
+    bed.triangles = box.triangles.size();
     w.add_wall(std::make_unique<MeshWall>("box", std::move(box)));
-    const std::size_t rss_before = memory_kb("VmRSS:");
+    bed.rss_before_kb = memory_kb("VmRSS:");
     read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y);
     if (d) d->keep_owned(w);
     w.run(100);  // builds lists, settles the restart transient
+    return bed;
+}
+
+// Times o.steps steps of the bed; with `report`, prints the rate, the physics
+// and the stages.
+Result time_bed(Bed& bed, const Options& o, Decomposition* d, bool report) {
+    const bool root = !d || d->rank() == 0;
+    World& w = *bed.world;
     const std::array<double, stage_count> stages_before = w.stage_seconds();
     const std::uint64_t rebuilds_before = w.rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
@@ -216,9 +233,11 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         s = d->max(s);
         n = d->sum(n);
     }
-    observe_whole(w, d, [&] { b = bed_statistics(w); });
-    const Result result{n * o.steps / s, s, b.bed_height, b.coordination, b.kinetic_energy};
-    if (!root) return result;
+    if (report) observe_whole(w, d, [&] { b = bed_statistics(w); });
+    Result result{n * o.steps / s, s, b.bed_height, b.coordination, b.kinetic_energy, n};
+    for (std::size_t k = 0; k < stage_count; ++k)
+        result.stages[k] = w.stage_seconds()[k] - stages_before[k];
+    if (!root || !report) return result;
     if (d) {
         const DomainCounters& k = domain_counters(*d);
         std::printf(
@@ -230,7 +249,7 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
     std::printf(
         "  sinterdem: %zu particles, %zu triangles, %d thread(s): %d steps in %.2f s = %.3g "
         "particle-steps/s\n",
-        static_cast<std::size_t>(n), triangles, o.threads, o.steps, s, result.rate);
+        static_cast<std::size_t>(n), bed.triangles, o.threads, o.steps, s, result.rate);
     std::printf(
         "    bed height %.5f m, coordination %.3f, kinetic energy %.3g J, rebuilds %llu in the "
         "timed steps\n",
@@ -243,15 +262,20 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
         b.wall_contacts);
     // The process's peak: after another world (--sizes), it is that one's.
     if (o.sizes.empty())
-        std::printf("    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
-                    double(memory_kb("VmHWM:")) / 1024,
-                    1024.0 * double(memory_kb("VmHWM:") - rss_before) / double(w.owned_count()));
+        std::printf(
+            "    peak memory %.1f MB, %.0f bytes per particle above the empty world\n",
+            double(memory_kb("VmHWM:")) / 1024,
+            1024.0 * double(memory_kb("VmHWM:") - bed.rss_before_kb) / double(w.owned_count()));
     std::printf("    stages of the timed steps (s):");
     for (std::size_t k = 0; k < stage_count; ++k)
-        std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)),
-                    w.stage_seconds()[k] - stages_before[k]);
+        std::printf(" %s %.2f", stage_name(static_cast<Stage>(k)), result.stages[k]);
     std::printf("\n");
     return result;
+}
+
+Result run_sinterdem(const Options& o, Decomposition* d) {
+    Bed bed = make_bed(o, d);
+    return time_bed(bed, o, d, true);
 }
 
 Result run_liggghts(const Options& o, const fs::path& dir) {
@@ -399,32 +423,56 @@ int run_scaling(const Options& o, const std::string& self) {
     return 0;
 }
 
-// --sizes: each round runs every tiling back to back (the host's speed drifts
-// from minute to minute), the larger ones for fewer steps (--steps is for one
-// tile), and prints each one's cost per particle-step against the first's.
+// --sizes: every tiling's bed is built once; then each round times each bed in
+// turn for a short segment (--steps is for one tile, fewer for more: a round of
+// 640 takes about a second a bed), since the host's speed drifts from minute to
+// minute. Prints each segment's rates and the cost per particle-step of each
+// size against the first's, the median of the rounds, with the nanoseconds per
+// particle-step of the contact and kick-drift stages.
 int run_sizes(Options o, Decomposition* d) {
     const int steps = o.steps;
     const bool root = !d || d->rank() == 0;
-    std::vector<std::vector<double>> cost(o.sizes.size());  // per size, per round
+    std::vector<Bed> beds;
+    std::vector<Options> options;
+    for (const auto& [nx, ny] : o.sizes) {
+        o.tiles = nx;
+        o.tiles_y = ny;
+        // A whole number of the steps that the stage timers sample.
+        const int every = World::timing_every;
+        o.steps = std::max(2 * every, steps / (nx * ny) / every * every);
+        options.push_back(o);
+        beds.push_back(make_bed(o, d));
+    }
+    const std::size_t sizes = beds.size();
+    std::vector<std::vector<double>> cost(sizes), contacts(sizes), kick(sizes);
+    auto ns = [](const Result& r, Stage s) {
+        return 1e9 * r.stages[static_cast<std::size_t>(s)] / (r.rate * r.seconds);
+    };
     for (int r = 0; r < o.rounds; ++r) {
         if (root) std::printf("round %d\n", r + 1);
         std::vector<double> rate;
-        for (const auto& [nx, ny] : o.sizes) {
-            o.tiles = nx;
-            o.tiles_y = ny;
-            o.steps = std::max(20, steps / (nx * ny));
-            rate.push_back(run_sinterdem(o, d).rate);
+        for (std::size_t k = 0; k < sizes; ++k) {
+            const Result res = time_bed(beds[k], options[k], d, r == 0);
+            rate.push_back(res.rate);
+            contacts[k].push_back(ns(res, Stage::contacts));
+            kick[k].push_back(ns(res, Stage::kick_drift));
+            if (root && r > 0)
+                std::printf("  tiles %dx%d: %zu particles, %d steps: %.3g particle-steps/s\n",
+                            options[k].tiles, options[k].tiles_y,
+                            static_cast<std::size_t>(res.particles), options[k].steps, res.rate);
         }
-        for (std::size_t k = 0; k < rate.size(); ++k) cost[k].push_back(rate[0] / rate[k]);
+        for (std::size_t k = 0; k < sizes; ++k) cost[k].push_back(rate[0] / rate[k]);
     }
     if (!root) return 0;
-    for (std::size_t k = 0; k < cost.size(); ++k)
+    for (std::size_t k = 0; k < sizes; ++k)
         std::printf(
             "tiles %dx%d: cost per particle-step %.2f times the first size's (median of %d "
-            "rounds; %.2f to %.2f)\n",
+            "rounds; %.2f to %.2f); contacts %.1f ns, kick_drift %.1f ns per particle-step "
+            "(medians)\n",
             o.sizes[k].first, o.sizes[k].second, median(cost[k]), o.rounds,
             *std::min_element(cost[k].begin(), cost[k].end()),
-            *std::max_element(cost[k].begin(), cost[k].end()));
+            *std::max_element(cost[k].begin(), cost[k].end()), median(contacts[k]),
+            median(kick[k]));
     return 0;
 }
 

@@ -3,10 +3,10 @@
 // occupied cells take memory, so a grid may span a domain of any size with
 // cells as small as the interaction range (a dense array of cells has to
 // coarsen them when the particles spread over a wide floor, and each particle
-// then tests hundreds of candidates). A cell is found by its Morton key through
+// then tests hundreds of candidates). A cell is found by its key through
 // a hash index; where the grid has few cells for its entries (a bed filling its
 // box), through a dense array of the runs by cell as well, which spares a
-// rebuild the Morton key and the hash lookup of each of a sphere's 27 cells:
+// rebuild the key and the hash lookup of each of a sphere's 27 cells:
 // with a sphere or two per cell, those took most of a list build's time (the
 // pour case's builds took 40% fewer perf samples with the dense array).
 #include <array>
@@ -39,7 +39,7 @@ class CellTable {
             while (e < keys.size() && keys[e] == keys[s]) ++e;
             index_.insert(keys[s], static_cast<std::uint32_t>(runs_.size()));
             runs_.push_back({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(e)});
-            if (!dense_.empty()) dense_[linear(grid.cell_of_grid_key(keys[s]))] = runs_.back();
+            if (!dense_.empty()) dense_[linear(grid.cell_of_key(keys[s]))] = runs_.back();
             s = e;
         }
     }

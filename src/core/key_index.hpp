@@ -42,7 +42,7 @@ class KeyIndex {
 
   private:
     // Fibonacci hashing (the top bits of the product): keys that differ in
-    // their low bits only, like neighbouring Morton keys, land far apart.
+    // their low bits only, like the keys of cells along a row, land far apart.
     std::size_t home(std::uint64_t key) const {
         return static_cast<std::size_t>((key * 0x9e3779b97f4a7c15ULL) >> shift_);
     }

@@ -1,7 +1,6 @@
 #include "core/neighbour_list.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <numeric>
 
@@ -37,42 +36,15 @@ CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
     g.nx = static_cast<int>(std::ceil(extent.x() / g.cell)) + 1;
     g.ny = static_cast<int>(std::ceil(extent.y() / g.cell)) + 1;
     g.nz = static_cast<int>(std::ceil(extent.z() / g.cell)) + 1;
-    centre_top_split(g, x);
+    // The longest axis slowest, the shortest fastest (stable among equals).
+    const std::array<int, 3> n{g.nx, g.ny, g.nz};
+    std::stable_sort(g.axes.begin(), g.axes.end(), [&](int a, int b) {
+        return n[static_cast<std::size_t>(a)] > n[static_cast<std::size_t>(b)];
+    });
     return g;
 }
 
-void centre_top_split(CellGrid& g, const std::vector<Vec3>& x) {
-    // The key's most significant bit: bit b of axis a sits at 3 b + a.
-    std::array<int*, 3> n{&g.nx, &g.ny, &g.nz};
-    int axis = 0, top = -1;
-    for (int a = 0; a < 3; ++a) {
-        if (*n[a] <= 1) continue;
-        const int highest = std::bit_width(static_cast<unsigned>(*n[a] - 1)) - 1;
-        if (3 * highest + a > top) {
-            top = 3 * highest + a;
-            axis = a;
-        }
-    }
-    if (top < 0 || x.size() < 2) return;
-    std::vector<int> c(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k)
-        c[k] = g.cell_of(x[k])[static_cast<std::size_t>(axis)];
-    const auto mid = c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2);
-    std::nth_element(c.begin(), mid, c.end());
-    const int median = *mid;
-    // The plane at cell 2^k of the axis, k its highest bit (or the next one up
-    // when the median lies beyond 2^k): the keys are shifted by that much, and
-    // the axis keeps the key's top bit.
-    int k = top / 3;
-    if (median > (1 << k)) ++k;
-    const int shift = (1 << k) - median;
-    if (shift <= 0 || *n[axis] + shift > (1 << (k + 1)) ||
-        *n[axis] + shift > CellGrid::max_cells_per_axis)
-        return;
-    g.key_shift[static_cast<std::size_t>(axis)] = shift;
-}
-
-std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGrid& grid) {
+std::vector<std::uint32_t> cell_order(const std::vector<Vec3>& x, const CellGrid& grid) {
     std::vector<std::uint64_t> key(x.size());
     for (std::size_t k = 0; k < x.size(); ++k) key[k] = grid.key(grid.cell_of(x[k]));
     std::vector<std::uint32_t> order(x.size());
@@ -132,7 +104,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                           std::size_t rows_end, const std::vector<double>& margin) {
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
-    // when they are already in Morton order), so each occupied cell is a run.
+    // when they are already in cell order), so each occupied cell is a run.
     std::vector<std::uint64_t> key(n);
     std::vector<std::uint32_t> in_cell(n);
     for (std::size_t k = 0; k < n; ++k) key[k] = grid.key(grid.cell_of(p.x[k]));

@@ -17,74 +17,55 @@ namespace sinterdem {
 class Particles;
 
 // A grid of cubic cells over the particles' bounding box. A cell is known by
-// its Morton key (the occupied ones only are stored, see cell_table.hpp).
+// its key (the occupied ones only are stored, see cell_table.hpp). The keys
+// order the cells slice by slice across the grid's longest axis, row by row
+// across the next, and along the shortest within a row (set by make_grid):
+// sorted by key, the particles of a cell's 26 neighbours lie within about one
+// slice of it in memory. A Morton (Z-order) key, used until stop 21, keeps
+// most neighbours closer but puts some of them a large part of the domain
+// away, wherever a cell boundary falls on a high bit of the key: in the
+// bench's bed of 1.1M spheres, its contact stage cost 1.30 to 1.36 times the
+// 17k bed's per particle-step, against 1.21 to 1.23 in slices
+// (tools/results/settled_bed.md, stop 21).
 struct CellGrid {
-    static constexpr int max_cells_per_axis = 1 << 21;  // 21 bits of a Morton key
+    static constexpr int max_cells_per_axis = 1 << 21;  // 21 bits of a key per axis
     Vec3 origin = Vec3::Zero();
     double cell = 1.0;
     int nx = 1, ny = 1, nz = 1;
-    // Added to a cell's coordinates in its key, not in its place: see
-    // centre_top_split (the grid and its dense table keep their size).
-    std::array<int, 3> key_shift{0, 0, 0};
+    // The axes from the one that varies slowest along the keys to the fastest.
+    std::array<int, 3> axes{0, 1, 2};
     std::array<int, 3> cell_of(const Vec3& x) const;
-    // The key of cell c of this grid, and the cell of such a key.
+    // The key of cell c, and the cell of a key.
     std::uint64_t key(const std::array<int, 3>& c) const {
-        return key_of({c[0] + key_shift[0], c[1] + key_shift[1], c[2] + key_shift[2]});
+        return static_cast<std::uint64_t>(c[axis(0)]) << (2 * bits) |
+               static_cast<std::uint64_t>(c[axis(1)]) << bits |
+               static_cast<std::uint64_t>(c[axis(2)]);
     }
-    std::array<int, 3> cell_of_grid_key(std::uint64_t k) const {
-        const std::array<int, 3> c = cell_of_key(k);
-        return {c[0] - key_shift[0], c[1] - key_shift[1], c[2] - key_shift[2]};
-    }
-    // The Morton (Z-order) key of a cell; cells next to each other mostly have
-    // keys close together.
-    static std::uint64_t key_of(const std::array<int, 3>& c) {
-        return spread_bits(static_cast<std::uint64_t>(c[0])) |
-               spread_bits(static_cast<std::uint64_t>(c[1])) << 1 |
-               spread_bits(static_cast<std::uint64_t>(c[2])) << 2;
-    }
-    // The cell of a key (key_of's inverse).
-    static std::array<int, 3> cell_of_key(std::uint64_t key) {
-        return {static_cast<int>(compact_bits(key)), static_cast<int>(compact_bits(key >> 1)),
-                static_cast<int>(compact_bits(key >> 2))};
+    std::array<int, 3> cell_of_key(std::uint64_t k) const {
+        std::array<int, 3> c{};
+        c[axis(0)] = static_cast<int>(k >> (2 * bits));
+        c[axis(1)] = static_cast<int>((k >> bits) & mask);
+        c[axis(2)] = static_cast<int>(k & mask);
+        return c;
     }
 
   private:
-    static std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits -> every third bit
-        v &= 0x1fffff;
-        v = (v | v << 32) & 0x1f00000000ffffULL;
-        v = (v | v << 16) & 0x1f0000ff0000ffULL;
-        v = (v | v << 8) & 0x100f00f00f00f00fULL;
-        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-        v = (v | v << 2) & 0x1249249249249249ULL;
-        return v;
-    }
-    static std::uint64_t compact_bits(std::uint64_t v) {  // every third bit -> 21 bits
-        v &= 0x1249249249249249ULL;
-        v = (v | v >> 2) & 0x10c30c30c30c30c3ULL;
-        v = (v | v >> 4) & 0x100f00f00f00f00fULL;
-        v = (v | v >> 8) & 0x1f0000ff0000ffULL;
-        v = (v | v >> 16) & 0x1f00000000ffffULL;
-        v = (v | v >> 32) & 0x1fffff;
-        return v;
+    static constexpr int bits = 21;
+    static constexpr std::uint64_t mask = (std::uint64_t{1} << bits) - 1;
+    std::size_t axis(int k) const {
+        return static_cast<std::size_t>(axes[static_cast<std::size_t>(k)]);
     }
 };
 
 // A grid covering every particle, with cells `min_cell` wide (wider only if an
-// axis would need more than max_cells_per_axis cells).
+// axis would need more than max_cells_per_axis cells), its keys slicing it
+// across its longest axis (the first of x, y, z among equals) and along its
+// shortest. Two threads split the particles' order near its middle: in slices,
+// that is a plane across the longest axis, which crosses the fewest pairs.
 CellGrid make_grid(const std::vector<Vec3>& x, double min_cell);
 
-// Shifts the cells' keys along the axis of the Morton key's top bit, by whole
-// cells (grid.key_shift), so that the plane where that bit turns on lies at
-// the particles' median along it: the first half of the Morton order is then
-// the particles on one side of a plane. Two threads split the order near its
-// middle, and a plane crosses fewer pairs than the ragged edge of a Morton
-// prefix (in the settled bed, a half of the order that was not one plane had
-// 3400 listed pairs across it). A grid too small to be shifted so is left as it is. The order is
-// the same for any thread count (the median is by count, not by measured time).
-void centre_top_split(CellGrid& grid, const std::vector<Vec3>& x);
-
-// The order that sorts particles along a Morton (Z-order) curve of the grid cells.
-std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& x, const CellGrid& grid);
+// The order that sorts particles by the key of their cell.
+std::vector<std::uint32_t> cell_order(const std::vector<Vec3>& x, const CellGrid& grid);
 
 struct NeighbourList {
     std::vector<std::uint32_t> row;  // pairs of particle i are [row[i], row[i+1])
@@ -92,7 +73,7 @@ struct NeighbourList {
     std::vector<std::uint32_t> i;    // owner of each pair
 
     std::size_t pairs() const { return j.size(); }
-    // Rebuilds the list for particles in any order; in the grid's Morton order (as
+    // Rebuilds the list for particles in any order; in the grid's cell order (as
     // World::rebuild leaves them) it skips sorting them by cell. Particles from
     // index `rows_end` on get no rows of their own: they are still listed as
     // partners j of those before them (a decomposed world's ghosts, which

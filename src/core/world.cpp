@@ -575,9 +575,9 @@ void World::rebuild() {
     double r_max = 0;
     for (double r : p.radius) r_max = std::max(r_max, r);
     const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
-    auto order = morton_order(p.x, grid);
+    auto order = cell_order(p.x, grid);
     if (ghosts_ > 0) {
-        // Owned particles first and ghosts last, each in Morton order.
+        // Owned particles first and ghosts last, each in cell order.
         const std::size_t owned = ghost_begin_;
         std::stable_partition(order.begin(), order.end(),
                               [owned](std::uint32_t k) { return k < owned; });
@@ -1005,8 +1005,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         __builtin_prefetch(history + (crossing ? k + prefetch_pairs : q_ahead) * h,
                                            1);
                         // The state of the partner ahead: in a bed of a million spheres
-                        // it is often out of cache (a Morton neighbour above is far
-                        // in the order), and the lanes' stores waited on its loads.
+                        // it is often out of cache (a neighbour in the next slice of
+                        // cells is a slice's spheres away), and the lanes' stores
+                        // waited on its loads.
                         const std::size_t b_ahead = partner[q_ahead];
                         const std::size_t ahead = 3 * b_ahead;
                         __builtin_prefetch(xyz + ahead);
@@ -1316,7 +1317,7 @@ const std::vector<std::size_t>& World::contact_ranges(int nt) {
     split_stale_ = false;
     // Equal work, not equal counts: a particle costs its listed pairs, and a
     // wall candidate about four (the closest point and the history slots); a
-    // bed's floor layer is all in one thread's share of the Morton order. Any
+    // bed's floor layer may lie all in one thread's share of the order. Any
     // split gives the same bits (see contacts()).
     constexpr double per_wall_candidate = 4;
     std::vector<double> work(n + 1, 0.0);

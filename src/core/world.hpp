@@ -7,7 +7,7 @@
 //   3. kick_drift     first half of velocity Verlet: v += dt/2 F/m, w += dt/2 T/I, x += dt v
 //   4. neighbours     rebuild cell grid, pair list and wall candidates only when some
 //                     particle (or wall) moved more than half the skin; particles are
-//                     re-sorted along a Morton curve at each rebuild
+//                     re-sorted by cell, slice by slice, at each rebuild
 //   5. contacts       fill contact batches from pairs and wall candidates, run the
 //                     laws' effects over them, and sum forces per particle in a fixed
 //                     order (bitwise identical for any thread count)

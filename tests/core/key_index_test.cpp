@@ -53,14 +53,18 @@ TEST(cell_table, runs_of_a_sorted_key_array) {
     EXPECT_EQ(run.begin, run.end);
 }
 
+// For every order of the axes, and cells as far out as the keys reach.
 TEST(cell_table, a_key_gives_back_its_cell) {
     std::mt19937 rng(3);
-    for (int t = 0; t < 1000; ++t) {
-        const std::array<int, 3> c = {static_cast<int>(rng() % CellGrid::max_cells_per_axis),
-                                      static_cast<int>(rng() % CellGrid::max_cells_per_axis),
-                                      static_cast<int>(rng() % CellGrid::max_cells_per_axis)};
-        EXPECT_EQ(CellGrid::cell_of_key(CellGrid::key_of(c)), c);
-    }
+    CellGrid grid;
+    do {
+        for (int t = 0; t < 200; ++t) {
+            const std::array<int, 3> c = {static_cast<int>(rng() % CellGrid::max_cells_per_axis),
+                                          static_cast<int>(rng() % CellGrid::max_cells_per_axis),
+                                          static_cast<int>(rng() % CellGrid::max_cells_per_axis)};
+            EXPECT_EQ(grid.cell_of_key(grid.key(c)), c);
+        }
+    } while (std::next_permutation(grid.axes.begin(), grid.axes.end()));
 }
 
 // A grid with few cells for its entries keeps a dense array of them as well:
@@ -74,8 +78,8 @@ TEST(cell_table, a_dense_table_finds_the_runs_of_the_hash_index) {
     std::mt19937 rng(11);
     std::vector<std::uint64_t> keys;
     for (int k = 0; k < 40; ++k)
-        keys.push_back(CellGrid::key_of({static_cast<int>(rng() % 7), static_cast<int>(rng() % 5),
-                                         static_cast<int>(rng() % 3)}));
+        keys.push_back(grid.key({static_cast<int>(rng() % 7), static_cast<int>(rng() % 5),
+                                 static_cast<int>(rng() % 3)}));
     std::sort(keys.begin(), keys.end());
     const CellTable cells(keys, grid);
     ASSERT_TRUE(cells.dense());
@@ -84,11 +88,11 @@ TEST(cell_table, a_dense_table_finds_the_runs_of_the_hash_index) {
         for (int y = 0; y < grid.ny; ++y)
             for (int x = 0; x < grid.nx; ++x) {
                 const std::array<int, 3> c = {x, y, z};
-                const auto by_cell = cells.find(c), by_key = cells.find(CellGrid::key_of(c));
+                const auto by_cell = cells.find(c), by_key = cells.find(grid.key(c));
                 EXPECT_EQ(by_cell.begin, by_key.begin);
                 EXPECT_EQ(by_cell.end, by_key.end);
-                const auto count = static_cast<std::uint32_t>(
-                    std::count(keys.begin(), keys.end(), CellGrid::key_of(c)));
+                const auto count =
+                    static_cast<std::uint32_t>(std::count(keys.begin(), keys.end(), grid.key(c)));
                 EXPECT_EQ(by_cell.end - by_cell.begin, count);
                 occupied += count > 0;
             }

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <random>
 #include <set>
 #include <string>
 
@@ -141,9 +143,9 @@ TEST(neighbour_list, margins_by_particle_match_brute_force) {
     for (double r : p.radius) r_max = std::max(r_max, r);
     const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
     const auto expected_unsorted = pairs_within_margins(p, margin);
-    // The same particles in Morton order (the order a world's rebuild leaves).
+    // The same particles in cell order (the order a world's rebuild leaves).
     Particles sorted = p;
-    const auto order = morton_order(sorted.x, grid);
+    const auto order = cell_order(sorted.x, grid);
     sorted.permute(order);
     std::vector<double> sorted_margin(p.size());
     for (std::size_t k = 0; k < order.size(); ++k) sorted_margin[k] = margin[order[k]];
@@ -294,34 +296,48 @@ TEST(neighbour_list, rebuilds_only_after_half_the_skin) {
     EXPECT_LE(w.rebuilds(), 22u);
 }
 
-TEST(neighbour_list, morton_order_keeps_neighbours_close_in_memory) {
+// A lattice of one particle per cell, 40 x 6 x 9 cells, listed in shuffled
+// order: in cell order, the particles of neighbouring cells (26 each) are at
+// most one slice of the two shorter axes and a row and a cell apart, 9 x 6 +
+// 6 + 1 places. Sliced across another axis, the farthest would be 40 x 9 + 9 +
+// 1 (x fastest) or more; along a Morton curve, hundreds.
+TEST(neighbour_list, the_cell_order_keeps_neighbouring_cells_within_a_slice) {
     std::vector<Vec3> x;
-    for (int i = 0; i < 16; ++i)
-        for (int j = 0; j < 16; ++j)
-            for (int k = 0; k < 16; ++k) x.emplace_back((k * 7 % 16) * 0.01, j * 0.01, i * 0.01);
-    const CellGrid g = make_grid(x, 0.01);
-    const auto order = morton_order(x, g);
-    double jump_sorted = 0, jump_raw = 0;
-    for (std::size_t k = 1; k < x.size(); ++k) {
-        jump_sorted += (x[order[k]] - x[order[k - 1]]).norm();
-        jump_raw += (x[k] - x[k - 1]).norm();
-    }
-    EXPECT_LT(jump_sorted, 0.5 * jump_raw);
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 6; ++j)
+            for (int k = 0; k < 9; ++k)
+                x.emplace_back((i + 0.5) * 0.01, (j + 0.5) * 0.01, (k + 0.5) * 0.01);
+    std::mt19937 rng(5);
+    std::shuffle(x.begin(), x.end(), rng);
+    // Cells a little narrower than the lattice's pitch: every particle lies in
+    // a cell of its own, clear of the cells' faces.
+    const CellGrid g = make_grid(x, 0.0099);
+    const auto order = cell_order(x, g);
+    std::vector<std::size_t> place(x.size());
+    for (std::size_t k = 0; k < order.size(); ++k) place[order[k]] = k;
+    std::size_t farthest = 0;
+    for (std::size_t a = 0; a < x.size(); ++a)
+        for (std::size_t b = 0; b < x.size(); ++b)
+            if ((x[a] - x[b]).cwiseAbs().maxCoeff() < 0.015) {
+                const std::size_t gap =
+                    place[a] > place[b] ? place[a] - place[b] : place[b] - place[a];
+                farthest = std::max(farthest, gap);
+            }
+    EXPECT_EQ(farthest, std::size_t{9 * 6 + 6 + 1});
 }
 
-// The first half of the Morton order is the particles on one side of a plane
-// (centre_top_split): there two threads split it, and a plane crosses fewer
-// pairs than a ragged prefix. A lattice of 20 x 20 x 26 cells: z holds the
-// key's top bit, which turns on at cell 16 of 32, so without the shift the
-// order would turn at the 16th layer of 26 (62% of the particles), not the 13th.
-TEST(neighbour_list, the_morton_order_turns_at_a_plane_through_the_median) {
+// The first half of the cell order is the particles on one side of a plane
+// across the longest axis: there two threads split it, and a plane crosses
+// fewer pairs than a ragged prefix. A lattice of 20 x 20 x 26 cells: z is the
+// longest, so the order turns at its 13th layer.
+TEST(neighbour_list, the_cell_order_turns_at_a_plane_through_the_median) {
     std::vector<Vec3> x;
     for (int i = 0; i < 26; ++i)
         for (int j = 0; j < 20; ++j)
             for (int k = 0; k < 20; ++k)
                 x.emplace_back((k + 0.5) * 0.01, (j + 0.5) * 0.01, (i + 0.5) * 0.01);
     const CellGrid g = make_grid(x, 0.01);
-    const auto order = morton_order(x, g);
+    const auto order = cell_order(x, g);
     // Where the order first reaches a particle above the median plane, z = 0.13 m.
     std::size_t turn = 0;
     while (turn < order.size() && x[order[turn]].z() < 0.13) ++turn;
