@@ -3,7 +3,11 @@
 // and the order of every sum are decided by the index, not by the scheduler.
 #include <omp.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <exception>
+#include <utility>
+#include <vector>
 
 namespace sinterdem {
 
@@ -45,6 +49,52 @@ void for_each_chunk(std::size_t n, int threads, std::size_t chunks, Fn&& fn) {
     }
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (std::size_t c = 0; c < chunks; ++c) fn(chunk(c), c);
+}
+
+// Calls fn(Range{bounds[t], bounds[t + 1]}, t) for every range t, one per
+// thread of a team. An exception on any thread is rethrown after the team has
+// finished (an exception may not leave an OpenMP region). Should the team be
+// smaller than asked for, a thread takes several ranges, the later first: a
+// range may wait on a later one (the contact stage's crossing pairs), never
+// on an earlier one.
+template <class Fn>
+void guarded_ranges_of(const std::vector<std::size_t>& bounds, Fn&& fn) {
+    const int ranges = static_cast<int>(bounds.size()) - 1;
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(ranges));
+    auto run = [&](int t) {
+        try {
+            fn(Range{bounds[static_cast<std::size_t>(t)], bounds[static_cast<std::size_t>(t) + 1]},
+               t);
+        } catch (...) {
+            errors[static_cast<std::size_t>(t)] = std::current_exception();
+        }
+    };
+    if (ranges <= 1) {  // no team: an OpenMP region costs microseconds
+        if (ranges == 1) run(0);
+    } else {
+#pragma omp parallel num_threads(ranges)
+        {
+            const int k = omp_get_thread_num(), m = omp_get_num_threads();
+            for (int t = k + (ranges - 1 - k) / m * m; t >= 0; t -= m) run(t);
+        }
+    }
+    for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
+}
+
+// The bounds of the threads' ranges of [0, n) (see thread_range): thread t's
+// is [bounds[t], bounds[t + 1]).
+inline std::vector<std::size_t> thread_bounds(std::size_t n, int threads) {
+    const int nt = std::max(threads, 1);
+    std::vector<std::size_t> bounds(static_cast<std::size_t>(nt) + 1, n);
+    for (int t = 0; t < nt; ++t) bounds[static_cast<std::size_t>(t)] = thread_range(n, t, nt).begin;
+    return bounds;
+}
+
+// Runs fn on every thread's range of [0, n).
+template <class Fn>
+void guarded_ranges(std::size_t n, int threads, Fn&& fn) {
+    guarded_ranges_of(thread_bounds(n, threads), std::forward<Fn>(fn));
 }
 
 }  // namespace sinterdem

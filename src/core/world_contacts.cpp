@@ -1,0 +1,641 @@
+// The World's contact stage (world.hpp): the pairs and wall contacts of each
+// thread's range found, batched and handed to the contact laws, their terms
+// summed in pair order, the crossing pairs between the threads' ranges, and
+// the second half kick.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <numeric>
+#include <thread>
+#include <type_traits>
+
+#include "core/pair_kinematics.hpp"
+#include "core/parallel.hpp"
+#include "core/verlet.hpp"
+#include "core/world.hpp"
+
+namespace sinterdem {
+namespace {
+
+// force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
+// of its own on the raw arrays, so that it vectorises: inside the loop over the
+// wall results, which does not, the three divisions per particle ran one at a
+// time (perf annotate showed the loop's stores waiting on them). Each component
+// is computed as before, so the bits are the same.
+void add_weight_and_walls(Particles& p, const std::vector<Vec3>& wall_force, const Vec3& gravity,
+                          std::size_t b0, std::size_t b1) {
+    double* __restrict f = p.force.data()->data();
+    const double* __restrict w = wall_force.data()->data();
+    const double* __restrict inv_mass = p.inv_mass.data();
+    const double gx = gravity.x(), gy = gravity.y(), gz = gravity.z();
+    for (std::size_t a = b0; a < b1; ++a) {
+        const std::size_t k = 3 * a;
+        f[k] = gx / inv_mass[a] + w[k] + f[k];
+        f[k + 1] = gy / inv_mass[a] + w[k + 1] + f[k + 1];
+        f[k + 2] = gz / inv_mass[a] + w[k + 2] + f[k + 2];
+    }
+}
+
+}  // namespace
+
+void World::contacts() {
+    contact_forces(false, false);
+}
+
+void World::contacts_and_kick() {
+    contact_forces(true, true);
+}
+
+void World::contact_forces(bool then_kick, bool advance_history) {
+    auto& p = particles;
+    const std::size_t n = p.size();
+    const int nt = team(n);
+    const StepContext ctx{dt};
+    const std::size_t hp = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t hw = static_cast<std::size_t>(history_stride());
+    if (scratch_.size() < static_cast<std::size_t>(nt))
+        scratch_.resize(static_cast<std::size_t>(nt));
+    for (int t = 0; t < nt; ++t) {
+        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        sc.pair_contacts = sc.wall_contacts = 0;
+        sc.deepest = {};
+    }
+    constexpr std::size_t prefetch_pairs = 16;
+    const std::size_t kick_end = then_kick ? owned_end() : 0;
+    // Past about 100k particles their state no longer fits in the cache: the
+    // pair check also prefetches the partner's radius, masses and sums, and each
+    // thread's range is done in blocks of 2048 particles (see below). In the
+    // bench's bed of 1.1M spheres each was 10 to 20% faster; in its 17k bed,
+    // 2 to 3% slower, so a small case keeps one block and a loop without them.
+    const bool far = n > 100000;
+    const std::size_t particles_per_block = far ? 2048 : n;
+    // Every particle sums its pair forces in pair order, for any thread count
+    // (the same bits on 1 and on N threads). A thread owns the pairs of its range
+    // of particles i. A pair whose j lies in a later thread's range ("crossing")
+    // is evaluated by the thread of j, before anything else: its term on j is
+    // the first of j's sum (every pair with a lower i comes before j's own in
+    // pair order), and its term on i, kept in crossing_term_, is the last of
+    // i's (a row is sorted by j, so its crossing pairs are its end, and no later
+    // row holds i). The thread of i adds those once its block's own pairs are
+    // flushed, after the thread of j has published them (crossing_done_): no
+    // barrier, and each core reads the other's particles only at the boundary.
+    // (Before, a phase 0 shared the crossing pairs out by count, with a barrier
+    // after it, and each core read and wrote the other's boundary particles:
+    // on this project's 2-core virtual machine, a cache line written by the
+    // other core took 200 ns or more to reach.)
+    const std::vector<std::size_t>& bounds = contact_ranges(nt);
+    // Which walls stand still in this step (the same for every contact).
+    for (auto& w : walls_) w.still = w.wall->still();
+    const std::uint64_t stage = ++contact_stages_;
+    if (crossing_done_size_ < nt) {
+        crossing_done_ = std::make_unique<CrossingDone[]>(static_cast<std::size_t>(nt));
+        crossing_done_size_ = nt;
+    }
+    guarded_ranges_of(bounds, [&](Range r, int t) {
+        // Per-thread buffers, kept between steps (no allocation in a step).
+        ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        // batches[0]: particle pairs; batches[1 + m]: wall contacts of law m.
+        auto& batches = sc.batches;
+        batches.resize(1 + models_.size());
+        for (std::size_t k = 0; k < batches.size(); ++k) {
+            batches[k].size = 0;
+            batches[k].history_size = models_[k == 0 ? 0 : k - 1]->history_size();
+        }
+        auto& touches = sc.touches;
+        auto& touch_wall = sc.touch_wall;
+        auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
+        auto& wall_first = sc.wall_first;
+
+        // Runs batch k's law and adds its terms. Pair batch 0 with `crossing`
+        // holds crossing pairs: their terms on j are added, those on i kept for
+        // the thread of i.
+        auto flush = [&](std::size_t k, bool crossing = false) {
+            ContactBatch& b = batches[k];
+            if (b.size == 0) return;
+            if (k == 0) complete_pair_kinematics(b);
+            b.load_history();
+            b.clear_results();
+            models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
+            if (advance_history) b.store_history();
+            if (k == 0 && !crossing) {
+                // Add each pair's force to both particles now, in pair order.
+                for (int c = 0; c < b.size; ++c) {
+                    const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
+                    const Vec3 f = b.force.at(c);
+                    p.force[i] += f;
+                    p.torque[i] += b.torque_i.at(c);
+                    p.force[j] -= f;
+                    p.torque[j] += b.torque_j.at(c);
+                }
+            } else if (k == 0) {
+                // The slot is the pair's place in crossing_pairs_.
+                for (int c = 0; c < b.size; ++c) {
+                    const std::uint32_t s = b.slot[static_cast<std::size_t>(c)];
+                    const std::uint32_t j = nbr_.j[crossing_pairs_[s]];
+                    p.force[j] -= b.force.at(c);
+                    p.torque[j] += b.torque_j.at(c);
+                    crossing_term_[s] = {b.force.at(c), b.torque_i.at(c)};
+                }
+            } else {
+                for (int c = 0; c < b.size; ++c)
+                    wall_results[b.slot[static_cast<std::size_t>(c)]] = {b.force.at(c),
+                                                                         b.torque_i.at(c)};
+            }
+            (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
+            b.size = 0;
+        };
+
+        // Adds the pairs at [k0, k1) of a list of listed pairs (the pruned list,
+        // or a thread's crossing pairs) that touch to the batch, in two passes over a chunk
+        // of 32 pairs: the first finds the touching pairs without a branch on it (half the
+        // listed pairs of a bed touch, so such a branch is mispredicted half the time), the
+        // second fills their lanes. The chunks run across rows (each pair reads its own i): a
+        // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
+        // as a call per pair it cost a tenth of the time of the settled bed.
+        auto detect_pairs = [&](auto far_tag, auto indexed_tag, auto crossing_tag,
+                                const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
+                                std::uint32_t k1) __attribute__((always_inline)) {
+            constexpr bool far_prefetch = decltype(far_tag)::value;
+            // An unpruned list is every listed pair in order: q = k, without the
+            // index's loads (3 to 4% of the bed's time).
+            constexpr bool indexed = decltype(indexed_tag)::value;
+            // The crossing pairs of this thread's j (indexed): a touching one's slot
+            // is its place k in the list, where its terms and touch go.
+            constexpr bool crossing = decltype(crossing_tag)::value;
+            // Locals, not references: a store of a byte (the touching flag) may
+            // alias anything, so the compiler would otherwise load every captured
+            // value and every vector's data pointer again after each one.
+            const std::size_t h = hp;
+            // The prefetches stay within [k0, k1): past it lie a row's crossing
+            // pairs or another thread's, whose lines a prefetch would pull into
+            // this core (their partners' places, which the other core writes in
+            // its drift, and their histories, with the intent to write).
+            const std::size_t prefetch_end = k1 > prefetch_pairs ? k1 - prefetch_pairs : 0;
+            constexpr std::uint32_t chunk = 32;
+            std::array<std::uint32_t, chunk> touching;
+            const std::uint32_t* const checked = pairs.data();
+            const std::uint32_t* const owner = nbr_.i.data();
+            const std::uint32_t* const partner = nbr_.j.data();
+            const Vec3* const x = p.x.data();
+            const double* const xyz = x->data();  // x, y, z of one particle after another
+            const double* const vel = p.v.data()->data();
+            const double* const spin = p.omega.data()->data();
+            const double* const radius = p.radius.data();
+            const double* const inv_mass = p.inv_mass.data();
+            const double* const inv_inertia = p.inv_inertia.data();
+            // A crossing pair's history and flag are by place k (see
+            // crossing_history_), another pair's by its index q.
+            double* const history = crossing ? crossing_history_.data() : pair_history_.data();
+            std::uint8_t* const was_touching =
+                crossing ? crossing_touch_.data() : pair_touching_.data();
+            const Vec3* const force_sum = p.force.data();
+            const Vec3* const torque_sum = p.torque.data();
+            const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
+            const SphereCopy* const copy = crossing_copy_.data();
+            const std::uint32_t* const row_of = crossing_row_of_.data();
+            for (std::uint32_t from = k0; from < k1; from += chunk) {
+                const std::uint32_t to = std::min(k1, from + chunk);
+                int n_touching = 0;
+                for (std::uint32_t k = from; k < to; ++k) {
+                    const std::uint32_t q = indexed ? checked[k] : k;
+                    const std::uint32_t a = owner[q], b = partner[q];
+                    // A crossing pair's i: its place from the copy.
+                    const double* const xa =
+                        crossing ? copy[row_of[k]].x.data() : xyz + 3 * std::size_t{a};
+                    const double reach = radius[a] + radius[b];
+                    const double* const xb = xyz + 3 * std::size_t{b};
+                    const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
+                    const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
+                    touching[static_cast<std::size_t>(n_touching)] = crossing ? k : q;
+                    n_touching += touch;
+                    const std::size_t at = crossing ? k : q;  // its history and flag
+                    // The history of the pairs ahead: the hardware does not fetch
+                    // it in time.
+                    if (k < prefetch_end) {
+                        const std::size_t q_ahead =
+                            indexed ? checked[k + prefetch_pairs] : k + prefetch_pairs;
+                        __builtin_prefetch(history + (crossing ? k + prefetch_pairs : q_ahead) * h,
+                                           1);
+                        // The state of the partner ahead: in a bed of a million spheres
+                        // it is often out of cache (a neighbour in the next slice of
+                        // cells is a slice's spheres away), and the lanes' stores
+                        // waited on its loads.
+                        const std::size_t b_ahead = partner[q_ahead];
+                        const std::size_t ahead = 3 * b_ahead;
+                        __builtin_prefetch(xyz + ahead);
+                        __builtin_prefetch(vel + ahead);
+                        __builtin_prefetch(spin + ahead);
+                        if constexpr (far_prefetch) {
+                            __builtin_prefetch(radius + b_ahead);
+                            __builtin_prefetch(inv_mass + b_ahead);
+                            __builtin_prefetch(inv_inertia + b_ahead);
+                        }
+                        // A crossing pair's i is the other thread's copy, in the
+                        // other core's cache: fetched ahead too.
+                        if constexpr (crossing) {
+                            const char* const c_ahead =
+                                reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
+                            __builtin_prefetch(c_ahead);
+                            __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
+                            const std::size_t a_ahead = owner[q_ahead];
+                            __builtin_prefetch(radius + a_ahead);
+                            __builtin_prefetch(inv_mass + a_ahead);
+                            __builtin_prefetch(inv_inertia + a_ahead);
+                        }
+                    }
+                    // The contact ended: clear its history once. One branch on both
+                    // flags, rarely taken: `was_touching[q] && !touch` branched on the
+                    // flag alone, which is one for half the pairs in no order a
+                    // predictor learns.
+                    const unsigned ended = was_touching[at] & static_cast<unsigned>(!touch);
+                    if (ended) std::fill_n(history + at * h, h, 0.0);
+                    was_touching[at] = touch;
+                }
+                for (int m = 0; m < n_touching; ++m) {
+                    const std::uint32_t slot = touching[static_cast<std::size_t>(m)];
+                    const std::uint32_t q = crossing ? checked[slot] : slot;
+                    ContactBatch& bt = batches[0];
+                    const int c = bt.add(slot, history + (crossing ? slot : q) * h);
+                    if constexpr (crossing)
+                        add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
+                    else
+                        add_pair_state(bt, c, arrays, owner[q], partner[q]);
+                    // The partner's sums, which the flush adds to up to a batch
+                    // later: a partner beyond the block is often out of cache.
+                    if constexpr (far_prefetch) {
+                        __builtin_prefetch(force_sum + partner[q], 1);
+                        __builtin_prefetch(torque_sum + partner[q], 1);
+                    }
+                    if (bt.full()) flush(0, crossing);
+                }
+            }
+        };
+
+        // The loop for the case's size, chosen once (a branch in it cost 2%).
+        // The pairs [k0, k1) of the pruned list (or of every listed pair).
+        auto detect = [&](std::uint32_t k0, std::uint32_t k1) {
+            constexpr std::false_type own;
+            if (far && pruned_list_)
+                detect_pairs(std::true_type{}, std::true_type{}, own, active_, k0, k1);
+            else if (far)
+                detect_pairs(std::true_type{}, std::false_type{}, own, active_, k0, k1);
+            else if (pruned_list_)
+                detect_pairs(std::false_type{}, std::true_type{}, own, active_, k0, k1);
+            else
+                detect_pairs(std::false_type{}, std::false_type{}, own, active_, k0, k1);
+        };
+        auto detect_crossing = [&](std::uint32_t k0, std::uint32_t k1) {
+            constexpr std::true_type yes;
+            if (far)
+                detect_pairs(yes, yes, yes, crossing_pairs_, k0, k1);
+            else
+                detect_pairs(std::false_type{}, yes, yes, crossing_pairs_, k0, k1);
+        };
+
+        const auto started = std::chrono::steady_clock::now();
+        // The first of this range's rows with crossing pairs, an index into crossing_.
+        const std::size_t first_row = first_crossing_row(r.begin);
+        // Their spheres' state, for the threads of their j (see crossing_copy_).
+        copy_crossing_spheres(bounds, t, stage);
+        // The pair terms are summed in the particle's force and torque
+        // themselves, which sum_forces() then completes (a separate array of
+        // pair sums was 48 bytes more per particle to carry through the cache).
+        std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
+        std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
+        {
+            // Published on the way out even if the detection throws, so that no
+            // thread waits on this one forever (the error is rethrown after the team).
+            struct Publish {
+                std::atomic<std::uint64_t>& flag;
+                std::uint64_t stage;
+                ~Publish() { flag.store(stage, std::memory_order_release); }
+            } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
+            // The copies of the earlier ranges' spheres that this range's crossing pairs read.
+            if (crossing_split_[static_cast<std::size_t>(t)] <
+                crossing_split_[static_cast<std::size_t>(t) + 1])
+                for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
+            detect_crossing(
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
+            flush(0, true);
+        }
+        // The terms of this thread's crossing pairs on their i, for the rows
+        // crossing_[from, to), once the later threads have published them; a
+        // row's are the last terms of its particle.
+        bool published = false;
+        auto add_crossing = [&](std::size_t from, std::size_t to) {
+            if (from == to) return;
+            for (int u = t + 1; !published && u < nt; ++u)
+                while (crossing_done_[static_cast<std::size_t>(u)].stage.load(
+                           std::memory_order_acquire) != stage)
+                    std::this_thread::yield();
+            published = true;
+            for (std::size_t c = from; c < to; ++c) {
+                const std::size_t a = crossing_[c].particle;
+                for (std::uint32_t m = crossing_row_first_[c]; m < crossing_row_first_[c + 1];
+                     ++m) {
+                    const std::uint32_t s = crossing_slot_[m];
+                    if (!crossing_touch_[s]) continue;
+                    p.force[a] += crossing_term_[s].force;
+                    p.torque[a] += crossing_term_[s].torque;
+                }
+            }
+        };
+        // The wall contacts of the particles [b0, b1), into their batches; their
+        // results are kept in wall_results, one run per particle from wall_first.
+        auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
+            wall_results.clear();
+            wall_first.assign(b1 - b0 + 1, 0);
+            // Particle a's candidates are grouped by wall: the end of the group
+            // that starts at k.
+            auto group_end = [&](std::size_t a, std::uint32_t k) {
+                std::uint32_t e = k;
+                while (e < wall_row_[a + 1] && wall_cand_wall_[e] == wall_cand_wall_[k]) ++e;
+                return e;
+            };
+            auto group = [&](std::uint32_t k, std::uint32_t e) {
+                return std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k);
+            };
+            constexpr std::size_t wall_ahead = 8;  // particles
+            for (std::size_t a = b0; a < b1; ++a) {
+                // The candidates of the particle `wall_ahead` later on its first
+                // wall (most have one).
+                if (const std::size_t ahead = a + wall_ahead;
+                    ahead < b1 && wall_row_[ahead] < wall_row_[ahead + 1]) {
+                    const std::uint32_t k = wall_row_[ahead];
+                    walls_[wall_cand_wall_[k]].wall->prefetch(group(k, group_end(ahead, k)));
+                }
+                const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
+                const double ra = p.radius[a];
+                // Wall contacts: candidates are grouped by wall. A particle with no
+                // candidates has no wall slots in use (cleared at the rebuild).
+                if (wall_row_[a] == wall_row_[a + 1]) {
+                    wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
+                    continue;
+                }
+                touches.clear();
+                touch_wall.clear();
+                for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
+                    const std::uint32_t w = wall_cand_wall_[k], e = group_end(a, k);
+                    walls_[w].wall->touches(xa, ra, group(k, e), touches);
+                    touch_wall.resize(touches.size(), static_cast<int>(w));
+                    k = e;
+                }
+                std::array<int, max_touches> slot_of;  // set for every touch
+                match_wall_slots(a, touches, touch_wall, hw, slot_of);
+                double* hist = wall_history_.data() + std::size_t{wall_entry_[a]} * wall_slots * hw;
+                wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
+                for (std::size_t k = 0; k < touches.size(); ++k) {
+                    const WallTouch& tw = touches[k];
+                    const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
+                    const std::size_t bi = 1 + static_cast<std::size_t>(we.model_index);
+                    ContactBatch& bt = batches[bi];
+                    const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
+                                         hist + static_cast<std::size_t>(slot_of[k]) * hw);
+                    wall_results.emplace_back();
+                    if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
+                        d = {tw.overlap / ra, a, touch_wall[k]};
+                    const double arm_i = ra - tw.overlap;
+                    Vec3 v_rel = va - arm_i * wa.cross(tw.normal);
+                    if (!we.still) v_rel -= we.wall->velocity_at(tw.point);
+                    const double vn = v_rel.dot(tw.normal);
+                    bt.normal.set(c, tw.normal);
+                    bt.overlap[c] = tw.overlap;
+                    bt.arm_i[c] = arm_i;
+                    bt.arm_j[c] = 0;
+                    bt.overlap_rate[c] = -vn;
+                    bt.v_tangential.set(c, v_rel - vn * tw.normal);
+                    bt.omega_relative.set(c, wa);
+                    bt.r_eff[c] = ra;
+                    bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                    bt.inv_inertia_sum[c] = p.inv_inertia[a];
+                    if (bt.full()) flush(bi);
+                }
+            }
+            wall_first[b1 - b0] = static_cast<std::uint32_t>(wall_results.size());
+        };
+        // The forces and torques of the particles [b0, b1), once their pairs and
+        // wall contacts are all flushed.
+        auto sum_forces = [&](std::size_t b0, std::size_t b1) {
+            for (std::size_t a = b0; a < b1; ++a) {
+                Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+                for (std::uint32_t k = wall_first[a - b0]; k < wall_first[a - b0 + 1]; ++k) {
+                    f += wall_results[k].force;
+                    tq += wall_results[k].torque;
+                }
+                wall_force_[a] = f;
+                p.torque[a] = tq + p.torque[a];
+            }
+            // Gravity, the walls, and the pairs: every pair term of a particle
+            // in this range was added by this thread (see above), so the sum
+            // is complete here, without another pass of the team.
+            add_weight_and_walls(p, wall_force_, gravity, b0, b1);
+        };
+        // The range in blocks of particles, each done whole while its particles
+        // are in cache (in a bed of a million spheres, a pass over the range for
+        // the walls and one for the sums read them from memory again): the
+        // block's pairs, its wall contacts, then its sums. Once a block's pairs
+        // are flushed, each of its particles has all its pair terms: a pair is in
+        // the row of its lower index, in this block or an earlier one.
+        std::size_t row = first_row;
+        for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
+            const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
+            // The block's own pairs, in pair order, in stretches between the rows'
+            // crossing pairs (at a row's end; none on one thread). Once the batches
+            // are flushed, the crossing terms are added: a pair after a row in
+            // pair order cannot involve its particle a (it lies in the row of
+            // some b > a, and its partner comes after b), so they are still the
+            // last of a's terms.
+            const std::size_t block_rows = row;
+            std::uint32_t from = active_row_[b0];
+            for (; row < crossing_.size() && crossing_[row].particle < b1; ++row) {
+                const CrossingRow& c = crossing_[row];
+                detect(from, first_active(c.particle, c.first));
+                from = active_row_[c.particle + 1];
+            }
+            detect(from, active_row_[b1]);
+            wall_contacts(b0, b1);
+            for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
+            add_crossing(block_rows, row);
+            sum_forces(b0, b1);
+            // The block's forces are complete and no later pair reads its
+            // particles (a pair's partner comes after its owner), so the block
+            // takes its second half kick now, its velocities still in cache. A
+            // ghost is kicked by its owner's rank.
+            if (b0 < kick_end) half_kick(p, b0, std::min(b1, kick_end), 0.5 * dt);
+        }
+        if (nt > 1)
+            balance_.record(
+                t, split_work_[static_cast<std::size_t>(t)],
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    });
+    if (nt > 1 && balance_.update()) split_stale_ = true;
+    deepest_wall_ = {};
+    pp_contacts_ = 0;
+    wall_touches_ = 0;
+    for (int t = 0; t < nt; ++t) {
+        const ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
+        if (sc.deepest.fraction > deepest_wall_.fraction) deepest_wall_ = sc.deepest;
+        pp_contacts_ += sc.pair_contacts;
+        wall_touches_ += sc.wall_contacts;
+    }
+    forces_valid_ = true;
+    forces_known_below_ = p.next_id();
+}
+
+std::uint32_t World::first_crossing(std::size_t a, std::size_t end) const {
+    return static_cast<std::uint32_t>(std::lower_bound(nbr_.j.begin() + nbr_.row[a],
+                                                       nbr_.j.begin() + nbr_.row[a + 1],
+                                                       static_cast<std::uint32_t>(end)) -
+                                      nbr_.j.begin());
+}
+
+const std::vector<std::size_t>& World::contact_ranges(int nt) {
+    const std::size_t n = particles.size();
+    if (balance_.threads() != nt) {
+        if (contact_shares.size() == static_cast<std::size_t>(nt))
+            balance_.set(contact_shares, false);
+        else
+            balance_.reset(nt);
+        split_stale_ = true;
+    }
+    if (split_.size() == static_cast<std::size_t>(nt) + 1 && split_.back() == n &&
+        split_rebuild_ == rebuilds_ && !split_stale_) {
+        if (crossing_listed_at_ != prune_count_) list_crossing_pairs(nt);
+        return split_;
+    }
+    split_stale_ = false;
+    // Equal work, not equal counts: a particle costs its listed pairs, and a
+    // wall candidate about four (the closest point and the history slots); a
+    // bed's floor layer may lie all in one thread's share of the order. Any
+    // split gives the same bits (see contacts()).
+    constexpr double per_wall_candidate = 4;
+    std::vector<double> work(n + 1, 0.0);
+    for (std::size_t a = 0; a < n; ++a)
+        work[a + 1] = work[a] + 1 + (nbr_.row[a + 1] - nbr_.row[a]) +
+                      per_wall_candidate * (wall_row_[a + 1] - wall_row_[a]);
+    split_.assign(static_cast<std::size_t>(nt) + 1, n);
+    split_[0] = 0;
+    for (int t = 1; t < nt; ++t) {
+        const double target = work[n] * balance_.share_before(t);
+        split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
+            std::lower_bound(work.begin(), work.end(), target) - work.begin());
+    }
+    split_work_.resize(static_cast<std::size_t>(nt));
+    for (std::size_t t = 0; t < split_work_.size(); ++t)
+        split_work_[t] = work[split_[t + 1]] - work[split_[t]];
+    split_rebuild_ = rebuilds_;
+    // The rows with crossing pairs (those whose j lies in a later thread's range).
+    crossing_.clear();
+    for (int t = 0; t + 1 < nt; ++t) {
+        const std::size_t end = split_[static_cast<std::size_t>(t) + 1];
+        for (std::size_t a = split_[static_cast<std::size_t>(t)]; a < end; ++a) {
+            const std::uint32_t first = first_crossing(a, end);
+            if (first != nbr_.row[a + 1])
+                crossing_.push_back({static_cast<std::uint32_t>(a), first});
+        }
+    }
+    list_crossing_pairs(nt);
+    return split_;
+}
+
+std::size_t World::first_crossing_row(std::size_t a) const {
+    return static_cast<std::size_t>(
+        std::lower_bound(crossing_.begin(), crossing_.end(), a,
+                         [](const CrossingRow& c, std::size_t b) { return c.particle < b; }) -
+        crossing_.begin());
+}
+
+// Range u's rows are copied once per stage, by whichever thread claims them
+// first: range u's own thread at its start, or a thread that needs them and
+// finds them unclaimed (in a team smaller than its ranges, a thread runs the
+// later ranges first, and range u may not have started). The copy is the same
+// either way; only its cost moves.
+void World::copy_crossing_spheres(const std::vector<std::size_t>& bounds, int u,
+                                  std::uint64_t stage, bool wait) {
+    std::atomic<std::uint64_t>& state = crossing_done_[static_cast<std::size_t>(u)].copied;
+    const std::uint64_t claimed = 2 * stage, done = 2 * stage + 1;
+    std::uint64_t seen = state.load(std::memory_order_acquire);
+    while (seen < claimed)
+        if (state.compare_exchange_weak(seen, claimed, std::memory_order_acquire)) {
+            const auto& p = particles;
+            const std::size_t end = bounds[static_cast<std::size_t>(u) + 1];
+            for (std::size_t c = first_crossing_row(bounds[static_cast<std::size_t>(u)]);
+                 c < crossing_.size() && crossing_[c].particle < end; ++c) {
+                const std::size_t a = crossing_[c].particle;
+                crossing_copy_[c] = {p.x[a], p.v[a], p.omega[a]};
+            }
+            state.store(done, std::memory_order_release);
+            return;
+        }
+    if (wait)
+        while (state.load(std::memory_order_acquire) != done) std::this_thread::yield();
+}
+
+void World::list_crossing_pairs(int nt) {
+    return_crossing_history();
+    // The crossing pairs that the pruned list checks, grouped by the thread
+    // whose range holds their j, each group in pair order (a stable counting
+    // sort). They are all in rows of the ranges before the last.
+    std::vector<std::uint32_t> listed;
+    crossing_row_first_.clear();
+    for (const CrossingRow& c : crossing_) {
+        crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
+        for (std::uint32_t k = first_active(c.particle, c.first); k < active_row_[c.particle + 1];
+             ++k)
+            listed.push_back(active_[k]);
+    }
+    crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
+    auto thread_of_j = [&](std::uint32_t q) {
+        return static_cast<std::size_t>(
+            std::upper_bound(split_.begin(), split_.end(), std::size_t{nbr_.j[q]}) -
+            split_.begin() - 1);
+    };
+    crossing_split_.assign(static_cast<std::size_t>(nt) + 1, 0);
+    for (const std::uint32_t q : listed) ++crossing_split_[thread_of_j(q) + 1];
+    std::partial_sum(crossing_split_.begin(), crossing_split_.end(), crossing_split_.begin());
+    crossing_pairs_.resize(listed.size());
+    crossing_slot_.resize(listed.size());
+    std::vector<std::size_t> next(crossing_split_.begin(), crossing_split_.end() - 1);
+    for (std::size_t m = 0; m < listed.size(); ++m) {
+        const std::size_t s = next[thread_of_j(listed[m])]++;
+        crossing_pairs_[s] = listed[m];
+        crossing_slot_[m] = static_cast<std::uint32_t>(s);
+    }
+    crossing_row_of_.resize(listed.size());
+    for (std::size_t c = 0; c < crossing_.size(); ++c)
+        for (std::uint32_t m = crossing_row_first_[c]; m < crossing_row_first_[c + 1]; ++m)
+            crossing_row_of_[crossing_slot_[m]] = static_cast<std::uint32_t>(c);
+    crossing_copy_.resize(crossing_.size());
+    crossing_term_.resize(listed.size());
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    crossing_history_.resize(listed.size() * h);
+    crossing_touch_.resize(listed.size());
+    for (std::size_t s = 0; s < listed.size(); ++s) {
+        const std::size_t q = crossing_pairs_[s];
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h), h,
+                    crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h));
+        crossing_touch_[s] = pair_touching_[q];
+    }
+    crossing_listed_at_ = prune_count_;
+}
+
+void World::return_crossing_history() {
+    const std::size_t h =
+        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    for (std::size_t s = 0; s < crossing_pairs_.size(); ++s) {
+        const std::size_t q = crossing_pairs_[s];
+        std::copy_n(crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h), h,
+                    pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h));
+        pair_touching_[q] = crossing_touch_[s];
+    }
+    crossing_pairs_.clear();
+    crossing_row_of_.clear();
+    crossing_history_.clear();
+    crossing_touch_.clear();
+    crossing_split_.clear();
+    crossing_listed_at_ = ~std::uint64_t{0};  // listed again by the next contact stage
+}
+
+}  // namespace sinterdem
