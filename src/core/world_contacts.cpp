@@ -252,21 +252,31 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     if (ended) std::fill_n(history + at * h, h, 0.0);
                     was_touching[at] = touch;
                 }
-                for (int m = 0; m < n_touching; ++m) {
-                    const std::uint32_t slot = touching[static_cast<std::size_t>(m)];
-                    const std::uint32_t q = crossing ? checked[slot] : slot;
-                    ContactBatch& bt = batches[0];
-                    const int c = bt.add(slot, history + (crossing ? slot : q) * h);
-                    if constexpr (crossing)
-                        add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
-                    else
-                        add_pair_state(bt, c, arrays, owner[q], partner[q]);
-                    // The partner's sums, which the flush adds to up to a batch
-                    // later: a partner beyond the block is often out of cache.
-                    if constexpr (far_prefetch) {
-                        __builtin_prefetch(force_sum + partner[q], 1);
-                        __builtin_prefetch(torque_sum + partner[q], 1);
+                // The touching pairs fill the batch's lanes in runs up to its
+                // capacity, each run a loop without a test for a full batch.
+                ContactBatch& bt = batches[0];
+                for (int m = 0; m < n_touching;) {
+                    const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
+                    for (int e = 0; e < run; ++e) {
+                        const std::uint32_t slot = touching[static_cast<std::size_t>(m + e)];
+                        const std::uint32_t q = crossing ? checked[slot] : slot;
+                        const int c = c0 + e;
+                        bt.slot[static_cast<std::size_t>(c)] = slot;
+                        bt.history_home[static_cast<std::size_t>(c)] =
+                            history + (crossing ? slot : q) * h;
+                        if constexpr (crossing)
+                            add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
+                        else
+                            add_pair_state(bt, c, arrays, owner[q], partner[q]);
+                        // The partner's sums, which the flush adds to up to a batch
+                        // later: a partner beyond the block is often out of cache.
+                        if constexpr (far_prefetch) {
+                            __builtin_prefetch(force_sum + partner[q], 1);
+                            __builtin_prefetch(torque_sum + partner[q], 1);
+                        }
                     }
+                    bt.size = c0 + run;
+                    m += run;
                     if (bt.full()) flush(0, crossing);
                 }
             }
