@@ -253,7 +253,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     was_touching[at] = touch;
                 }
                 // The touching pairs fill the batch's lanes in runs up to its
-                // capacity, each run a loop without a test for a full batch.
+                // capacity, each run a loop with its lane index local and no test
+                // for a full batch. (Through add(), the size lived in the batch, and
+                // a slot's store, a uint32, may alias that int: it was loaded again
+                // for every pair, 4% of the settled bed's time.)
                 ContactBatch& bt = batches[0];
                 for (int m = 0; m < n_touching;) {
                     const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
