@@ -20,20 +20,6 @@ inline Range thread_range(std::size_t n, int thread, int threads) {
     return {n * t / nt, n * (t + 1) / nt};
 }
 
-// Calls fn(Range, thread) once per thread of an OpenMP team of `threads`.
-template <class Fn>
-void for_each_range(std::size_t n, int threads, Fn&& fn) {
-    if (threads <= 1) {  // no team: an OpenMP region costs microseconds, a small case's step
-        fn(Range{0, n}, 0);
-        return;
-    }
-#pragma omp parallel num_threads(threads)
-    {
-        const int t = omp_get_thread_num();
-        fn(thread_range(n, t, omp_get_num_threads()), t);
-    }
-}
-
 // Calls fn(Range, chunk) for each of `chunks` contiguous chunks of [0, n), in
 // chunk order on one thread, or taken by a team of `threads` as its threads
 // come free: for work whose cost per index varies along the range (a list
