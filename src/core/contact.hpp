@@ -94,9 +94,16 @@ struct ContactBatch {
     // results are zeroed by clear_results(), before the law runs.
     int add(std::uint32_t where, double* home) {
         const int k = size++;
-        slot[k] = where;
-        history_home[k] = home;
+        set_slot(k, where, home);
         return k;
+    }
+    // Where lane k's results go and its history lives, for a detector that
+    // fills lanes [size, size + m) itself and then sets size once: through
+    // add(), a store to `slot` (a uint32) may alias `size`, which is then
+    // loaded again for every contact.
+    void set_slot(int k, std::uint32_t where, double* home) {
+        slot[static_cast<std::size_t>(k)] = where;
+        history_home[static_cast<std::size_t>(k)] = home;
     }
     // Sets the results of every lane to zero, before the effects add to them
     // (a pass over whole lanes, not twelve scalar stores per contact in add()).

@@ -254,9 +254,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 }
                 // The touching pairs fill the batch's lanes in runs up to its
                 // capacity, each run a loop with its lane index local and no test
-                // for a full batch. (Through add(), the size lived in the batch, and
-                // a slot's store, a uint32, may alias that int: it was loaded again
-                // for every pair, 4% of the settled bed's time.)
+                // for a full batch (see set_slot: through add(), 4% of the settled
+                // bed's time went to loading the batch's size again per pair).
                 ContactBatch& bt = batches[0];
                 for (int m = 0; m < n_touching;) {
                     const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
@@ -264,9 +263,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         const std::uint32_t slot = touching[static_cast<std::size_t>(m + e)];
                         const std::uint32_t q = crossing ? checked[slot] : slot;
                         const int c = c0 + e;
-                        bt.slot[static_cast<std::size_t>(c)] = slot;
-                        bt.history_home[static_cast<std::size_t>(c)] =
-                            history + (crossing ? slot : q) * h;
+                        bt.set_slot(c, slot, history + (crossing ? slot : q) * h);
                         if constexpr (crossing)
                             add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
                         else
