@@ -621,6 +621,7 @@ void World::append_to_lists() {
         wall_normal_.resize(wall_normal_.size() + wall_slots, Vec3::Zero());
         wall_history_.resize(wall_history_.size() + wall_slots * hw, 0.0);
     }
+    list_wall_particles();
     n_at_rebuild_ = n;
     prune_pairs();
     split_stale_ = true;
@@ -642,6 +643,13 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
     }
 }
 
+void World::list_wall_particles() {
+    wall_particles_.clear();
+    for (std::size_t a = 0; a + 1 < wall_row_.size(); ++a)
+        if (wall_row_[a] < wall_row_[a + 1])
+            wall_particles_.push_back(static_cast<std::uint32_t>(a));
+}
+
 void World::build_wall_candidates() {
     const std::size_t n = particles.size();
     const int nt = team(n);
@@ -660,6 +668,10 @@ void World::build_wall_candidates() {
     wall_row_.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
     compact_wall_slots(count);
+    // The particles may have been reordered and some have left the walls: only
+    // the new candidates' wall forces are written by the next contact stage.
+    std::fill(wall_force_.begin(), wall_force_.end(), Vec3::Zero());
+    list_wall_particles();
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();
     for (int t = 0; t < nt; ++t) {

@@ -352,11 +352,15 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 }
             }
         };
-        // The wall contacts of the particles [b0, b1), into their batches; their
-        // results are kept in wall_results, one run per particle from wall_first.
-        auto wall_contacts = [&](std::size_t b0, std::size_t b1) {
+        // The wall contacts of the particles wall_particles_[c0, c1) (those with
+        // wall candidates), into their batches; their results are kept in
+        // wall_results, one run per particle from wall_first. (In the settled
+        // bed 2366 of 17,251 spheres have candidates: a loop over every sphere,
+        // with a branch on its candidates, and another for the sums, cost 5% of
+        // its time.)
+        auto wall_contacts = [&](std::size_t c0, std::size_t c1) {
             wall_results.clear();
-            wall_first.assign(b1 - b0 + 1, 0);
+            wall_first.assign(c1 - c0 + 1, 0);
             // Particle a's candidates are grouped by wall: the end of the group
             // that starts at k.
             auto group_end = [&](std::size_t a, std::uint32_t k) {
@@ -368,22 +372,17 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 return std::span<const std::uint32_t>(&wall_cand_feature_[k], e - k);
             };
             constexpr std::size_t wall_ahead = 8;  // particles
-            for (std::size_t a = b0; a < b1; ++a) {
+            for (std::size_t m = c0; m < c1; ++m) {
                 // The candidates of the particle `wall_ahead` later on its first
                 // wall (most have one).
-                if (const std::size_t ahead = a + wall_ahead;
-                    ahead < b1 && wall_row_[ahead] < wall_row_[ahead + 1]) {
+                if (m + wall_ahead < c1) {
+                    const std::size_t ahead = wall_particles_[m + wall_ahead];
                     const std::uint32_t k = wall_row_[ahead];
                     walls_[wall_cand_wall_[k]].wall->prefetch(group(k, group_end(ahead, k)));
                 }
+                const std::size_t a = wall_particles_[m];
                 const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
                 const double ra = p.radius[a];
-                // Wall contacts: candidates are grouped by wall. A particle with no
-                // candidates has no wall slots in use (cleared at the rebuild).
-                if (wall_row_[a] == wall_row_[a + 1]) {
-                    wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
-                    continue;
-                }
                 touches.clear();
                 touch_wall.clear();
                 for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
@@ -395,7 +394,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 std::array<int, max_touches> slot_of;  // set for every touch
                 match_wall_slots(a, touches, touch_wall, hw, slot_of);
                 double* hist = wall_history_.data() + std::size_t{wall_entry_[a]} * wall_slots * hw;
-                wall_first[a - b0] = static_cast<std::uint32_t>(wall_results.size());
+                wall_first[m - c0] = static_cast<std::uint32_t>(wall_results.size());
                 for (std::size_t k = 0; k < touches.size(); ++k) {
                     const WallTouch& tw = touches[k];
                     const WallEntry& we = walls_[static_cast<std::size_t>(touch_wall[k])];
@@ -423,14 +422,16 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     if (bt.full()) flush(bi);
                 }
             }
-            wall_first[b1 - b0] = static_cast<std::uint32_t>(wall_results.size());
+            wall_first[c1 - c0] = static_cast<std::uint32_t>(wall_results.size());
         };
         // The forces and torques of the particles [b0, b1), once their pairs and
-        // wall contacts are all flushed.
-        auto sum_forces = [&](std::size_t b0, std::size_t b1) {
-            for (std::size_t a = b0; a < b1; ++a) {
+        // wall contacts (of wall_particles_[c0, c1)) are all flushed. The other
+        // particles' wall forces are zero (see build_wall_candidates).
+        auto sum_forces = [&](std::size_t b0, std::size_t b1, std::size_t c0, std::size_t c1) {
+            for (std::size_t m = c0; m < c1; ++m) {
+                const std::size_t a = wall_particles_[m];
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-                for (std::uint32_t k = wall_first[a - b0]; k < wall_first[a - b0 + 1]; ++k) {
+                for (std::uint32_t k = wall_first[m - c0]; k < wall_first[m - c0 + 1]; ++k) {
                     f += wall_results[k].force;
                     tq += wall_results[k].torque;
                 }
@@ -449,8 +450,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // are flushed, each of its particles has all its pair terms: a pair is in
         // the row of its lower index, in this block or an earlier one.
         std::size_t row = first_row;
+        // The range's first particle with wall candidates, an index into wall_particles_.
+        std::size_t c1 = static_cast<std::size_t>(
+            std::lower_bound(wall_particles_.begin(), wall_particles_.end(), r.begin) -
+            wall_particles_.begin());
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
+            const std::size_t c0 = c1;
+            while (c1 < wall_particles_.size() && wall_particles_[c1] < b1) ++c1;
             // The block's own pairs, in pair order, in stretches between the rows'
             // crossing pairs (at a row's end; none on one thread). Once the batches
             // are flushed, the crossing terms are added: a pair after a row in
@@ -465,10 +472,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 from = active_row_[c.particle + 1];
             }
             detect(from, active_row_[b1]);
-            wall_contacts(b0, b1);
+            wall_contacts(c0, c1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             add_crossing(block_rows, row);
-            sum_forces(b0, b1);
+            sum_forces(b0, b1, c0, c1);
             // The block's forces are complete and no later pair reads its
             // particles (a pair's partner comes after its owner), so the block
             // takes its second half kick now, its velocities still in cache. A
