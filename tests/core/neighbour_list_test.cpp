@@ -296,6 +296,33 @@ TEST(neighbour_list, rebuilds_only_after_half_the_skin) {
     EXPECT_LE(w.rebuilds(), 22u);
 }
 
+// The contact stage computes wall contacts only for the particles with wall
+// candidates, and the others' wall force is zero from the rebuild on. Three
+// spheres rest on the floor; one is lifted well clear of it, which forces a
+// rebuild that also re-sorts them: the lifted one (at whatever place the sort
+// gives it) must feel no wall force, not the force its place held before.
+TEST(wall_force, a_sphere_lifted_off_the_floor_feels_none) {
+    const double r = 0.004;
+    World w = floor_world(seed_law(), 2e-5);
+    w.skin = 0.001;
+    for (int i = 0; i < 3; ++i)
+        w.particles.add(Vec3(0.02 * i, 0, r - 1e-5), Vec3::Zero(), r, 2500, 0);
+    w.run(2000);
+    for (std::size_t a = 0; a < 3; ++a) ASSERT_GT(w.wall_force(a).z(), 0) << a;
+    const std::size_t lifted = index_of(w, 0);
+    w.particles.x[lifted].z() = 0.05;
+    w.particles.v[lifted] = Vec3::Zero();
+    const std::uint64_t before = w.rebuilds();
+    w.step();
+    ASSERT_GT(w.rebuilds(), before);
+    for (std::size_t a = 0; a < 3; ++a) {
+        if (w.particles.cold.id[a] == 0)
+            EXPECT_EQ(w.wall_force(a), Vec3::Zero()) << "the lifted sphere at place " << a;
+        else
+            EXPECT_GT(w.wall_force(a).z(), 0) << "id " << w.particles.cold.id[a];
+    }
+}
+
 // A lattice of one particle per cell, 40 x 6 x 9 cells, listed in shuffled
 // order: in cell order, the particles of neighbouring cells (26 each) are at
 // most one slice of the two shorter axes and a row and a cell apart, 9 x 6 +
