@@ -220,13 +220,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a neighbour in the next slice of
                         // cells is a slice's spheres away), and the lanes' stores
-                        // waited on its loads.
-                        const std::size_t b_ahead = partner[q_ahead];
-                        const std::size_t ahead = 3 * b_ahead;
-                        __builtin_prefetch(xyz + ahead);
-                        __builtin_prefetch(vel + ahead);
-                        __builtin_prefetch(spin + ahead);
+                        // waited on its loads. (In the 17k bed, in slices, these
+                        // prefetches cost 1% more than they saved.)
                         if constexpr (far_prefetch) {
+                            const std::size_t b_ahead = partner[q_ahead];
+                            const std::size_t ahead = 3 * b_ahead;
+                            __builtin_prefetch(xyz + ahead);
+                            __builtin_prefetch(vel + ahead);
+                            __builtin_prefetch(spin + ahead);
                             __builtin_prefetch(radius + b_ahead);
                             __builtin_prefetch(inv_mass + b_ahead);
                             __builtin_prefetch(inv_inertia + b_ahead);
