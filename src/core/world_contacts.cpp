@@ -117,30 +117,41 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             b.clear_results();
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
             if (advance_history) b.store_history();
+            // The arrays as locals (see detect_pairs): through p and nbr_, the
+            // compiler loaded each data pointer again after every store (3% of
+            // the settled bed's time).
+            Vec3* const force = p.force.data();
+            Vec3* const torque = p.torque.data();
+            const std::uint32_t* const owner = nbr_.i.data();
+            const std::uint32_t* const partner = nbr_.j.data();
+            const int size = b.size;
             if (k == 0 && !crossing) {
                 // Add each pair's force to both particles now, in pair order.
-                for (int c = 0; c < b.size; ++c) {
+                for (int c = 0; c < size; ++c) {
                     const std::uint32_t q = b.slot[static_cast<std::size_t>(c)];
-                    const std::uint32_t i = nbr_.i[q], j = nbr_.j[q];
+                    const std::uint32_t i = owner[q], j = partner[q];
                     const Vec3 f = b.force.at(c);
-                    p.force[i] += f;
-                    p.torque[i] += b.torque_i.at(c);
-                    p.force[j] -= f;
-                    p.torque[j] += b.torque_j.at(c);
+                    force[i] += f;
+                    torque[i] += b.torque_i.at(c);
+                    force[j] -= f;
+                    torque[j] += b.torque_j.at(c);
                 }
             } else if (k == 0) {
                 // The slot is the pair's place in crossing_pairs_.
-                for (int c = 0; c < b.size; ++c) {
+                const std::uint32_t* const listed = crossing_pairs_.data();
+                TermOnI* const term = crossing_term_.data();
+                for (int c = 0; c < size; ++c) {
                     const std::uint32_t s = b.slot[static_cast<std::size_t>(c)];
-                    const std::uint32_t j = nbr_.j[crossing_pairs_[s]];
-                    p.force[j] -= b.force.at(c);
-                    p.torque[j] += b.torque_j.at(c);
-                    crossing_term_[s] = {b.force.at(c), b.torque_i.at(c)};
+                    const std::uint32_t j = partner[listed[s]];
+                    force[j] -= b.force.at(c);
+                    torque[j] += b.torque_j.at(c);
+                    term[s] = {b.force.at(c), b.torque_i.at(c)};
                 }
             } else {
-                for (int c = 0; c < b.size; ++c)
-                    wall_results[b.slot[static_cast<std::size_t>(c)]] = {b.force.at(c),
-                                                                         b.torque_i.at(c)};
+                TermOnI* const results = wall_results.data();
+                for (int c = 0; c < size; ++c)
+                    results[b.slot[static_cast<std::size_t>(c)]] = {b.force.at(c),
+                                                                    b.torque_i.at(c)};
             }
             (k == 0 ? sc.pair_contacts : sc.wall_contacts) += static_cast<std::size_t>(b.size);
             b.size = 0;
