@@ -15,13 +15,16 @@ class Adhesion : public Effect {
   public:
     explicit Adhesion(const ParamValues& p) : f0_(p.number("force")) {}
 
-    void apply(ContactBatch& batch, const EffectContext&) const override {
-        ContactBatch& b = batch;
-        for (int k = 0; k < b.size; ++k) {
-            b.fn_adhesion[k] += f0_;
-            b.force.x[k] -= f0_ * b.normal.x[k];
-            b.force.y[k] -= f0_ * b.normal.y[k];
-            b.force.z[k] -= f0_ * b.normal.z[k];
+    void apply(ContactBatch& b, const EffectContext&) const override {
+        // The force as a local and `ivdep`, as in tangential_spring.
+        const double f0 = f0_;
+        const int n = b.size;
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            b.fn_adhesion[k] += f0;
+            b.force.x[k] -= f0 * b.normal.x[k];
+            b.force.y[k] -= f0 * b.normal.y[k];
+            b.force.z[k] -= f0 * b.normal.z[k];
         }
     }
 

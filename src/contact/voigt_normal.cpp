@@ -55,12 +55,17 @@ class VoigtNormal : public Effect {
   private:
     template <bool from_restitution>
     void run(ContactBatch& b) const {
-        for (int k = 0; k < b.size; ++k) {
-            double eta = eta_;
-            if constexpr (from_restitution) eta += eta_per_sqrt_mk_ * std::sqrt(b.m_eff[k] * k_);
-            const double fn = k_ * b.overlap[k] + eta * b.overlap_rate[k];
+        // The parameters as locals and `ivdep`, as in tangential_spring: a store
+        // to the batch may alias a member, which the loop then read again.
+        const double kn = k_, eta_given = eta_, eta_per_sqrt_mk = eta_per_sqrt_mk_;
+        const int n = b.size;
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            double eta = eta_given;
+            if constexpr (from_restitution) eta += eta_per_sqrt_mk * std::sqrt(b.m_eff[k] * kn);
+            const double fn = kn * b.overlap[k] + eta * b.overlap_rate[k];
             b.fn_repulsive[k] = fn;
-            b.kn[k] = k_;
+            b.kn[k] = kn;
             b.force.x[k] += fn * b.normal.x[k];
             b.force.y[k] += fn * b.normal.y[k];
             b.force.z[k] += fn * b.normal.z[k];
