@@ -1,6 +1,7 @@
 #include "core/bed_height.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -77,22 +78,78 @@ double bed_height(const World& w, const BedGauge& g) {
     return largest[largest.size() - m];
 }
 
+namespace {
+
+struct alignas(64) Counts {
+    std::size_t seen = 0, above = 0;
+};
+
+// The particles [b, e) the gauge sees, and those of them whose top reaches
+// `height`, on the raw arrays with the gauge's K ignored boxes as a constant
+// count, so that the loop vectorises (through sees(), a call per particle
+// with a loop over the boxes in it, the check took 3% of charging_small).
+template <std::size_t K>
+Counts count_seen(const World& w, const BedGauge& g, double height, std::size_t b, std::size_t e) {
+    const Particles& p = w.particles;
+    const double* const x = p.x.data()->data();
+    const double* const v = p.v.data()->data();
+    const double* const radius = p.radius.data();
+    const double v2 = g.max_speed * g.max_speed;
+    const double lx = g.lo.x(), ly = g.lo.y(), lz = g.lo.z(), hx = g.hi.x(), hy = g.hi.y(),
+                 hz = g.hi.z(), ux = g.up.x(), uy = g.up.y(), uz = g.up.z();
+    std::array<std::array<double, 6>, K> ignore;
+    for (std::size_t k = 0; k < K; ++k)
+        ignore[k] = {g.ignore[k][0].x(), g.ignore[k][0].y(), g.ignore[k][0].z(),
+                     g.ignore[k][1].x(), g.ignore[k][1].y(), g.ignore[k][1].z()};
+    auto inside = [](double px, double py, double pz, double ax, double ay, double az, double bx,
+                     double by, double bz) {
+        return (px - ax >= 0) & (py - ay >= 0) & (pz - az >= 0) & (bx - px >= 0) & (by - py >= 0) &
+               (bz - pz >= 0);
+    };
+    Counts c;
+    for (std::size_t i = b; i < e; ++i) {
+        const double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
+        const double vx = v[3 * i], vy = v[3 * i + 1], vz = v[3 * i + 2];
+        const bool own = !w.is_ghost(i);
+        bool seen =
+            own & inside(px, py, pz, lx, ly, lz, hx, hy, hz) & (vx * vx + vy * vy + vz * vz <= v2);
+        for (std::size_t k = 0; k < K; ++k) {
+            const auto& q = ignore[k];
+            seen &= !inside(px, py, pz, q[0], q[1], q[2], q[3], q[4], q[5]);
+        }
+        c.seen += seen;
+        c.above += seen & (px * ux + py * uy + pz * uz + radius[i] >= height);
+    }
+    return c;
+}
+
+}  // namespace
+
 bool bed_height_reaches(const World& w, const BedGauge& g, double height) {
     const Particles& p = w.particles;
     const double v2 = g.max_speed * g.max_speed;
     // Checked before every step until the event: each thread counts its own
     // particles (counts, so the answer does not depend on the split), and no
     // core reads the lines another is about to write.
-    struct alignas(64) Counts {
-        std::size_t seen = 0, above = 0;
-    };
     std::vector<Counts> part(static_cast<std::size_t>(std::max(w.threads, 1)));
     w.for_each_particle_range([&](Range r, int t) {
         Counts c;
-        for (std::size_t i = r.begin; i < r.end; ++i) {
-            const bool counted = !w.is_ghost(i) & sees(p, g, v2, i);
-            c.seen += counted;
-            c.above += counted & (top_of(p, g, i) >= height);
+        switch (g.ignore.size()) {
+            case 0:
+                c = count_seen<0>(w, g, height, r.begin, r.end);
+                break;
+            case 1:
+                c = count_seen<1>(w, g, height, r.begin, r.end);
+                break;
+            case 2:
+                c = count_seen<2>(w, g, height, r.begin, r.end);
+                break;
+            default:
+                for (std::size_t i = r.begin; i < r.end; ++i) {
+                    const bool counted = !w.is_ghost(i) & sees(p, g, v2, i);
+                    c.seen += counted;
+                    c.above += counted & (top_of(p, g, i) >= height);
+                }
         }
         part[static_cast<std::size_t>(t)] = c;
     });

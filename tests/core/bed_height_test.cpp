@@ -12,7 +12,7 @@ using namespace sinterdem::testing;
 
 // bed_height_reaches(w, g, H) must be bed_height(w, g) >= H for every H: at
 // each seen top exactly (where >= and > part), just below and above it, and
-// for gauges with a box, a speed limit, ignored columns and several quantiles,
+// for gauges with a box, a speed limit, one to three ignored columns and several quantiles,
 // on 1, 2 and 3 threads (each counts its own range of the particles). It fails
 // if the count is off by one at the quantile's index or the boundary, or if a
 // thread's range is left out of the sum.
@@ -36,7 +36,10 @@ TEST(bed_height, the_event_count_agrees_with_the_quantile_at_every_height) {
             g.lo = Vec3(-0.08, -0.08, 0);
             g.hi = Vec3(0.08, 0.08, 0.25);
             g.max_speed = 0.07;
-            g.ignore.push_back({Vec3(-0.02, -0.02, -1), Vec3(0.02, 0.02, 1)});
+            // One to three ignored columns (the count takes its own loop for each).
+            for (int k = 0; k <= trial / 2 % 3; ++k)
+                g.ignore.push_back(
+                    {Vec3(-0.02 + 0.05 * k, -0.02, -1), Vec3(0.02 + 0.05 * k, 0.02, 1)});
         }
         const double h = bed_height(w, g);
         std::vector<double> heights{
