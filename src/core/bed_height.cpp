@@ -95,29 +95,20 @@ Counts count_seen(const World& w, const BedGauge& g, double height, std::size_t 
     const double* const v = p.v.data()->data();
     const double* const radius = p.radius.data();
     const double v2 = g.max_speed * g.max_speed;
-    const double lx = g.lo.x(), ly = g.lo.y(), lz = g.lo.z(), hx = g.hi.x(), hy = g.hi.y(),
-                 hz = g.hi.z(), ux = g.up.x(), uy = g.up.y(), uz = g.up.z();
-    std::array<std::array<double, 6>, K> ignore;
-    for (std::size_t k = 0; k < K; ++k)
-        ignore[k] = {g.ignore[k][0].x(), g.ignore[k][0].y(), g.ignore[k][0].z(),
-                     g.ignore[k][1].x(), g.ignore[k][1].y(), g.ignore[k][1].z()};
-    auto inside = [](double px, double py, double pz, double ax, double ay, double az, double bx,
-                     double by, double bz) {
-        return (px - ax >= 0) & (py - ay >= 0) & (pz - az >= 0) & (bx - px >= 0) & (by - py >= 0) &
-               (bz - pz >= 0);
-    };
+    const Vec3 lo = g.lo, hi = g.hi;
+    const double ux = g.up.x(), uy = g.up.y(), uz = g.up.z();
+    std::array<std::array<Vec3, 2>, K> ignore;
+    for (std::size_t k = 0; k < K; ++k) ignore[k] = g.ignore[k];
     Counts c;
     for (std::size_t i = b; i < e; ++i) {
         const double px = x[3 * i], py = x[3 * i + 1], pz = x[3 * i + 2];
         const double vx = v[3 * i], vy = v[3 * i + 1], vz = v[3 * i + 2];
+        const Vec3 at(px, py, pz);
         const bool own = !w.is_ghost(i);
-        bool seen =
-            own & inside(px, py, pz, lx, ly, lz, hx, hy, hz) & (vx * vx + vy * vy + vz * vz <= v2);
-        for (std::size_t k = 0; k < K; ++k) {
-            const auto& q = ignore[k];
-            seen &= !inside(px, py, pz, q[0], q[1], q[2], q[3], q[4], q[5]);
-        }
+        bool seen = own & inside_box(at, lo, hi) & (vx * vx + vy * vy + vz * vz <= v2);
+        for (std::size_t k = 0; k < K; ++k) seen &= !inside_box(at, ignore[k][0], ignore[k][1]);
         c.seen += seen;
+        // top_of() written out: through Eigen's dot the loop did not vectorise.
         c.above += seen & (px * ux + py * uy + pz * uz + radius[i] >= height);
     }
     return c;
