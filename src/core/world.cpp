@@ -621,7 +621,7 @@ void World::append_to_lists() {
         wall_normal_.resize(wall_normal_.size() + wall_slots, Vec3::Zero());
         wall_history_.resize(wall_history_.size() + wall_slots * hw, 0.0);
     }
-    list_wall_particles();
+    list_wall_particles(n0);  // the old particles keep their candidates
     n_at_rebuild_ = n;
     prune_pairs();
     split_stale_ = true;
@@ -643,9 +643,11 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
     }
 }
 
-void World::list_wall_particles() {
-    wall_particles_.clear();
-    for (std::size_t a = 0; a + 1 < wall_row_.size(); ++a)
+void World::list_wall_particles(std::size_t from) {
+    // The list is ascending: the entries of [from, n) are its end.
+    wall_particles_.erase(std::lower_bound(wall_particles_.begin(), wall_particles_.end(), from),
+                          wall_particles_.end());
+    for (std::size_t a = from; a + 1 < wall_row_.size(); ++a)
         if (wall_row_[a] < wall_row_[a + 1])
             wall_particles_.push_back(static_cast<std::uint32_t>(a));
 }
@@ -671,7 +673,7 @@ void World::build_wall_candidates() {
     // The particles may have been reordered and some have left the walls: only
     // the new candidates' wall forces are written by the next contact stage.
     std::fill(wall_force_.begin(), wall_force_.end(), Vec3::Zero());
-    list_wall_particles();
+    list_wall_particles(0);
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();
     for (int t = 0; t < nt; ++t) {

@@ -390,7 +390,7 @@ class World {
     // The particles with wall candidates, ascending: the contact stage visits
     // only these for the walls. Every other particle's wall_force_ is zero.
     std::vector<std::uint32_t> wall_particles_;
-    void list_wall_particles();
+    void list_wall_particles(std::size_t from);  // lists again those from `from` on
     // Wall contact history: a pool of entries of wall_slots keys, normals and
     // histories each, one entry per particle with wall candidates (wall_entry_).
     static constexpr std::uint32_t no_wall_entry = 0xffffffffu;
