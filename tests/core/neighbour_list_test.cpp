@@ -323,17 +323,25 @@ TEST(wall_force, a_sphere_lifted_off_the_floor_feels_none) {
     }
 }
 
+namespace {
+// The centres of an nx x ny x nz lattice of 10 mm pitch, from the origin.
+std::vector<Vec3> lattice(int nx, int ny, int nz) {
+    std::vector<Vec3> x;
+    for (int i = 0; i < nx; ++i)
+        for (int j = 0; j < ny; ++j)
+            for (int k = 0; k < nz; ++k)
+                x.emplace_back((i + 0.5) * 0.01, (j + 0.5) * 0.01, (k + 0.5) * 0.01);
+    return x;
+}
+}  // namespace
+
 // A lattice of one particle per cell, 40 x 6 x 9 cells, listed in shuffled
 // order: in cell order, the particles of neighbouring cells (26 each) are at
 // most one slice of the two shorter axes and a row and a cell apart, 9 x 6 +
 // 6 + 1 places. Sliced across another axis, the farthest would be 40 x 9 + 9 +
 // 1 (x fastest) or more; along a Morton curve, hundreds.
 TEST(neighbour_list, the_cell_order_keeps_neighbouring_cells_within_a_slice) {
-    std::vector<Vec3> x;
-    for (int i = 0; i < 40; ++i)
-        for (int j = 0; j < 6; ++j)
-            for (int k = 0; k < 9; ++k)
-                x.emplace_back((i + 0.5) * 0.01, (j + 0.5) * 0.01, (k + 0.5) * 0.01);
+    std::vector<Vec3> x = lattice(40, 6, 9);
     std::mt19937 rng(5);
     std::shuffle(x.begin(), x.end(), rng);
     // Cells a little narrower than the lattice's pitch: every particle lies in
@@ -358,11 +366,7 @@ TEST(neighbour_list, the_cell_order_keeps_neighbouring_cells_within_a_slice) {
 // fewer pairs than a ragged prefix. A lattice of 20 x 20 x 26 cells: z is the
 // longest, so the order turns at its 13th layer.
 TEST(neighbour_list, the_cell_order_turns_at_a_plane_through_the_median) {
-    std::vector<Vec3> x;
-    for (int i = 0; i < 26; ++i)
-        for (int j = 0; j < 20; ++j)
-            for (int k = 0; k < 20; ++k)
-                x.emplace_back((k + 0.5) * 0.01, (j + 0.5) * 0.01, (i + 0.5) * 0.01);
+    const std::vector<Vec3> x = lattice(20, 20, 26);
     const CellGrid g = make_grid(x, 0.01);
     const auto order = cell_order(x, g);
     // Where the order first reaches a particle above the median plane, z = 0.13 m.
