@@ -42,6 +42,7 @@ class CellTable {
             if (!dense_.empty()) dense_[linear(grid.cell_of_key(keys[s]))] = runs_.back();
             s = e;
         }
+        if (!dense_.empty()) place_empty_cells(static_cast<std::uint32_t>(keys.size()));
     }
 
     // The entries of the cell with this key (empty when the cell is not occupied).
@@ -55,7 +56,41 @@ class CellTable {
         return dense_.empty() ? find(grid_.key(c)) : dense_[linear(c)];
     }
 
+    // The entries of the cells c, c + e, ..., c + (hi - lo) e, where e steps
+    // along the grid's fastest key axis and c's coordinate on it is lo (the
+    // others as given): cells that follow each other in key order, so their
+    // entries are one run. Two lookups for a row of cells, instead of one a
+    // cell. Only with a dense array.
+    Run row(std::array<int, 3> c, int lo, int hi) const {
+        const std::size_t fast = static_cast<std::size_t>(grid_.axes[2]);
+        c[fast] = lo;
+        const std::uint32_t begin = dense_[linear(c)].begin;
+        c[fast] = hi;
+        return {begin, dense_[linear(c)].end};
+    }
+
   private:
+    // An empty cell's run is empty, at the place where the entries of the next
+    // occupied cell in key order begin (the end of the entries when none
+    // follows): a row's first cell then gives where its entries begin, and its
+    // last where they end, occupied or not.
+    void place_empty_cells(std::uint32_t entries) {
+        const std::array<int, 3> size{grid_.nx, grid_.ny, grid_.nz};
+        const auto axis = [&](int k) {
+            return static_cast<std::size_t>(grid_.axes[static_cast<std::size_t>(k)]);
+        };
+        std::uint32_t next = entries;
+        std::array<int, 3> c{};
+        for (c[axis(0)] = size[axis(0)] - 1; c[axis(0)] >= 0; --c[axis(0)])
+            for (c[axis(1)] = size[axis(1)] - 1; c[axis(1)] >= 0; --c[axis(1)])
+                for (c[axis(2)] = size[axis(2)] - 1; c[axis(2)] >= 0; --c[axis(2)]) {
+                    Run& r = dense_[linear(c)];
+                    if (r.begin < r.end)
+                        next = r.begin;
+                    else
+                        r = {next, next};
+                }
+    }
     static std::size_t count_runs(const std::vector<std::uint64_t>& keys) {
         std::size_t runs = 0;
         for (std::size_t s = 0; s < keys.size(); ++s) runs += s == 0 || keys[s] != keys[s - 1];

@@ -150,19 +150,45 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     // wide and crowd one part of the order, so one range per thread left one
     // thread with most of the work.
     const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    // The grid's axes from the slowest along the keys to the fastest, and its size.
+    const std::size_t slow = static_cast<std::size_t>(grid.axes[0]),
+                      mid = static_cast<std::size_t>(grid.axes[1]),
+                      fast = static_cast<std::size_t>(grid.axes[2]);
+    const std::array<int, 3> size{grid.nx, grid.ny, grid.nz};
+    // Adds to `runs` the entries of the cells nc with their coordinate along
+    // the fastest axis in [w_lo, w_hi], leaving out those that end at or
+    // before entry `first` and the cells with a key below `min_key` (whose
+    // entries, in cell order, lie before it): with a dense table one run for
+    // the row (two lookups), without, a hash lookup per cell.
+    auto add_row = [&](std::vector<CellTable::Run>& runs, std::array<int, 3> nc, int w_lo, int w_hi,
+                       std::uint32_t first = 0, std::uint64_t min_key = 0) {
+        auto add = [&](const CellTable::Run& run) {
+            if (run.begin < run.end && run.end > first) runs.push_back(run);
+        };
+        if (cells.dense()) {
+            add(cells.row(nc, w_lo, w_hi));
+            return;
+        }
+        for (nc[fast] = w_lo; nc[fast] <= w_hi; ++nc[fast]) {
+            const std::uint64_t k = grid.key(nc);
+            if (k >= min_key) add(cells.find(k));
+        }
+    };
     std::vector<std::vector<std::uint32_t>> part_j(chunks);
     std::vector<std::vector<Pair>> part_extra(chunks);
     std::vector<std::uint32_t> count(n, 0);
     for_each_chunk(n, threads, chunks, [&](Range r, std::size_t chunk) {
-        auto& out = part_j[chunk];
-        auto& extra = part_extra[chunk];
-        out.clear();
-        extra.clear();
+        // The chunk's lists are its own until it is done: part_j's vectors lie
+        // side by side, and each insert writes its vector's end, so through
+        // part_j[chunk] the two cores wrote one cache line in turn, for every
+        // particle (8% of the charging case's samples, on the load after it).
+        std::vector<std::uint32_t> out;
+        std::vector<Pair> extra;
         std::vector<std::uint32_t> mine;
-        // The runs of the 27 cells around the last particle's cell: particles
-        // come cell by cell, so most particles reuse them.
-        std::array<CellTable::Run, 27> around;
-        int n_around = 0;
+        // The runs of the cells around the last particle's cell, a row of
+        // three cells along the fastest key axis at a time: particles come
+        // cell by cell, so most particles reuse them.
+        std::vector<CellTable::Run> around;
         std::array<int, 3> around_of = {-1, -1, -1};
         // The partners of a, a particle of margin skin / 2 (all when there are no
         // margins): those after it within the skin, not wide. Every candidate is
@@ -171,13 +197,13 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         // those branches went either way).
         auto list_narrow = [&](std::size_t a, auto with_margins) {
             std::size_t candidates = 0;
-            for (int k = 0; k < n_around; ++k) candidates += around[k].end - around[k].begin;
+            for (const auto& run : around) candidates += run.end - run.begin;
             mine.resize(candidates);
             std::size_t found = 0;
             const Vec3 xa = p.x[a];
             const double ra = p.radius[a];
-            for (int k = 0; k < n_around; ++k)
-                for (std::uint32_t s = around[k].begin; s < around[k].end; ++s) {
+            for (const auto& run : around)
+                for (std::uint32_t s = run.begin; s < run.end; ++s) {
                     const std::uint32_t b = in_cell[s];
                     const double reach = ra + p.radius[b] + skin;
                     const bool near = (xa - p.x[b]).squaredNorm() < reach * reach;
@@ -189,7 +215,13 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             return found;
         };
         // The partners of a wide particle a: all within its reach in the cells
-        // as far around as the widest partner needs.
+        // as far around as the widest partner needs. The cells' runs are
+        // gathered first, then every candidate is tested without a branch, as
+        // in list_narrow (a falling stream's particles are wide, and each looks
+        // at a few hundred candidates: with a push per partner, the loop kept
+        // its counters on the stack).
+        std::vector<CellTable::Run> runs;
+        std::vector<std::uint32_t> before;  // partners before a that are not wide
         auto list_wide = [&](std::size_t a) {
             const auto c = grid.cell_of(p.x[a]);
             const Vec3 xa = p.x[a];
@@ -198,43 +230,60 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             const int span = static_cast<int>(std::ceil(reach_max / grid.cell));
             const std::array<int, 3> lo = {std::max(0, c[0] - span), std::max(0, c[1] - span),
                                            std::max(0, c[2] - span)};
-            const std::array<int, 3> hi = {std::min(grid.nx - 1, c[0] + span),
-                                           std::min(grid.ny - 1, c[1] + span),
-                                           std::min(grid.nz - 1, c[2] + span)};
+            const std::array<int, 3> hi = {std::min(size[0] - 1, c[0] + span),
+                                           std::min(size[1] - 1, c[1] + span),
+                                           std::min(size[2] - 1, c[2] + span)};
             // How far x lies outside the cells [k, k] along axis e (0 inside).
-            auto outside = [&](int e, int k) {
+            auto outside = [&](std::size_t e, int k) {
                 const double cell_lo = grid.origin[e] + k * grid.cell;
                 const double d = std::max(cell_lo - xa[e], xa[e] - (cell_lo + grid.cell));
                 return d > 0 ? d : 0.0;
             };
-            mine.clear();
             // Only the cells that reach: the corners of the block are farther (a
             // lookup each spared). A layer or a row of cells farther than the
-            // reach is passed over whole: no cell in it is nearer.
+            // reach is passed over whole: no cell in it is nearer. Along the
+            // fastest axis, the cells within reach are one row of them.
             const double reach2 = reach_max * reach_max;
-            for (int z = lo[2]; z <= hi[2]; ++z) {
-                const double oz = outside(2, z);
-                if (oz * oz >= reach2) continue;
-                for (int y = lo[1]; y <= hi[1]; ++y) {
-                    const double oy = outside(1, y);
-                    if (oy * oy + oz * oz >= reach2) continue;
-                    for (int x = lo[0]; x <= hi[0]; ++x) {
-                        const double ox = outside(0, x);
-                        if (ox * ox + oy * oy + oz * oz >= reach2) continue;
-                        const auto run = cells.find(std::array<int, 3>{x, y, z});
-                        for (std::uint32_t s = run.begin; s < run.end; ++s) {
-                            const std::uint32_t b = in_cell[s];
-                            const double reach = ra + p.radius[b] + ma + margin[b];
-                            if (b == a || !((xa - p.x[b]).squaredNorm() < reach * reach)) continue;
-                            if (b > a)
-                                mine.push_back(b);
-                            else if (!wide[b])
-                                extra.push_back({b, static_cast<std::uint32_t>(a)});
-                        }
-                    }
+            runs.clear();
+            std::array<int, 3> nc{};
+            for (nc[slow] = lo[slow]; nc[slow] <= hi[slow]; ++nc[slow]) {
+                const double os = outside(slow, nc[slow]);
+                if (os * os >= reach2) continue;
+                for (nc[mid] = lo[mid]; nc[mid] <= hi[mid]; ++nc[mid]) {
+                    const double om = outside(mid, nc[mid]);
+                    const double rest2 = reach2 - os * os - om * om;
+                    if (!(rest2 > 0)) continue;
+                    // The cells of the row that come closer than the rest of
+                    // the reach (widened by a hair: a cell too many costs a few
+                    // tests, one too few a pair).
+                    const double half = std::sqrt(rest2) * (1 + 1e-9);
+                    auto at = [&](double v) {
+                        return static_cast<int>(std::floor((v - grid.origin[fast]) / grid.cell));
+                    };
+                    const int w_lo = std::max(lo[fast], at(xa[fast] - half));
+                    const int w_hi = std::min(hi[fast], at(xa[fast] + half));
+                    if (w_lo <= w_hi) add_row(runs, nc, w_lo, w_hi);
                 }
             }
-            return mine.size();
+            std::size_t candidates = 0;
+            for (const auto& run : runs) candidates += run.end - run.begin;
+            mine.resize(candidates);
+            before.resize(candidates);
+            std::size_t found = 0, found_before = 0;
+            const auto self = static_cast<std::uint32_t>(a);
+            for (const auto& run : runs)
+                for (std::uint32_t s = run.begin; s < run.end; ++s) {
+                    const std::uint32_t b = in_cell[s];
+                    const double reach = ra + p.radius[b] + ma + margin[b];
+                    const auto near =
+                        static_cast<unsigned>((xa - p.x[b]).squaredNorm() < reach * reach);
+                    mine[found] = b;
+                    found += near & static_cast<unsigned>(b > self);
+                    before[found_before] = b;
+                    found_before += near & static_cast<unsigned>(b < self) & (1u ^ wide[b]);
+                }
+            for (std::size_t k = 0; k < found_before; ++k) extra.push_back({before[k], self});
+            return found;
         };
         for (std::size_t a = r.begin; a < std::min(r.end, rows_end); ++a) {
             std::size_t found = 0;
@@ -244,30 +293,21 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
                 const auto c = grid.cell_of(p.x[a]);
                 if (c != around_of) {
                     around_of = c;
-                    n_around = 0;
-                    // In cell order, the cells with a lower key than a's hold
-                    // only particles before a: such a cell is known by its key
-                    // before the hash lookup, or, in a dense table, by its run.
-                    const bool dense = cells.dense();
-                    const std::uint64_t own_key = dense ? 0 : grid.key(c);
-                    for (int dz = -1; dz <= 1; ++dz)
-                        for (int dy = -1; dy <= 1; ++dy)
-                            for (int dx = -1; dx <= 1; ++dx) {
-                                const std::array<int, 3> nc = {c[0] + dx, c[1] + dy, c[2] + dz};
-                                if (nc[0] < 0 || nc[1] < 0 || nc[2] < 0 || nc[0] >= grid.nx ||
-                                    nc[1] >= grid.ny || nc[2] >= grid.nz)
-                                    continue;
-                                CellTable::Run run;
-                                if (dense) {
-                                    run = cells.find(nc);
-                                    if (in_cell_order && run.end <= a) continue;
-                                } else {
-                                    const std::uint64_t k = grid.key(nc);
-                                    if (in_cell_order && k < own_key) continue;
-                                    run = cells.find(k);
-                                }
-                                if (run.begin < run.end) around[n_around++] = run;
-                            }
+                    around.clear();
+                    // In cell order, the entries of a cell with a lower key
+                    // than a's all lie before a: such a cell is known by its
+                    // key before the hash lookup, or, in a dense table, by its
+                    // run (a row of cells, then).
+                    const std::uint64_t own_key = in_cell_order ? grid.key(c) : 0;
+                    const std::uint32_t first = in_cell_order ? static_cast<std::uint32_t>(a) : 0;
+                    const int w_lo = std::max(0, c[fast] - 1),
+                              w_hi = std::min(size[fast] - 1, c[fast] + 1);
+                    std::array<int, 3> nc = c;
+                    for (nc[slow] = c[slow] - 1; nc[slow] <= c[slow] + 1; ++nc[slow])
+                        for (nc[mid] = c[mid] - 1; nc[mid] <= c[mid] + 1; ++nc[mid])
+                            if (nc[slow] >= 0 && nc[mid] >= 0 && nc[slow] < size[slow] &&
+                                nc[mid] < size[mid])
+                                add_row(around, nc, w_lo, w_hi, first, own_key);
                 }
                 found =
                     margins ? list_narrow(a, std::true_type{}) : list_narrow(a, std::false_type{});
@@ -276,6 +316,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             count[a] = static_cast<std::uint32_t>(found);
             out.insert(out.end(), mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(found));
         }
+        part_j[chunk] = std::move(out);
+        part_extra[chunk] = std::move(extra);
     });
     row.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) row[a + 1] = row[a] + count[a];

@@ -89,12 +89,59 @@ TEST(cell_table, a_dense_table_finds_the_runs_of_the_hash_index) {
             for (int x = 0; x < grid.nx; ++x) {
                 const std::array<int, 3> c = {x, y, z};
                 const auto by_cell = cells.find(c), by_key = cells.find(grid.key(c));
-                EXPECT_EQ(by_cell.begin, by_key.begin);
-                EXPECT_EQ(by_cell.end, by_key.end);
                 const auto count =
                     static_cast<std::uint32_t>(std::count(keys.begin(), keys.end(), grid.key(c)));
                 EXPECT_EQ(by_cell.end - by_cell.begin, count);
+                EXPECT_EQ(by_key.end - by_key.begin, count);
+                // An empty cell's run is empty in both, wherever it lies.
+                if (count > 0) {
+                    EXPECT_EQ(by_cell.begin, by_key.begin);
+                    EXPECT_EQ(by_cell.end, by_key.end);
+                }
                 occupied += count > 0;
             }
     EXPECT_GT(occupied, 20);  // 40 entries in 105 cells
+}
+
+// A row of cells along the fastest key axis is one run: the entries of its
+// occupied cells, from the first one's begin to the last one's end, and an
+// empty run for a row of empty cells. Checked against the hash index for
+// every row of a grid whose key axes are not x, y, z.
+TEST(cell_table, a_row_of_cells_is_the_run_of_its_occupied_cells) {
+    CellGrid grid;
+    grid.nx = 6;
+    grid.ny = 4;
+    grid.nz = 5;
+    grid.axes = {2, 0, 1};  // z slowest, y fastest
+    std::mt19937 rng(5);
+    std::vector<std::uint64_t> keys;
+    for (int k = 0; k < 30; ++k)
+        keys.push_back(grid.key({static_cast<int>(rng() % 6), static_cast<int>(rng() % 4),
+                                 static_cast<int>(rng() % 5)}));
+    std::sort(keys.begin(), keys.end());
+    const CellTable cells(keys, grid);
+    ASSERT_TRUE(cells.dense());
+    int rows_with_entries = 0;
+    for (int z = 0; z < grid.nz; ++z)
+        for (int x = 0; x < grid.nx; ++x)
+            for (int lo = 0; lo < grid.ny; ++lo)
+                for (int hi = lo; hi < grid.ny; ++hi) {
+                    std::uint32_t count = 0, begin = 0, end = 0;
+                    for (int y = lo; y <= hi; ++y) {
+                        const auto run = cells.find(grid.key({x, y, z}));
+                        if (run.begin == run.end) continue;
+                        if (count == 0) begin = run.begin;
+                        end = run.end;
+                        count += run.end - run.begin;
+                    }
+                    const auto row = cells.row({x, 0, z}, lo, hi);
+                    EXPECT_EQ(row.end - row.begin, count)
+                        << x << " " << z << " " << lo << " " << hi;
+                    if (count > 0) {
+                        EXPECT_EQ(row.begin, begin);
+                        EXPECT_EQ(row.end, end);
+                    }
+                    rows_with_entries += count > 0;
+                }
+    EXPECT_GT(rows_with_entries, 100);
 }
