@@ -4,6 +4,7 @@
 // features at neighbour rebuilds, and for the contacts with those candidates
 // every step; a wall that merges features (coplanar triangles, shared edges)
 // reports one contact per merged feature.
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -30,6 +31,15 @@ class Wall {
     // neither touch nor feel (MeshWall leaves out inner triangles of flat patches).
     virtual void candidates(const Vec3& x, double r, double skin,
                             std::vector<std::uint32_t>& out) const = 0;
+    // A box in the world frame that holds every feature of the wall at its
+    // present pose: a sphere whose centre lies farther than r + skin from it
+    // has no candidates, and the world does not ask for them (a virtual call
+    // and a change of frame per sphere and wall at every rebuild). Unbounded
+    // unless a wall says otherwise.
+    virtual void bounds(Vec3& lo, Vec3& hi) const {
+        lo = Vec3::Constant(-HUGE_VAL);
+        hi = Vec3::Constant(HUGE_VAL);
+    }
     // Appends the contacts of a sphere (centre x, radius r) with the given candidates.
     virtual void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                          std::vector<WallTouch>& out) const = 0;

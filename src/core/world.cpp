@@ -609,6 +609,7 @@ void World::append_to_lists() {
     pair_history_.swap(history);
     pair_touching_.swap(touching);
     // The new particles' wall candidates, and a pool entry for each that has some.
+    note_wall_bounds();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     for (std::size_t a = n0; a < n; ++a) {
         const std::size_t before = wall_cand_feature_.size();
@@ -637,8 +638,14 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
     // A ghost's wall contacts are its owner's to compute.
     if (is_ghost(a)) return;
     const double own_skin = 2 * margin_of(a);
+    const Vec3& x = particles.x[a];
+    const double range = particles.radius[a] + own_skin;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
-        walls_[w].wall->candidates(particles.x[a], particles.radius[a], own_skin, feature);
+        // Outside the wall's box by more than the range: no candidates (an
+        // infinite box's distance is zero).
+        const Vec3 out = (walls_[w].lo - x).cwiseMax(x - walls_[w].hi).cwiseMax(0.0);
+        if (out.squaredNorm() > range * range) continue;
+        walls_[w].wall->candidates(x, particles.radius[a], own_skin, feature);
         wall.resize(feature.size(), static_cast<std::uint32_t>(w));
     }
 }
@@ -652,7 +659,12 @@ void World::list_wall_particles(std::size_t from) {
             wall_particles_.push_back(static_cast<std::uint32_t>(a));
 }
 
+void World::note_wall_bounds() {
+    for (auto& w : walls_) w.wall->bounds(w.lo, w.hi);
+}
+
 void World::build_wall_candidates() {
+    note_wall_bounds();
     const std::size_t n = particles.size();
     const int nt = team(n);
     std::vector<std::vector<std::uint32_t>> part_wall(static_cast<std::size_t>(nt)),

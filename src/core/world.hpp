@@ -206,6 +206,8 @@ class World {
         std::shared_ptr<const ContactModel> model;
         int model_index;
         bool still = false;  // Wall::still(), asked once per contact stage
+        // Wall::bounds(), asked at each rebuild and append (unbounded until then).
+        Vec3 lo = Vec3::Constant(-HUGE_VAL), hi = Vec3::Constant(HUGE_VAL);
     };
     struct State;
     struct SavedHistory {
@@ -266,6 +268,7 @@ class World {
     // The first place in active_ of particle a's row that holds a pair q or a later one.
     std::uint32_t first_active(std::size_t a, std::uint32_t q) const;
     void build_wall_candidates();
+    void note_wall_bounds();  // each wall's bounds(), before its candidates are asked for
     // Appends particle a's wall candidates (features to `feature`, their walls to `wall`).
     void wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& feature,
                             std::vector<std::uint32_t>& wall) const;

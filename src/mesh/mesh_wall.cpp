@@ -49,6 +49,28 @@ void MeshWall::note_pose() {
         pose_.rotation == Eigen::Matrix3d::Identity() && pose_.translation == Vec3::Zero();
 }
 
+void MeshWall::bounds(Vec3& lo, Vec3& hi) const {
+    if (at_rest_pose_) {  // the body frame is the world's: the box itself
+        lo = box_lo_;
+        hi = box_hi_;
+        return;
+    }
+    // The box of the mesh box's corners where they are now, widened by a hair
+    // for the rounding of the change of frame.
+    lo = Vec3::Constant(HUGE_VAL);
+    hi = Vec3::Constant(-HUGE_VAL);
+    for (int k = 0; k < 8; ++k) {
+        const Vec3 corner((k & 1 ? box_hi_ : box_lo_).x(), (k & 2 ? box_hi_ : box_lo_).y(),
+                          (k & 4 ? box_hi_ : box_lo_).z());
+        const Vec3 w = pose_.to_world(corner);
+        lo = lo.cwiseMin(w);
+        hi = hi.cwiseMax(w);
+    }
+    const double hair = 1e-9 * ((hi - lo).maxCoeff() + pose_.translation.norm()) + 1e-12;
+    lo.array() -= hair;
+    hi.array() += hair;
+}
+
 void MeshWall::candidates(const Vec3& x, double r, double skin,
                           std::vector<std::uint32_t>& out) const {
     const double range = r + skin;

@@ -38,6 +38,7 @@ class MeshWall : public Wall {
                     std::vector<std::uint32_t>& out) const override;
     void touches(const Vec3& x, double r, std::span<const std::uint32_t> candidates,
                  std::vector<WallTouch>& out) const override;
+    void bounds(Vec3& lo, Vec3& hi) const override;
     void prefetch(std::span<const std::uint32_t> candidates) const override {
         for (const std::uint32_t t : candidates) __builtin_prefetch(&face_[t]);
     }

@@ -414,3 +414,43 @@ TEST(mesh_contact, candidates_leave_out_only_triangles_the_sphere_cannot_feel) {
     EXPECT_GT(kept_mid, 0u);
     EXPECT_LT(static_cast<double>(kept), 0.8 * static_cast<double>(all));
 }
+
+// Wall::bounds lets the world skip the spheres far from a wall at a rebuild:
+// a sphere farther from the box than r + skin must have no candidates, at
+// rest (the mesh's own box) and turned and moved to any pose (the box of its
+// corners there). Spheres all around a box that turns about a slanted axis;
+// the test is not empty (some spheres are skipped, some have candidates).
+TEST(mesh_contact, a_sphere_beyond_the_bounds_of_a_wall_has_no_candidates) {
+    RigidMotionSpec turn;
+    turn.angular_velocity = Vec3(0.3, 1.1, -0.7);
+    turn.velocity = Vec3(0.02, -0.01, 0.03);
+    turn.centre = Vec3(0.05, 0.02, 0.0);
+    MeshWall wall("box", box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.05, 0.08), 4, true),
+                  SearchBackend::embree, turn);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> around(-0.08, 0.18);
+    const double skin = 0.002, range = r + skin;
+    int skipped = 0, with_candidates = 0;
+    for (int pose = 0; pose < 6; ++pose) {
+        Vec3 lo, hi;
+        wall.bounds(lo, hi);
+        for (const Vec3& v : wall.mesh().vertices) {
+            const Vec3 w = wall.pose().to_world(v);
+            EXPECT_TRUE((w.array() >= lo.array()).all() && (w.array() <= hi.array()).all())
+                << "pose " << pose;
+        }
+        for (int s = 0; s < 3000; ++s) {
+            const Vec3 x(around(rng), around(rng), around(rng));
+            std::vector<std::uint32_t> cand;
+            wall.candidates(x, r, skin, cand);
+            with_candidates += !cand.empty();
+            const Vec3 out = (lo - x).cwiseMax(x - hi).cwiseMax(0.0);
+            if (out.norm() <= range) continue;
+            ++skipped;
+            EXPECT_TRUE(cand.empty()) << "pose " << pose << ", sphere at " << x.transpose();
+        }
+        wall.advance(0.4 * (pose + 1), 0.4);  // 0.4 s a pose: turned by about 0.5 rad each
+    }
+    EXPECT_GT(skipped, 1000);
+    EXPECT_GT(with_candidates, 200);
+}
