@@ -6,6 +6,7 @@
 // the settled bed (tools/results/settled_bed.md). Each component is computed
 // as before (v + (h/m) F, x + dt v), so the results are the same bits.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -46,6 +47,47 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
     }
 }
 
+namespace verlet_detail {
+// A NaN compares false and so counts as infinite.
+inline double finite_max(double m, double d2) {
+    return std::max(m, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
+}
+
+// The drift of [begin, end) and its largest squared distance from x0 (and
+// speed), each times inv_margin2 when Scaled, into worst (and fastest). The
+// largest values are kept in `lanes` running maxima, one for each particle of
+// a group, so that the loop vectorises: with one running maximum, a chain of
+// dependent max operations, it ran one particle at a time (the kick and the
+// drift took 5% of the charging case, and no less on two threads than on
+// one). The largest of a set is the same in any order: the same result.
+template <bool Scaled, bool WithSpeed>
+void drift_measured(double* __restrict x, const double* __restrict v, const double* __restrict x0,
+                    const double* __restrict inv_margin2, double dt, std::size_t begin,
+                    std::size_t end, double& worst, double& fastest) {
+    constexpr std::size_t lanes = 8;
+    std::array<double, lanes> worst_of{}, fastest_of{};
+    auto one = [&](std::size_t i, double& w, double& f) {
+        const std::size_t k = 3 * i;
+        x[k] += dt * v[k];
+        x[k + 1] += dt * v[k + 1];
+        x[k + 2] += dt * v[k + 2];
+        const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
+        const double scale = Scaled ? inv_margin2[i] : 1.0;
+        w = finite_max(w, (dx * dx + dy * dy + dz * dz) * scale);
+        if constexpr (WithSpeed)
+            f = finite_max(f, (v[k] * v[k] + v[k + 1] * v[k + 1] + v[k + 2] * v[k + 2]) * scale);
+    };
+    std::size_t i = begin;
+    for (; i + lanes <= end; i += lanes)
+        for (std::size_t l = 0; l < lanes; ++l) one(i + l, worst_of[l], fastest_of[l]);
+    for (; i < end; ++i) one(i, worst_of[0], fastest_of[0]);
+    for (std::size_t l = 0; l < lanes; ++l) {
+        worst = std::max(worst, worst_of[l]);
+        fastest = std::max(fastest, fastest_of[l]);
+    }
+}
+}  // namespace verlet_detail
+
 // x += dt v for the particles [begin, end). Returns the largest squared distance
 // of a particle from its place in `reference` (infinite where one is not finite,
 // and where there is no reference, a null one); with `inv_margin2`, the largest
@@ -55,6 +97,7 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
 inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
                     const std::vector<Vec3>* reference, const double* inv_margin2 = nullptr,
                     double* speed2 = nullptr) {
+    using verlet_detail::drift_measured;
     using verlet_detail::raw;
     double* __restrict x = raw(p.x);
     const double* __restrict v = raw(p.v);
@@ -63,37 +106,17 @@ inline double drift(Particles& p, std::size_t begin, std::size_t end, double dt,
         for (std::size_t k = 3 * begin; k < 3 * end; ++k) x[k] += dt * v[k];
         return HUGE_VAL;
     }
-    const double* __restrict x0 = raw(*reference);
+    const double* x0 = raw(*reference);
     double worst = 0, fastest = 0;
-    // A NaN compares false and so counts as infinite.
-    auto finite_max = [](double m, double d2) {
-        return std::max(m, d2 <= HUGE_VAL ? d2 : HUGE_VAL);
-    };
     // One loop for each case, the tests taken out of it.
-    auto measure = [&](auto scaled, auto with_speed) {
-        for (std::size_t i = begin; i < end; ++i) {
-            const std::size_t k = 3 * i;
-            x[k] += dt * v[k];
-            x[k + 1] += dt * v[k + 1];
-            x[k + 2] += dt * v[k + 2];
-            const double dx = x[k] - x0[k], dy = x[k + 1] - x0[k + 1], dz = x[k + 2] - x0[k + 2];
-            const double scale = decltype(scaled)::value ? inv_margin2[i] : 1.0;
-            worst = finite_max(worst, (dx * dx + dy * dy + dz * dz) * scale);
-            if constexpr (decltype(with_speed)::value)
-                fastest = finite_max(
-                    fastest, (v[k] * v[k] + v[k + 1] * v[k + 1] + v[k + 2] * v[k + 2]) * scale);
-        }
-    };
-    auto with = [&](auto scaled) {
-        if (speed2)
-            measure(scaled, std::true_type{});
-        else
-            measure(scaled, std::false_type{});
-    };
-    if (inv_margin2)
-        with(std::true_type{});
+    if (inv_margin2 && speed2)
+        drift_measured<true, true>(x, v, x0, inv_margin2, dt, begin, end, worst, fastest);
+    else if (inv_margin2)
+        drift_measured<true, false>(x, v, x0, inv_margin2, dt, begin, end, worst, fastest);
+    else if (speed2)
+        drift_measured<false, true>(x, v, x0, inv_margin2, dt, begin, end, worst, fastest);
     else
-        with(std::false_type{});
+        drift_measured<false, false>(x, v, x0, inv_margin2, dt, begin, end, worst, fastest);
     if (speed2) *speed2 = fastest;
     return worst;
 }
