@@ -67,6 +67,21 @@ TEST(cell_table, a_key_gives_back_its_cell) {
     } while (std::next_permutation(grid.axes.begin(), grid.axes.end()));
 }
 
+namespace {
+// The sorted keys of `count` entries in cells of the grid drawn at random.
+std::vector<std::uint64_t> random_keys(const CellGrid& grid, int count, unsigned seed) {
+    std::mt19937 rng(seed);
+    auto draw = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+    std::vector<std::uint64_t> keys;
+    for (int k = 0; k < count; ++k) {
+        const int x = draw(grid.nx), y = draw(grid.ny), z = draw(grid.nz);
+        keys.push_back(grid.key({x, y, z}));
+    }
+    std::sort(keys.begin(), keys.end());
+    return keys;
+}
+}  // namespace
+
 // A grid with few cells for its entries keeps a dense array of them as well:
 // every cell, occupied or not, has the same run by its coordinates as by its
 // key in the hash index.
@@ -75,12 +90,7 @@ TEST(cell_table, a_dense_table_finds_the_runs_of_the_hash_index) {
     grid.nx = 7;
     grid.ny = 5;
     grid.nz = 3;
-    std::mt19937 rng(11);
-    std::vector<std::uint64_t> keys;
-    for (int k = 0; k < 40; ++k)
-        keys.push_back(grid.key({static_cast<int>(rng() % 7), static_cast<int>(rng() % 5),
-                                 static_cast<int>(rng() % 3)}));
-    std::sort(keys.begin(), keys.end());
+    const std::vector<std::uint64_t> keys = random_keys(grid, 40, 11);
     const CellTable cells(keys, grid);
     ASSERT_TRUE(cells.dense());
     int occupied = 0;
@@ -113,12 +123,7 @@ TEST(cell_table, a_row_of_cells_is_the_run_of_its_occupied_cells) {
     grid.ny = 4;
     grid.nz = 5;
     grid.axes = {2, 0, 1};  // z slowest, y fastest
-    std::mt19937 rng(5);
-    std::vector<std::uint64_t> keys;
-    for (int k = 0; k < 30; ++k)
-        keys.push_back(grid.key({static_cast<int>(rng() % 6), static_cast<int>(rng() % 4),
-                                 static_cast<int>(rng() % 5)}));
-    std::sort(keys.begin(), keys.end());
+    const std::vector<std::uint64_t> keys = random_keys(grid, 30, 5);
     const CellTable cells(keys, grid);
     ASSERT_TRUE(cells.dense());
     int rows_with_entries = 0;
