@@ -181,7 +181,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
         // The chunk's lists are its own until it is done: part_j's vectors lie
         // side by side, and each insert writes its vector's end, so through
         // part_j[chunk] the two cores wrote one cache line in turn, for every
-        // particle (8% of the charging case's samples, on the load after it).
+        // particle (in the charging case, 8% of the list build's samples, on
+        // the load after it).
         std::vector<std::uint32_t> out;
         std::vector<Pair> extra;
         std::vector<std::uint32_t> mine;
