@@ -7,9 +7,18 @@
 namespace sinterdem {
 
 bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range) {
-    const ClosestPoint c =
-        closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
-    return (c.point - x).squaredNorm() < range * range;
+    const Vec3 &a = m.corner(t, 0), &b = m.corner(t, 1), &c = m.corner(t, 2);
+    // The closest point lies in the triangle's box: a point farther than the
+    // range from the box (narrowed by a hair for the rounding of the closest
+    // point) is not within it. Most of a search's triangles are rejected so,
+    // without the closest point (a box's walls, for a sphere inside it: the
+    // pour case's rebuilds spent 7% of the run on closest points here).
+    const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    const double hair = 1e-12 * (hi - lo).maxCoeff() + 1e-300;
+    const Vec3 out = (lo - x).cwiseMax(x - hi) - Vec3::Constant(hair);
+    if (out.cwiseMax(0.0).squaredNorm() >= range * range) return false;
+    const ClosestPoint p = closest_point_on_triangle(x, a, b, c);
+    return (p.point - x).squaredNorm() < range * range;
 }
 
 SearchBackend parse_backend(const std::string& name) {

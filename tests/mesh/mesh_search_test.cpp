@@ -5,6 +5,7 @@
 
 #include "core/random.hpp"
 #include "mesh/candidate_search.hpp"
+#include "mesh/closest_point.hpp"
 #include "mesh/mesh_loader.hpp"
 #include "mesh/shapes.hpp"
 
@@ -46,4 +47,36 @@ TEST(mesh_search, three_backends_agree_on_the_cad_chute) {
     if (!std::filesystem::exists(chute)) GTEST_SKIP() << "shared/meshes is not beside the project";
     const TriangleMesh m = load_mesh(chute.string(), {});
     expect_same_candidates(m, 0.006, 2000);
+}
+
+// within() rejects a triangle whose box lies beyond the range before it
+// computes the closest point: it must agree with the closest point's
+// distance everywhere, also for a flat triangle in an axis plane (its box is
+// the plane itself) and for points at the range's edge, just inside and just
+// outside it.
+TEST(mesh_search, within_agrees_with_the_distance_to_the_closest_point) {
+    TriangleMesh m = box_mesh(Vec3(0, 0, 0), Vec3(0.1, 0.08, 0.06), 2, false);
+    append_mesh(m, rectangle_mesh(0, 0.05, 0, 0.05, 0.02, 3, 3, 0.3, 7));  // slanted corners
+    Random rnd(5);
+    const double range = 0.006;
+    int near_edge = 0, agreed_in = 0;
+    for (int q = 0; q < 20000; ++q) {
+        const auto t = static_cast<std::uint32_t>(rnd.next() % m.triangles.size());
+        Vec3 x(rnd.uniform(-0.02, 0.12), rnd.uniform(-0.02, 0.1), rnd.uniform(-0.02, 0.08));
+        const ClosestPoint c =
+            closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+        if (q % 2 == 0 && (x - c.point).norm() > 0) {
+            // At the edge of the range: a hair inside or outside.
+            const double at = range * (q % 4 == 0 ? 1 - 1e-12 : 1 + 1e-12);
+            x = c.point + at * (x - c.point).normalized();
+            ++near_edge;
+        }
+        const ClosestPoint d =
+            closest_point_on_triangle(x, m.corner(t, 0), m.corner(t, 1), m.corner(t, 2));
+        const bool expected = (d.point - x).squaredNorm() < range * range;
+        EXPECT_EQ(within(m, t, x, range), expected) << "triangle " << t << ", query " << q;
+        agreed_in += expected;
+    }
+    EXPECT_GT(near_edge, 5000);
+    EXPECT_GT(agreed_in, 2000);  // not only far points
 }
