@@ -11,8 +11,9 @@ bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range)
     // The closest point lies in the triangle's box: a point farther than the
     // range from the box (narrowed by a hair for the rounding of the closest
     // point) is not within it. Most of a search's triangles are rejected so,
-    // without the closest point (a box's walls, for a sphere inside it: the
-    // pour case's rebuilds spent 7% of the run on closest points here).
+    // without the closest point (a box's walls, for a sphere inside it: in
+    // the pour case, within() and its closest points had 7% of the samples,
+    // now within() alone 3.6%).
     const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
     const double hair = 1e-12 * (hi - lo).maxCoeff() + 1e-300;
     const Vec3 out = (lo - x).cwiseMax(x - hi) - Vec3::Constant(hair);
