@@ -15,4 +15,10 @@ inline bool inside_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
     return (x.x() - lo.x() >= 0) & (x.y() - lo.y() >= 0) & (x.z() - lo.z() >= 0) &
            (hi.x() - x.x() >= 0) & (hi.y() - x.y() >= 0) & (hi.z() - x.z() >= 0);
 }
+
+// The squared distance from x to the axis-aligned box [lo, hi] (zero inside;
+// a face at infinity is never nearer than zero).
+inline double box_distance2(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+    return (lo - x).cwiseMax(x - hi).cwiseMax(0.0).squaredNorm();
+}
 }  // namespace sinterdem

@@ -643,8 +643,7 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
     for (std::size_t w = 0; w < walls_.size(); ++w) {
         // Outside the wall's box by more than the range: no candidates (an
         // infinite box's distance is zero).
-        const Vec3 out = (walls_[w].lo - x).cwiseMax(x - walls_[w].hi).cwiseMax(0.0);
-        if (out.squaredNorm() > range * range) continue;
+        if (box_distance2(x, walls_[w].lo, walls_[w].hi) > range * range) continue;
         walls_[w].wall->candidates(x, particles.radius[a], own_skin, feature);
         wall.resize(feature.size(), static_cast<std::uint32_t>(w));
     }

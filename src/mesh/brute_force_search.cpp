@@ -1,6 +1,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "core/vec3.hpp"
 #include "mesh/candidate_search.hpp"
 #include "mesh/closest_point.hpp"
 
@@ -15,9 +16,8 @@ bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range)
     // the pour case, within() and its closest points had 7% of the samples,
     // now within() alone 3.6%).
     const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
-    const double hair = 1e-12 * (hi - lo).maxCoeff() + 1e-300;
-    const Vec3 out = (lo - x).cwiseMax(x - hi) - Vec3::Constant(hair);
-    if (out.cwiseMax(0.0).squaredNorm() >= range * range) return false;
+    const Vec3 hair = Vec3::Constant(1e-12 * (hi - lo).maxCoeff() + 1e-300);
+    if (box_distance2(x, lo - hair, hi + hair) >= range * range) return false;
     const ClosestPoint p = closest_point_on_triangle(x, a, b, c);
     return (p.point - x).squaredNorm() < range * range;
 }

@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/serial.hpp"
+#include "core/vec3.hpp"
 #include "core/world.hpp"
 
 namespace sinterdem {
@@ -20,10 +21,7 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // A box with faces at +-infinity where no cut bounds it.
 struct Box {
     Vec3 lo = Vec3::Constant(-inf), hi = Vec3::Constant(inf);
-    double squared_distance(const Vec3& x) const {
-        const Vec3 d = (lo - x).cwiseMax(x - hi).cwiseMax(Vec3::Zero());
-        return d.squaredNorm();
-    }
+    double squared_distance(const Vec3& x) const { return box_distance2(x, lo, hi); }
 };
 
 // A node of the bisection tree: a leaf is a rank's box.

@@ -444,8 +444,7 @@ TEST(mesh_contact, a_sphere_beyond_the_bounds_of_a_wall_has_no_candidates) {
             std::vector<std::uint32_t> cand;
             wall.candidates(x, r, skin, cand);
             with_candidates += !cand.empty();
-            const Vec3 out = (lo - x).cwiseMax(x - hi).cwiseMax(0.0);
-            if (out.norm() <= range) continue;
+            if (box_distance2(x, lo, hi) <= range * range) continue;
             ++skipped;
             EXPECT_TRUE(cand.empty()) << "pose " << pose << ", sphere at " << x.transpose();
         }
