@@ -204,6 +204,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
             const SphereCopy* const copy = crossing_copy_.data();
+            const TermOnI* const term_of_i = crossing_term_.data();
             const std::uint32_t* const row_of = crossing_row_of_.data();
             for (std::uint32_t from = k0; from < k1; from += chunk) {
                 const std::uint32_t to = std::min(k1, from + chunk);
@@ -251,6 +252,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                             __builtin_prefetch(c_ahead);
                             __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
                             const std::size_t a_ahead = owner[q_ahead];
+                            // Its term on i, which the thread of i read last stage
+                            // (see copy_crossing_spheres).
+                            __builtin_prefetch(term_of_i + k + prefetch_pairs, 1);
                             __builtin_prefetch(radius + a_ahead);
                             __builtin_prefetch(inv_mass + a_ahead);
                             __builtin_prefetch(inv_inertia + a_ahead);
@@ -325,23 +329,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // pair sums was 48 bytes more per particle to carry through the cache).
         std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
         std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
-        {
-            // Published on the way out even if the detection throws, so that no
-            // thread waits on this one forever (the error is rethrown after the team).
-            struct Publish {
-                std::atomic<std::uint64_t>& flag;
-                std::uint64_t stage;
-                ~Publish() { flag.store(stage, std::memory_order_release); }
-            } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
-            // The copies of the earlier ranges' spheres that this range's crossing pairs read.
-            if (crossing_split_[static_cast<std::size_t>(t)] <
-                crossing_split_[static_cast<std::size_t>(t) + 1])
-                for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
-            detect_crossing(
-                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
-                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
-            flush(0, true);
-        }
         // The terms of this thread's crossing pairs on their i, for the rows
         // crossing_[from, to), once the later threads have published them; a
         // row's are the last terms of its particle.
@@ -466,10 +453,40 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         std::size_t c1 = static_cast<std::size_t>(
             std::lower_bound(wall_particles_.begin(), wall_particles_.end(), r.begin) -
             wall_particles_.begin());
+        // The end in wall_particles_ of the block that ends at particle b1.
+        auto walls_end = [&](std::size_t c, std::size_t b1) {
+            while (c < wall_particles_.size() && wall_particles_[c] < b1) ++c;
+            return c;
+        };
+        // The first block's wall contacts come first, before the crossing
+        // pairs: they read nothing those write (their results are summed in
+        // sum_forces), and a thread with crossing pairs would otherwise start by
+        // waiting for the copies of the earlier ranges' spheres. (In the bench's
+        // bed on 2 threads, thread 1 waited 13 us a step for thread 0's copy.)
+        const std::size_t first_walls_end =
+            walls_end(c1, std::min(r.end, r.begin + particles_per_block));
+        {
+            // Published on the way out even if the detection throws, so that no
+            // thread waits on this one forever (the error is rethrown after the team).
+            struct Publish {
+                std::atomic<std::uint64_t>& flag;
+                std::uint64_t stage;
+                ~Publish() { flag.store(stage, std::memory_order_release); }
+            } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
+            wall_contacts(c1, first_walls_end);
+            // The copies of the earlier ranges' spheres that this range's crossing pairs read.
+            if (crossing_split_[static_cast<std::size_t>(t)] <
+                crossing_split_[static_cast<std::size_t>(t) + 1])
+                for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
+            detect_crossing(
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
+                static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
+            flush(0, true);
+        }
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             const std::size_t c0 = c1;
-            while (c1 < wall_particles_.size() && wall_particles_[c1] < b1) ++c1;
+            c1 = b0 == r.begin ? first_walls_end : walls_end(c1, b1);
             // The block's own pairs, in pair order, in stretches between the rows'
             // crossing pairs (at a row's end; none on one thread). Once the batches
             // are flushed, the crossing terms are added: a pair after a row in
@@ -484,7 +501,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 from = active_row_[c.particle + 1];
             }
             detect(from, active_row_[b1]);
-            wall_contacts(c0, c1);
+            if (b0 != r.begin) wall_contacts(c0, c1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             add_crossing(block_rows, row);
             sum_forces(b0, b1, c0, c1);
@@ -590,8 +607,21 @@ void World::copy_crossing_spheres(const std::vector<std::size_t>& bounds, int u,
         if (state.compare_exchange_weak(seen, claimed, std::memory_order_acquire)) {
             const auto& p = particles;
             const std::size_t end = bounds[static_cast<std::size_t>(u) + 1];
-            for (std::size_t c = first_crossing_row(bounds[static_cast<std::size_t>(u)]);
-                 c < crossing_.size() && crossing_[c].particle < end; ++c) {
+            const std::size_t first = first_crossing_row(bounds[static_cast<std::size_t>(u)]);
+            std::size_t last = first;
+            while (last < crossing_.size() && crossing_[last].particle < end) ++last;
+            // The copy's lines were read by the other core in the last stage, so
+            // each store waits for that copy of its line to be given up; asked
+            // for ahead, many lines come at once (the copy took 13 us a step in
+            // the bench's bed on 2 threads, 8.5 us with the prefetch).
+            constexpr std::size_t ahead = 32;  // rows
+            for (std::size_t c = first; c < last; ++c) {
+                if (c + ahead < last) {
+                    const char* const line =
+                        reinterpret_cast<const char*>(&crossing_copy_[c + ahead]);
+                    __builtin_prefetch(line, 1);
+                    __builtin_prefetch(line + sizeof(SphereCopy) - 1, 1);
+                }
                 const std::size_t a = crossing_[c].particle;
                 crossing_copy_[c] = {p.x[a], p.v[a], p.omega[a]};
             }
