@@ -357,7 +357,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // bed 2366 of 17,251 spheres have candidates: a loop over every sphere,
         // with a branch on its candidates, and another for the sums, cost 5% of
         // its time.)
-        auto wall_contacts = [&](std::size_t c0, std::size_t c1) {
+        // Inlined at both of its calls (see below): as a call, the bed ran 1.5%
+        // slower on one thread.
+        auto wall_contacts = [&](std::size_t c0, std::size_t c1) __attribute__((always_inline)) {
             wall_results.clear();
             wall_first.assign(c1 - c0 + 1, 0);
             // Particle a's candidates are grouped by wall: the end of the group
@@ -458,11 +460,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             while (c < wall_particles_.size() && wall_particles_[c] < b1) ++c;
             return c;
         };
-        // The first block's wall contacts come first, before the crossing
-        // pairs: they read nothing those write (their results are summed in
-        // sum_forces), and a thread with crossing pairs would otherwise start by
-        // waiting for the copies of the earlier ranges' spheres. (In the bench's
-        // bed on 2 threads, thread 1 waited 13 us a step for thread 0's copy.)
+        // A range with crossing pairs does its first block's wall contacts
+        // before them: they read nothing those write (their results are summed
+        // in sum_forces), and the crossing pairs would otherwise start by
+        // waiting for the copies of the earlier ranges' spheres (in the bench's
+        // bed on 2 threads, thread 1 waited 13 us a step for thread 0's copy).
+        // The other ranges keep them after their pairs, as before.
+        const bool crossing_here = crossing_split_[static_cast<std::size_t>(t)] <
+                                   crossing_split_[static_cast<std::size_t>(t) + 1];
         const std::size_t first_walls_end =
             walls_end(c1, std::min(r.end, r.begin + particles_per_block));
         {
@@ -473,11 +478,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 std::uint64_t stage;
                 ~Publish() { flag.store(stage, std::memory_order_release); }
             } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
-            wall_contacts(c1, first_walls_end);
-            // The copies of the earlier ranges' spheres that this range's crossing pairs read.
-            if (crossing_split_[static_cast<std::size_t>(t)] <
-                crossing_split_[static_cast<std::size_t>(t) + 1])
+            if (crossing_here) {
+                wall_contacts(c1, first_walls_end);
+                // The copies of the earlier ranges' spheres that its crossing pairs read.
                 for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
+            }
             detect_crossing(
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t)]),
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
@@ -501,7 +506,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 from = active_row_[c.particle + 1];
             }
             detect(from, active_row_[b1]);
-            if (b0 != r.begin) wall_contacts(c0, c1);
+            if (b0 != r.begin || !crossing_here) wall_contacts(c0, c1);
             for (std::size_t k = 0; k < batches.size(); ++k) flush(k);
             add_crossing(block_rows, row);
             sum_forces(b0, b1, c0, c1);
