@@ -670,13 +670,19 @@ void World::build_wall_candidates() {
         part_feature(static_cast<std::size_t>(nt));
     std::vector<std::uint32_t> count(n, 0);
     guarded_ranges(n, nt, [&](Range r, int t) {
-        auto& ow = part_wall[static_cast<std::size_t>(t)];
-        auto& of = part_feature[static_cast<std::size_t>(t)];
+        // The thread's lists are its own until it is done: part_wall's vectors
+        // lie side by side, and each push writes its vector's end, so through
+        // part_wall[t] the two cores wrote one cache line in turn (in the
+        // charging case each of two threads took longer over its half of the
+        // particles than one thread over all of them).
+        std::vector<std::uint32_t> ow, of;
         for (std::size_t a = r.begin; a < r.end; ++a) {
             const std::size_t before = of.size();
             wall_candidates_of(a, of, ow);
             count[a] = static_cast<std::uint32_t>(of.size() - before);
         }
+        part_wall[static_cast<std::size_t>(t)] = std::move(ow);
+        part_feature[static_cast<std::size_t>(t)] = std::move(of);
     });
     wall_row_.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
