@@ -63,7 +63,7 @@ endif()
 
 # The chosen dependencies, all from Debian's packages.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)

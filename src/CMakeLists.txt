@@ -1,8 +1,8 @@
 # One library per floor; each links only the floors below it (DESIGN.md section 2).
 add_library(sinterdem_core
-  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp core/world_contacts.cpp core/world_exchange.cpp core/memory_policy.cpp)
+  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp core/world_contacts.cpp core/world_exchange.cpp core/memory_policy.cpp core/team.cpp)
 target_include_directories(sinterdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX sinterdem_warnings)
+target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen Threads::Threads sinterdem_warnings)
 
 # parallel/ runs a case on several processes (MPI): the only code that sees mpi.h.
 add_library(sinterdem_parallel parallel/mpi_domain.cpp)
@@ -64,6 +64,5 @@ target_link_libraries(bench_settled_bed PRIVATE sinterdem_mesh sinterdem_contact
 
 # How long one CPU takes to read what another wrote (the cost where the ranges of
 # a team of threads meet); see tools/results/settled_bed.md.
-find_package(Threads REQUIRED)
 add_executable(core_to_core ${PROJECT_SOURCE_DIR}/tools/core_to_core.cpp)
 target_link_libraries(core_to_core PRIVATE Threads::Threads sinterdem_warnings)

@@ -1,13 +1,14 @@
 #pragma once
 // Fixed partition of [0, n) into one contiguous range per thread, so that work
 // and the order of every sum are decided by the index, not by the scheduler.
-#include <omp.h>
-
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <utility>
 #include <vector>
+
+#include "core/team.hpp"
 
 namespace sinterdem {
 
@@ -33,13 +34,17 @@ void for_each_chunk(std::size_t n, int threads, std::size_t chunks, Fn&& fn) {
         for (std::size_t c = 0; c < chunks; ++c) fn(chunk(c), c);
         return;
     }
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (std::size_t c = 0; c < chunks; ++c) fn(chunk(c), c);
+    std::atomic<std::size_t> next{0};
+    run_team(threads, [&](int, int) {
+        for (std::size_t c = next.fetch_add(1, std::memory_order_relaxed); c < chunks;
+             c = next.fetch_add(1, std::memory_order_relaxed))
+            fn(chunk(c), c);
+    });
 }
 
 // Calls fn(Range{bounds[t], bounds[t + 1]}, t) for every range t, one per
-// thread of a team. An exception on any thread is rethrown after the team has
-// finished (an exception may not leave an OpenMP region). Should the team be
+// thread of a team (core/team.hpp). An exception in any range is rethrown
+// after every range has run, the first by range. Should the team be
 // smaller than asked for, a thread takes several ranges, the later first: a
 // range may wait on a later one (the contact stage's crossing pairs), never
 // on an earlier one.
@@ -55,14 +60,12 @@ void guarded_ranges_of(const std::vector<std::size_t>& bounds, Fn&& fn) {
             errors[static_cast<std::size_t>(t)] = std::current_exception();
         }
     };
-    if (ranges <= 1) {  // no team: an OpenMP region costs microseconds
+    if (ranges <= 1) {  // no team: a team's start costs a microsecond
         if (ranges == 1) run(0);
     } else {
-#pragma omp parallel num_threads(ranges)
-        {
-            const int k = omp_get_thread_num(), m = omp_get_num_threads();
+        run_team(ranges, [&](int k, int m) {
             for (int t = k + (ranges - 1 - k) / m * m; t >= 0; t -= m) run(t);
-        }
+        });
     }
     for (auto& e : errors)
         if (e) std::rethrow_exception(e);

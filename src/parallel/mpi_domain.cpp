@@ -398,7 +398,7 @@ bool mpi_running() {
 MpiSession::MpiSession(int& argc, char**& argv) {
     if (!launched_by_mpirun()) return;
     int provided = 0;
-    // Only the main thread calls MPI; OpenMP teams run between the calls.
+    // Only the main thread calls MPI; the thread teams (core/team.hpp) run between the calls.
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
 }
 

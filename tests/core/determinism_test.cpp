@@ -3,7 +3,6 @@
 // threads, so the same case gives bitwise-identical states for the same thread
 // count, and also across 1 and 2 threads (the stated tolerance is zero).
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cstring>
@@ -14,6 +13,7 @@
 
 #include "../physics/test_world.hpp"
 #include "core/insertion.hpp"
+#include "core/team.hpp"
 
 using namespace sinterdem;
 using namespace sinterdem::testing;
@@ -117,17 +117,15 @@ TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
 
 // The crossing pairs of a range (those whose j lies in a later range) are
 // evaluated by the range of their j and waited on by that of their i. Should
-// the OpenMP team be smaller than the ranges (here a team of one: no parallel
-// region may be active), one thread takes them all, the later ones first: the
+// the team be smaller than the ranges (here a team of one), one thread takes
+// them all, the later ones first: the
 // run ends, with the bits of one thread (taken in order, range 0 would wait
 // for range 1 forever).
 TEST(determinism, a_team_smaller_than_its_ranges_gives_the_bits_of_one_thread) {
     World one = pour(1, 3000);
-    const int levels = omp_get_max_active_levels();
-    omp_set_max_active_levels(0);
-    ASSERT_EQ(omp_get_max_active_levels(), 0);
+    const int limit = set_team_limit(1);
     World w = pour(3, 3000, {0.5, 0.1, 0.4});
-    omp_set_max_active_levels(levels);
+    set_team_limit(limit);
     EXPECT_GT(w.particle_contacts(), 300u);
     EXPECT_TRUE(same_bits(one.particles.x, w.particles.x));
     EXPECT_TRUE(same_bits(one.particles.omega, w.particles.omega));

@@ -1,0 +1,178 @@
+#include "core/team.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+namespace sinterdem {
+namespace {
+
+inline void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#endif
+}
+
+// Spins until done() or `budget` has passed; returns done(). The clock is read
+// every 64 rounds (a pause is tens of cycles, a clock read about 20 ns).
+template <class Done>
+bool spin_until(Done done, std::chrono::microseconds budget) {
+    const auto until = std::chrono::steady_clock::now() + budget;
+    for (;;) {
+        for (int k = 0; k < 64; ++k) {
+            if (done()) return true;
+            relax();
+        }
+        if (std::chrono::steady_clock::now() > until) return done();
+    }
+}
+
+// How long a waiting thread spins before it sleeps: longer than the serial
+// work between two passes of a step (a rebuild of the charging case takes
+// about 2 ms), short enough that an idle team gives its cores back.
+constexpr std::chrono::microseconds spin_budget{2000};
+
+// The generation word: a count in its high bits, the team's size in its low
+// byte, so that a worker reads both at once (a worker outside the last team
+// could otherwise read the size of the next).
+constexpr std::uint32_t size_bits = 8, size_mask = (1u << size_bits) - 1;
+
+class Team {
+  public:
+    using Job = TeamJob;
+
+    ~Team() {
+        generation_.store(stop, std::memory_order_seq_cst);
+        generation_.notify_all();
+        for (auto& t : workers_) t.join();
+    }
+
+    static Team& get() {
+        static Team team;
+        return team;
+    }
+
+    int set_limit(int limit) {
+        return limit_.exchange(std::clamp(limit, 1, static_cast<int>(size_mask)));
+    }
+
+    void run(int wanted, const Job& job) {
+        const int members = std::min(wanted, limit_.load(std::memory_order_relaxed));
+        std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+        if (members <= 1 || inside_ || !lock.owns_lock()) {
+            alone(job);
+            return;
+        }
+        hire(members - 1);
+        job_ = &job;
+        errors_.assign(static_cast<std::size_t>(members), nullptr);
+        pending_.store(members - 1, std::memory_order_relaxed);
+        // Everything above is seen by a worker that sees the new generation.
+        std::uint32_t count = (generation_.load(std::memory_order_relaxed) >> size_bits) + 1;
+        if (count >= (stop >> size_bits)) count = 1;
+        generation_.store(count << size_bits | static_cast<std::uint32_t>(members),
+                          std::memory_order_seq_cst);
+        if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
+        work(0, members);
+        auto all_done = [&] { return pending_.load(std::memory_order_acquire) == 0; };
+        if (!spin_until(all_done, spin_budget)) {
+            caller_sleeps_.store(true, std::memory_order_seq_cst);
+            for (int p = pending_.load(std::memory_order_seq_cst); p != 0;
+                 p = pending_.load(std::memory_order_seq_cst))
+                pending_.wait(p, std::memory_order_seq_cst);
+            caller_sleeps_.store(false, std::memory_order_relaxed);
+        }
+        job_ = nullptr;
+        for (auto& e : errors_)
+            if (e) std::rethrow_exception(e);
+    }
+
+  private:
+    static constexpr std::uint32_t stop = UINT32_MAX;
+
+    // The caller alone, as a team of one.
+    static void alone(const Job& job) {
+        const bool was_inside = inside_;
+        inside_ = true;
+        try {
+            job(0, 1);
+        } catch (...) {
+            inside_ = was_inside;
+            throw;
+        }
+        inside_ = was_inside;
+    }
+
+    void work(int member, int members) {
+        inside_ = true;
+        try {
+            (*job_)(member, members);
+        } catch (...) {
+            errors_[static_cast<std::size_t>(member)] = std::current_exception();
+        }
+        inside_ = false;
+    }
+
+    void hire(int needed) {
+        while (static_cast<int>(workers_.size()) < needed) {
+            const int member = static_cast<int>(workers_.size()) + 1;
+            workers_.emplace_back(
+                [this, member, seen = generation_.load()] { serve(member, seen); });
+        }
+    }
+
+    void serve(int member, std::uint32_t seen) {
+        for (;;) {
+            auto changed = [&] { return generation_.load(std::memory_order_acquire) != seen; };
+            if (!spin_until(changed, spin_budget)) {
+                sleepers_.fetch_add(1, std::memory_order_seq_cst);
+                generation_.wait(seen, std::memory_order_seq_cst);
+                sleepers_.fetch_sub(1, std::memory_order_seq_cst);
+            }
+            seen = generation_.load(std::memory_order_acquire);
+            if (seen == stop) return;
+            const int members = static_cast<int>(seen & size_mask);
+            if (member >= members) continue;  // a smaller team than the workers
+            work(member, members);
+            if (pending_.fetch_sub(1, std::memory_order_seq_cst) == 1 &&
+                caller_sleeps_.load(std::memory_order_seq_cst))
+                pending_.notify_one();
+        }
+    }
+
+    static thread_local bool inside_;  // this thread is running a job
+    std::mutex busy_;                  // held by the caller of a running team
+    std::vector<std::thread> workers_;
+    const Job* job_ = nullptr;
+    std::vector<std::exception_ptr> errors_;
+    std::atomic<int> limit_{static_cast<int>(size_mask)};
+    // Each on a line of its own: the workers poll the first, the caller the second.
+    alignas(64) std::atomic<std::uint32_t> generation_{0};
+    alignas(64) std::atomic<int> pending_{0};
+    alignas(64) std::atomic<int> sleepers_{0};
+    std::atomic<bool> caller_sleeps_{false};
+};
+
+thread_local bool Team::inside_ = false;
+
+}  // namespace
+
+void run_team(int wanted, const TeamJob& job) {
+    Team::get().run(wanted, job);
+}
+
+int set_team_limit(int limit) {
+    return Team::get().set_limit(limit);
+}
+
+}  // namespace sinterdem
