@@ -66,3 +66,11 @@ target_link_libraries(bench_settled_bed PRIVATE sinterdem_mesh sinterdem_contact
 # a team of threads meet); see tools/results/settled_bed.md.
 add_executable(core_to_core ${PROJECT_SOURCE_DIR}/tools/core_to_core.cpp)
 target_link_libraries(core_to_core PRIVATE Threads::Threads sinterdem_warnings)
+
+# What a pass of the team of threads costs against an OpenMP region (the only
+# OpenMP in the build: the solver runs on core/team.hpp); see settled_bed.md.
+find_package(OpenMP)
+if(OpenMP_CXX_FOUND)
+  add_executable(team_cost ${PROJECT_SOURCE_DIR}/tools/team_cost.cpp)
+  target_link_libraries(team_cost PRIVATE sinterdem_core OpenMP::OpenMP_CXX)
+endif()

@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include <sched.h>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -23,24 +25,46 @@ inline void relax() {
 #endif
 }
 
-// Spins until done() or `budget` has passed; returns done(). The clock is read
-// every 64 rounds (a pause is tens of cycles, a clock read about 20 ns).
+// Waits until done() or `budget` has passed; returns done(). For the first
+// `pause_for` it spins on the cpu's pause; then it yields the cpu between
+// looks, which costs a system call when nothing else waits for the cpu, and
+// hands it over when something does: with more threads than cpus (several
+// teams at once, or a team larger than the machine), a thread spinning on
+// pause kept the cpu from the thread it waited for (3.5 ms a pass for 3
+// threads on 2 cpus). The clock is read every 64 looks.
 template <class Done>
-bool spin_until(Done done, std::chrono::microseconds budget) {
-    const auto until = std::chrono::steady_clock::now() + budget;
+bool wait_until(Done done, std::chrono::microseconds pause_for, std::chrono::microseconds budget) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto yield_from = start + pause_for, until = start + budget;
+    bool yielding = false;
     for (;;) {
         for (int k = 0; k < 64; ++k) {
             if (done()) return true;
-            relax();
+            if (yielding)
+                std::this_thread::yield();
+            else
+                relax();
         }
-        if (std::chrono::steady_clock::now() > until) return done();
+        const auto now = std::chrono::steady_clock::now();
+        if (now > until) return done();
+        yielding = now > yield_from;
     }
 }
 
-// How long a waiting thread spins before it sleeps: longer than the serial
+// How long a waiting thread looks before it sleeps: longer than the serial
 // work between two passes of a step (a rebuild of the charging case takes
-// about 2 ms), short enough that an idle team gives its cores back.
-constexpr std::chrono::microseconds spin_budget{2000};
+// about 2 ms), short enough that an idle team gives its cpus back. It spins
+// on pause for the first 50 us (a step's serial parts between two passes
+// mostly take less), and not at all when the team has more threads than the
+// process has cpus.
+constexpr std::chrono::microseconds pause_budget{50}, wait_budget{2000};
+
+// The cpus this process may run on.
+int usable_cpus() {
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(CPU_COUNT(&set), 1);
+    return static_cast<int>(std::max(std::thread::hardware_concurrency(), 1u));
+}
 
 // The generation word: a count in its high bits, the team's size in its low
 // byte, so that a worker reads both at once (a worker outside the last team
@@ -85,7 +109,7 @@ class Team {
         if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
         work(0, members);
         auto all_done = [&] { return pending_.load(std::memory_order_acquire) == 0; };
-        if (!spin_until(all_done, spin_budget)) {
+        if (!wait_until(all_done, pause_for(), wait_budget)) {
             caller_sleeps_.store(true, std::memory_order_seq_cst);
             for (int p = pending_.load(std::memory_order_seq_cst); p != 0;
                  p = pending_.load(std::memory_order_seq_cst))
@@ -99,6 +123,13 @@ class Team {
 
   private:
     static constexpr std::uint32_t stop = UINT32_MAX;
+
+    // No spinning on pause once the threads outnumber the cpus.
+    std::chrono::microseconds pause_for() const {
+        return static_cast<int>(workers_count_.load(std::memory_order_relaxed)) + 1 > cpus_
+                   ? std::chrono::microseconds{0}
+                   : pause_budget;
+    }
 
     // The caller alone, as a team of one.
     static void alone(const Job& job) {
@@ -124,6 +155,8 @@ class Team {
     }
 
     void hire(int needed) {
+        workers_count_.store(std::max(needed, static_cast<int>(workers_.size())),
+                             std::memory_order_relaxed);
         while (static_cast<int>(workers_.size()) < needed) {
             const int member = static_cast<int>(workers_.size()) + 1;
             workers_.emplace_back(
@@ -134,7 +167,7 @@ class Team {
     void serve(int member, std::uint32_t seen) {
         for (;;) {
             auto changed = [&] { return generation_.load(std::memory_order_acquire) != seen; };
-            if (!spin_until(changed, spin_budget)) {
+            if (!wait_until(changed, pause_for(), wait_budget)) {
                 sleepers_.fetch_add(1, std::memory_order_seq_cst);
                 generation_.wait(seen, std::memory_order_seq_cst);
                 sleepers_.fetch_sub(1, std::memory_order_seq_cst);
@@ -156,6 +189,8 @@ class Team {
     const Job* job_ = nullptr;
     std::vector<std::exception_ptr> errors_;
     std::atomic<int> limit_{static_cast<int>(size_mask)};
+    const int cpus_ = usable_cpus();
+    std::atomic<int> workers_count_{0};  // workers_.size(), read by the workers
     // Each on a line of its own: the workers poll the first, the caller the second.
     alignas(64) std::atomic<std::uint32_t> generation_{0};
     alignas(64) std::atomic<int> pending_{0};

@@ -1,10 +1,11 @@
 #pragma once
 // A team of threads kept for the whole process, for the parallel passes of a
-// step (core/parallel.hpp). An OpenMP parallel region of two threads cost 3.5
-// to 4.5 us on this project's 2-core virtual machine, even with its worker
-// spinning; a step of a flowing case runs two or three of them. Here a region
+// step (core/parallel.hpp). An OpenMP parallel region of two threads cost 2.7
+// to 3.2 us on this project's 2-core virtual machine, even with its worker
+// spinning; a step of a flowing case runs two or three of them. Here a pass
 // is one store that the waiting threads see and one count that the caller
-// waits on: 0.6 to 1.5 us (tools/results/settled_bed.md, stop 25).
+// waits on: 1.5 to 2.2 us (build/src/team_cost; tools/results/settled_bed.md,
+// stop 25).
 #include <memory>
 #include <type_traits>
 
