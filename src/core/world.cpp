@@ -400,18 +400,43 @@ void World::save_pair_history() {
     saved_values_.clear();
     const std::size_t h =
         models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
-    const auto& id = particles.cold.id;
-    for (std::size_t q = 0; q < nbr_.pairs() && h > 0; ++q) {
-        const double* v = &pair_history_[q * h];
-        if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
-        const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
-        saved_.push_back({SavedHistory::key_of(a, b),
-                          a < b,
-                          {},
-                          static_cast<std::uint32_t>(saved_values_.size())});
-        saved_values_.insert(saved_values_.end(), v, v + h);
-    }
+    const std::size_t rows = nbr_.row.empty() ? 0 : nbr_.row.size() - 1;
     history_saved_ = true;
+    if (h == 0 || nbr_.pairs() == 0) return;
+    const auto& id = particles.cold.id;
+    // Each thread saves the pairs of its contact range's rows, whose histories
+    // its contact stage wrote (in its cache, not the other core's), into lists
+    // of its own; the lists are joined in pair order, the same list as one
+    // thread's. (In the charging case on two threads the saves were a serial
+    // 2% of the run.)
+    std::vector<std::size_t> bounds = thread_bounds(rows, team(rows));
+    if (bounds.size() > 2 && split_.size() == bounds.size() && split_.back() == rows)
+        bounds = split_;
+    const std::size_t ranges = bounds.size() - 1;
+    std::vector<std::vector<SavedHistory>> part_saved(ranges);
+    std::vector<std::vector<double>> part_values(ranges);
+    guarded_ranges_of(bounds, [&](Range r, int t) {
+        std::vector<SavedHistory> mine;  // filled apart: see build_wall_candidates
+        std::vector<double> values;
+        for (std::size_t q = nbr_.row[r.begin]; q < nbr_.row[r.end]; ++q) {
+            const double* v = &pair_history_[q * h];
+            if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
+            const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+            mine.push_back(
+                {SavedHistory::key_of(a, b), a < b, {}, static_cast<std::uint32_t>(values.size())});
+            values.insert(values.end(), v, v + h);
+        }
+        part_saved[static_cast<std::size_t>(t)] = std::move(mine);
+        part_values[static_cast<std::size_t>(t)] = std::move(values);
+    });
+    for (std::size_t t = 0; t < ranges; ++t) {
+        const auto base = static_cast<std::uint32_t>(saved_values_.size());
+        for (SavedHistory e : part_saved[t]) {
+            e.offset += base;
+            saved_.push_back(e);
+        }
+        saved_values_.insert(saved_values_.end(), part_values[t].begin(), part_values[t].end());
+    }
 }
 
 void World::restore_pair_history() {
