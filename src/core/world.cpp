@@ -409,9 +409,7 @@ void World::save_pair_history() {
     // of its own; the lists are joined in pair order, the same list as one
     // thread's. (In the charging case on two threads the saves were a serial
     // 2% of the run.)
-    std::vector<std::size_t> bounds = thread_bounds(rows, team(rows));
-    if (bounds.size() > 2 && split_.size() == bounds.size() && split_.back() == rows)
-        bounds = split_;
+    const std::vector<std::size_t> bounds = particle_bounds(rows);
     const std::size_t ranges = bounds.size() - 1;
     std::vector<std::vector<SavedHistory>> part_saved(ranges);
     std::vector<std::vector<double>> part_values(ranges);
