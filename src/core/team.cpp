@@ -124,11 +124,8 @@ class Team {
   private:
     static constexpr std::uint32_t stop = UINT32_MAX;
 
-    // No spinning on pause once the threads outnumber the cpus.
     std::chrono::microseconds pause_for() const {
-        return static_cast<int>(workers_count_.load(std::memory_order_relaxed)) + 1 > cpus_
-                   ? std::chrono::microseconds{0}
-                   : pause_budget;
+        return std::chrono::microseconds{pause_us_.load(std::memory_order_relaxed)};
     }
 
     // The caller alone, as a team of one.
@@ -155,8 +152,10 @@ class Team {
     }
 
     void hire(int needed) {
-        workers_count_.store(std::max(needed, static_cast<int>(workers_.size())),
-                             std::memory_order_relaxed);
+        if (static_cast<int>(workers_.size()) >= needed) return;
+        // No spinning on pause once the threads outnumber the cpus.
+        const bool crowded = needed + 1 > usable_cpus();
+        pause_us_.store(crowded ? 0 : pause_budget.count(), std::memory_order_relaxed);
         while (static_cast<int>(workers_.size()) < needed) {
             const int member = static_cast<int>(workers_.size()) + 1;
             workers_.emplace_back(
@@ -189,8 +188,9 @@ class Team {
     const Job* job_ = nullptr;
     std::vector<std::exception_ptr> errors_;
     std::atomic<int> limit_{static_cast<int>(size_mask)};
-    const int cpus_ = usable_cpus();
-    std::atomic<int> workers_count_{0};  // workers_.size(), read by the workers
+    // How long a waiting thread spins on pause (see pause_budget), set as
+    // workers are hired; read by the workers.
+    std::atomic<std::chrono::microseconds::rep> pause_us_{pause_budget.count()};
     // Each on a line of its own: the workers poll the first, the caller the second.
     alignas(64) std::atomic<std::uint32_t> generation_{0};
     alignas(64) std::atomic<int> pending_{0};

@@ -118,9 +118,8 @@ TEST(determinism, uneven_contact_shares_give_the_bits_of_one_thread) {
 // The crossing pairs of a range (those whose j lies in a later range) are
 // evaluated by the range of their j and waited on by that of their i. Should
 // the team be smaller than the ranges (here a team of one), one thread takes
-// them all, the later ones first: the
-// run ends, with the bits of one thread (taken in order, range 0 would wait
-// for range 1 forever).
+// them all, the later ones first: the run ends, with the bits of one thread
+// (taken in order, range 0 would wait for range 1 forever).
 TEST(determinism, a_team_smaller_than_its_ranges_gives_the_bits_of_one_thread) {
     World one = pour(1, 3000);
     const int limit = set_team_limit(1);
