@@ -351,17 +351,15 @@ void World::prune_pairs() {
     return_crossing_history();
     const auto& p = particles;
     const std::size_t n = p.size();
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     step_at_prune_ = steps;
     ++prune_count_;
-    if (!pruned_list_) {  // every listed pair
-        active_.resize(nbr_.pairs());
-        std::iota(active_.begin(), active_.end(), 0u);
-        active_row_.assign(nbr_.row.begin(), nbr_.row.end());
-        active_row_.resize(n + 1, nbr_.row.empty() ? 0u : nbr_.row.back());
+    const std::vector<std::uint32_t> before = std::move(active_);
+    active_.clear();
+    if (!pruned_list_) {
+        check_every_pair();
+        move_histories(before);
         return;
     }
-    active_.clear();
     active_row_.assign(n + 1, 0);
     const double f = prune_fraction;
     for (std::size_t a = 0; a < n; ++a) {
@@ -373,18 +371,39 @@ void World::prune_pairs() {
             // While each particle stays within f of its margin, this pair's
             // surfaces close by less than f (ma + mb).
             const double reach = p.radius[a] + p.radius[b] + f * (ma + mb);
-            if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) {
-                active_.push_back(q);
-            } else if (pair_touching_[q]) {
-                // It ended since the last step: cleared as the contact stage
-                // would at its next look.
-                std::fill_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h), h, 0.0);
-                pair_touching_[q] = 0;
-            }
+            if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) active_.push_back(q);
         }
     }
     active_row_[n] = static_cast<std::uint32_t>(active_.size());
+    move_histories(before);
     prune_drift_ = 0;
+}
+
+void World::move_histories(const std::vector<std::uint32_t>& before) {
+    if (before == active_) return;
+    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    std::vector<double> history(active_.size() * h, 0.0);
+    std::vector<std::uint8_t> touching(active_.size(), 0);
+    // Both lists are in pair order. A pair checked before and not now has ended
+    // (it could not touch since the last step): its history goes, as the
+    // contact stage would have cleared it at its next look.
+    std::size_t old = 0;
+    for (std::size_t k = 0; k < active_.size(); ++k) {
+        while (old < before.size() && before[old] < active_[k]) ++old;
+        if (old == before.size() || before[old] != active_[k] || !pair_touching_[old]) continue;
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(old * h), h,
+                    history.begin() + static_cast<std::ptrdiff_t>(k * h));
+        touching[k] = 1;
+    }
+    pair_history_.swap(history);
+    pair_touching_.swap(touching);
+}
+
+void World::check_every_pair() {
+    active_.resize(nbr_.pairs());
+    std::iota(active_.begin(), active_.end(), 0u);
+    active_row_.assign(nbr_.row.begin(), nbr_.row.end());
+    active_row_.resize(particles.size() + 1, nbr_.row.empty() ? 0u : nbr_.row.back());
 }
 
 std::uint32_t World::first_active(std::size_t a, std::uint32_t q) const {
@@ -400,9 +419,9 @@ void World::save_pair_history() {
     saved_values_.clear();
     const std::size_t h =
         models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
-    const std::size_t rows = nbr_.row.empty() ? 0 : nbr_.row.size() - 1;
+    const std::size_t rows = active_row_.empty() ? 0 : active_row_.size() - 1;
     history_saved_ = true;
-    if (h == 0 || nbr_.pairs() == 0) return;
+    if (h == 0 || active_.empty()) return;
     const auto& id = particles.cold.id;
     // Each thread saves the pairs of its contact range's rows, whose histories
     // its contact stage wrote (in its cache, not the other core's), into lists
@@ -416,9 +435,10 @@ void World::save_pair_history() {
     guarded_ranges_of(bounds, [&](Range r, int t) {
         std::vector<SavedHistory> mine;  // filled apart: see build_wall_candidates
         std::vector<double> values;
-        for (std::size_t q = nbr_.row[r.begin]; q < nbr_.row[r.end]; ++q) {
-            const double* v = &pair_history_[q * h];
+        for (std::size_t k = active_row_[r.begin]; k < active_row_[r.end]; ++k) {
+            const double* v = &pair_history_[k * h];
             if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
+            const std::uint32_t q = active_[k];
             const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
             mine.push_back(
                 {SavedHistory::key_of(a, b), a < b, {}, static_cast<std::uint32_t>(values.size())});
@@ -489,6 +509,7 @@ void World::restore_pair_history() {
     saved_.clear();
     saved_values_.clear();
     history_saved_ = false;
+    check_every_pair();  // the histories are by pair index
 }
 
 void World::remove_particles(const std::vector<char>& flag) {
@@ -618,19 +639,27 @@ void World::append_to_lists() {
                 added.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(k)});
         }
     }
+    // Each old pair's place in the checked list, where its history is.
+    constexpr std::uint32_t unchecked = 0xffffffffu;
+    std::vector<std::uint32_t> place_of(nbr_.pairs(), unchecked);
+    for (std::size_t k = 0; k < active_.size(); ++k)
+        place_of[active_[k]] = static_cast<std::uint32_t>(k);
     std::vector<std::uint32_t> old_of;
     nbr_.add_pairs(std::move(added), n, old_of);
+    // The histories by the new list's pair index.
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
     std::vector<double> history(old_of.size() * h, 0.0);
     std::vector<std::uint8_t> touching(old_of.size(), 0);
     for (std::size_t q = 0; q < old_of.size(); ++q) {
-        if (old_of[q] == NeighbourList::new_pair) continue;
-        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(old_of[q] * h), h,
+        if (old_of[q] == NeighbourList::new_pair || place_of[old_of[q]] == unchecked) continue;
+        const std::size_t k = place_of[old_of[q]];
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h,
                     history.begin() + static_cast<std::ptrdiff_t>(q * h));
-        touching[q] = pair_touching_[old_of[q]];
+        touching[q] = pair_touching_[k];
     }
     pair_history_.swap(history);
     pair_touching_.swap(touching);
+    check_every_pair();
     // The new particles' wall candidates, and a pool entry for each that has some.
     note_wall_bounds();
     const std::size_t hw = static_cast<std::size_t>(history_stride());

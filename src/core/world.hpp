@@ -262,6 +262,13 @@ class World {
     // The listed pairs the contact stage checks (active_), from the positions now
     // (every listed pair unless pruned_list_).
     void prune_pairs();
+    // Every listed pair checked (active_ the whole list, in order), once the
+    // histories and flags are by pair index.
+    void check_every_pair();
+    // Moves the histories and flags from the places of `before` (the checked
+    // pairs until now, in pair order) to those of active_; a pair no longer
+    // checked has none (it cannot touch), a newly checked pair starts apart.
+    void move_histories(const std::vector<std::uint32_t>& before);
     // After a rebuild: whether to prune in the coming interval, then prune.
     void prune_after_rebuild();
     static constexpr std::uint64_t min_steps_per_prune = 10;
@@ -285,6 +292,12 @@ class World {
     std::vector<WallEntry> walls_;
     std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law
     NeighbourList nbr_;
+    // The history of each checked pair, by its place k in active_ (not by its
+    // index in the whole list): the contact stage reads the histories as one
+    // stream in the order it checks the pairs, with no gaps for the listed
+    // pairs it does not check. (By index, the stream skipped a third of the
+    // list, and in the bench's bed of 1.1M spheres the hardware did not fetch
+    // it ahead.) pair_touching_ is by place too.
     std::vector<double> pair_history_;
     // A contact's force and torque on its sphere i (a wall contact's, or a
     // crossing pair's kept for the thread of i).
@@ -329,6 +342,7 @@ class World {
     // crossing_split_[t + 1]) first, and publishes their results in
     // crossing_done_[t] for the threads that own their i.
     std::vector<std::uint32_t> crossing_pairs_;
+    std::vector<std::uint32_t> crossing_place_;  // each one's place in active_
     std::vector<std::size_t> crossing_split_;
     // Where the thread of i finds them: the crossing pairs of crossing_[r] are
     // crossing_pairs_[crossing_slot_[m]] for m in [crossing_row_first_[r],

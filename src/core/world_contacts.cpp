@@ -195,8 +195,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const double* const radius = p.radius.data();
             const double* const inv_mass = p.inv_mass.data();
             const double* const inv_inertia = p.inv_inertia.data();
-            // A crossing pair's history and flag are by place k (see
-            // crossing_history_), another pair's by its index q.
+            // A pair's history and flag are by its place k: in active_ (see
+            // pair_history_), or for a crossing pair in crossing_pairs_.
             double* const history = crossing ? crossing_history_.data() : pair_history_.data();
             std::uint8_t* const was_touching =
                 crossing ? crossing_touch_.data() : pair_touching_.data();
@@ -219,16 +219,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const double* const xb = xyz + 3 * std::size_t{b};
                     const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
                     const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
-                    touching[static_cast<std::size_t>(n_touching)] = crossing ? k : q;
+                    touching[static_cast<std::size_t>(n_touching)] = k;
                     n_touching += touch;
-                    const std::size_t at = crossing ? k : q;  // its history and flag
                     // The history of the pairs ahead: the hardware does not fetch
                     // it in time.
                     if (k < prefetch_end) {
-                        const std::size_t q_ahead =
+                        __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
+                        [[maybe_unused]] const std::size_t q_ahead =
                             indexed ? checked[k + prefetch_pairs] : k + prefetch_pairs;
-                        __builtin_prefetch(history + (crossing ? k + prefetch_pairs : q_ahead) * h,
-                                           1);
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a neighbour in the next slice of
                         // cells is a slice's spheres away), and the lanes' stores
@@ -264,9 +262,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     // flags, rarely taken: `was_touching[q] && !touch` branched on the
                     // flag alone, which is one for half the pairs in no order a
                     // predictor learns.
-                    const unsigned ended = was_touching[at] & static_cast<unsigned>(!touch);
-                    if (ended) std::fill_n(history + at * h, h, 0.0);
-                    was_touching[at] = touch;
+                    const unsigned ended = was_touching[k] & static_cast<unsigned>(!touch);
+                    if (ended) std::fill_n(history + std::size_t{k} * h, h, 0.0);
+                    was_touching[k] = touch;
                 }
                 // The touching pairs fill the batch's lanes in runs up to its
                 // capacity, each run a loop with its lane index local and no test
@@ -276,12 +274,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 for (int m = 0; m < n_touching;) {
                     const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
                     for (int e = 0; e < run; ++e) {
-                        const std::uint32_t slot = touching[static_cast<std::size_t>(m + e)];
-                        const std::uint32_t q = crossing ? checked[slot] : slot;
+                        const std::uint32_t k = touching[static_cast<std::size_t>(m + e)];
+                        const std::uint32_t q = indexed ? checked[k] : k;
                         const int c = c0 + e;
-                        bt.set_slot(c, slot, history + (crossing ? slot : q) * h);
+                        // A crossing pair's results go by its place, another's by its index.
+                        bt.set_slot(c, crossing ? k : q, history + std::size_t{k} * h);
                         if constexpr (crossing)
-                            add_pair_state(bt, c, copy[row_of[slot]], arrays, owner[q], partner[q]);
+                            add_pair_state(bt, c, copy[row_of[k]], arrays, owner[q], partner[q]);
                         else
                             add_pair_state(bt, c, arrays, owner[q], partner[q]);
                         // The partner's sums, which the flush adds to up to a batch
@@ -642,13 +641,15 @@ void World::list_crossing_pairs(int nt) {
     // The crossing pairs that the pruned list checks, grouped by the thread
     // whose range holds their j, each group in pair order (a stable counting
     // sort). They are all in rows of the ranges before the last.
-    std::vector<std::uint32_t> listed;
+    std::vector<std::uint32_t> listed, listed_place;
     crossing_row_first_.clear();
     for (const CrossingRow& c : crossing_) {
         crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
         for (std::uint32_t k = first_active(c.particle, c.first); k < active_row_[c.particle + 1];
-             ++k)
+             ++k) {
             listed.push_back(active_[k]);
+            listed_place.push_back(k);
+        }
     }
     crossing_row_first_.push_back(static_cast<std::uint32_t>(listed.size()));
     auto thread_of_j = [&](std::uint32_t q) {
@@ -660,11 +661,13 @@ void World::list_crossing_pairs(int nt) {
     for (const std::uint32_t q : listed) ++crossing_split_[thread_of_j(q) + 1];
     std::partial_sum(crossing_split_.begin(), crossing_split_.end(), crossing_split_.begin());
     crossing_pairs_.resize(listed.size());
+    crossing_place_.resize(listed.size());
     crossing_slot_.resize(listed.size());
     std::vector<std::size_t> next(crossing_split_.begin(), crossing_split_.end() - 1);
     for (std::size_t m = 0; m < listed.size(); ++m) {
         const std::size_t s = next[thread_of_j(listed[m])]++;
         crossing_pairs_[s] = listed[m];
+        crossing_place_[s] = listed_place[m];
         crossing_slot_[m] = static_cast<std::uint32_t>(s);
     }
     crossing_row_of_.resize(listed.size());
@@ -677,10 +680,10 @@ void World::list_crossing_pairs(int nt) {
     crossing_history_.resize(listed.size() * h);
     crossing_touch_.resize(listed.size());
     for (std::size_t s = 0; s < listed.size(); ++s) {
-        const std::size_t q = crossing_pairs_[s];
-        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h), h,
+        const std::size_t k = crossing_place_[s];
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h,
                     crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h));
-        crossing_touch_[s] = pair_touching_[q];
+        crossing_touch_[s] = pair_touching_[k];
     }
     crossing_listed_at_ = prune_count_;
 }
@@ -689,12 +692,13 @@ void World::return_crossing_history() {
     const std::size_t h =
         models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
     for (std::size_t s = 0; s < crossing_pairs_.size(); ++s) {
-        const std::size_t q = crossing_pairs_[s];
+        const std::size_t k = crossing_place_[s];
         std::copy_n(crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h), h,
-                    pair_history_.begin() + static_cast<std::ptrdiff_t>(q * h));
-        pair_touching_[q] = crossing_touch_[s];
+                    pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h));
+        pair_touching_[k] = crossing_touch_[s];
     }
     crossing_pairs_.clear();
+    crossing_place_.clear();
     crossing_row_of_.clear();
     crossing_history_.clear();
     crossing_touch_.clear();

@@ -144,14 +144,15 @@ std::size_t World::particle_contacts() const {
     // and a ghost counts on the rank that owns the lower id; a pair of two
     // ghosts counts where one of them is owned.
     const auto& id = particles.cold.id;
-    // The listed crossing pairs keep their flags by place (crossing_touch_).
+    // The flags are by place in active_; the listed crossing pairs keep theirs
+    // by place in crossing_pairs_ (crossing_touch_).
     std::vector<std::uint8_t> touching = pair_touching_;
     for (std::size_t s = 0; s < crossing_pairs_.size(); ++s)
-        touching[crossing_pairs_[s]] = crossing_touch_[s];
+        touching[crossing_place_[s]] = crossing_touch_[s];
     std::size_t count = 0;
-    for (std::size_t q = 0; q < nbr_.pairs() && q < touching.size(); ++q) {
-        if (!touching[q]) continue;
-        const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
+    for (std::size_t k = 0; k < active_.size() && k < touching.size(); ++k) {
+        if (!touching[k]) continue;
+        const std::uint32_t a = nbr_.i[active_[k]], b = nbr_.j[active_[k]];
         const bool ga = is_ghost(a), gb = is_ghost(b);
         if (!ga && !gb)
             ++count;
