@@ -375,6 +375,12 @@ void World::prune_pairs() {
         }
     }
     active_row_[n] = static_cast<std::uint32_t>(active_.size());
+    checked_i_.resize(active_.size());
+    checked_j_.resize(active_.size());
+    for (std::size_t k = 0; k < active_.size(); ++k) {
+        checked_i_[k] = nbr_.i[active_[k]];
+        checked_j_[k] = nbr_.j[active_[k]];
+    }
     move_histories(before);
     prune_drift_ = 0;
 }
@@ -400,6 +406,8 @@ void World::move_histories(const std::vector<std::uint32_t>& before) {
 }
 
 void World::check_every_pair() {
+    std::vector<std::uint32_t>().swap(checked_i_);  // nbr_.i and nbr_.j serve
+    std::vector<std::uint32_t>().swap(checked_j_);
     active_.resize(nbr_.pairs());
     std::iota(active_.begin(), active_.end(), 0u);
     active_row_.assign(nbr_.row.begin(), nbr_.row.end());

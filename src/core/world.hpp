@@ -389,6 +389,11 @@ class World {
     // in pair order, with compressed rows (particle a's are
     // [active_row_[a], active_row_[a + 1])).
     std::vector<std::uint32_t> active_, active_row_;
+    // The i and j of each pair of a pruned list, by place (the whole list's
+    // nbr_.i and nbr_.j when not pruned): the pair check reads them as a
+    // stream, not through active_ (a load less per pair, and none of them
+    // waits on another).
+    std::vector<std::uint32_t> checked_i_, checked_j_;
     // Like max_drift_, a bound on the largest move since the prune: the sum of
     // each step's largest move (dt times the largest speed), which needs no
     // second reference of places (24 bytes a particle more to read per step).

@@ -91,6 +91,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         crossing_done_ = std::make_unique<CrossingDone[]>(static_cast<std::size_t>(nt));
         crossing_done_size_ = nt;
     }
+    // The owner and partner of each checked pair, by its place.
+    const std::uint32_t* const checked_owner = pruned_list_ ? checked_i_.data() : nbr_.i.data();
+    const std::uint32_t* const checked_partner = pruned_list_ ? checked_j_.data() : nbr_.j.data();
     guarded_ranges_of(bounds, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
@@ -122,8 +125,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // the settled bed's time).
             Vec3* const force = p.force.data();
             Vec3* const torque = p.torque.data();
-            const std::uint32_t* const owner = nbr_.i.data();
-            const std::uint32_t* const partner = nbr_.j.data();
+            const std::uint32_t* const owner = checked_owner;
+            const std::uint32_t* const partner = crossing ? nbr_.j.data() : checked_partner;
             const int size = b.size;
             if (k == 0 && !crossing) {
                 // Add each pair's force to both particles now, in pair order.
@@ -164,15 +167,13 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // second fills their lanes. The chunks run across rows (each pair reads its own i): a
         // loop over a row's four or five pairs ended in a mispredicted branch per row. Inlined:
         // as a call per pair it cost a tenth of the time of the settled bed.
-        auto detect_pairs = [&](auto far_tag, auto indexed_tag, auto crossing_tag,
-                                const std::vector<std::uint32_t>& pairs, std::uint32_t k0,
-                                std::uint32_t k1) __attribute__((always_inline)) {
+        auto detect_pairs = [&](auto far_tag, auto crossing_tag, std::uint32_t k0, std::uint32_t k1)
+            __attribute__((always_inline)) {
             constexpr bool far_prefetch = decltype(far_tag)::value;
-            // An unpruned list is every listed pair in order: q = k, without the
-            // index's loads (3 to 4% of the bed's time).
-            constexpr bool indexed = decltype(indexed_tag)::value;
-            // The crossing pairs of this thread's j (indexed): a touching one's slot
-            // is its place k in the list, where its terms and touch go.
+            // The checked pairs k of this range, whose i and j are by place (see
+            // checked_i_: without the index's loads), or the crossing pairs of
+            // this thread's j, by their index q in the list: a touching one's slot
+            // is its place k in crossing_pairs_, where its terms and touch go.
             constexpr bool crossing = decltype(crossing_tag)::value;
             // Locals, not references: a store of a byte (the touching flag) may
             // alias anything, so the compiler would otherwise load every captured
@@ -185,9 +186,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const std::size_t prefetch_end = k1 > prefetch_pairs ? k1 - prefetch_pairs : 0;
             constexpr std::uint32_t chunk = 32;
             std::array<std::uint32_t, chunk> touching;
-            const std::uint32_t* const checked = pairs.data();
-            const std::uint32_t* const owner = nbr_.i.data();
-            const std::uint32_t* const partner = nbr_.j.data();
+            const std::uint32_t* const checked = crossing_pairs_.data();
+            const std::uint32_t* const owner = crossing ? nbr_.i.data() : checked_owner;
+            const std::uint32_t* const partner = crossing ? nbr_.j.data() : checked_partner;
             const Vec3* const x = p.x.data();
             const double* const xyz = x->data();  // x, y, z of one particle after another
             const double* const vel = p.v.data()->data();
@@ -210,7 +211,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
                 for (std::uint32_t k = from; k < to; ++k) {
-                    const std::uint32_t q = indexed ? checked[k] : k;
+                    const std::uint32_t q = crossing ? checked[k] : k;
                     const std::uint32_t a = owner[q], b = partner[q];
                     // A crossing pair's i: its place from the copy.
                     const double* const xa =
@@ -226,7 +227,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     if (k < prefetch_end) {
                         __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
                         [[maybe_unused]] const std::size_t q_ahead =
-                            indexed ? checked[k + prefetch_pairs] : k + prefetch_pairs;
+                            crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
                         // The state of the partner ahead: in a bed of a million spheres
                         // it is often out of cache (a neighbour in the next slice of
                         // cells is a slice's spheres away), and the lanes' stores
@@ -275,7 +276,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
                     for (int e = 0; e < run; ++e) {
                         const std::uint32_t k = touching[static_cast<std::size_t>(m + e)];
-                        const std::uint32_t q = indexed ? checked[k] : k;
+                        const std::uint32_t q = crossing ? checked[k] : k;
                         const int c = c0 + e;
                         // A crossing pair's results go by its place, another's by its index.
                         bt.set_slot(c, crossing ? k : q, history + std::size_t{k} * h);
@@ -301,21 +302,17 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // The pairs [k0, k1) of the pruned list (or of every listed pair).
         auto detect = [&](std::uint32_t k0, std::uint32_t k1) {
             constexpr std::false_type own;
-            if (far && pruned_list_)
-                detect_pairs(std::true_type{}, std::true_type{}, own, active_, k0, k1);
-            else if (far)
-                detect_pairs(std::true_type{}, std::false_type{}, own, active_, k0, k1);
-            else if (pruned_list_)
-                detect_pairs(std::false_type{}, std::true_type{}, own, active_, k0, k1);
+            if (far)
+                detect_pairs(std::true_type{}, own, k0, k1);
             else
-                detect_pairs(std::false_type{}, std::false_type{}, own, active_, k0, k1);
+                detect_pairs(std::false_type{}, own, k0, k1);
         };
         auto detect_crossing = [&](std::uint32_t k0, std::uint32_t k1) {
             constexpr std::true_type yes;
             if (far)
-                detect_pairs(yes, yes, yes, crossing_pairs_, k0, k1);
+                detect_pairs(yes, yes, k0, k1);
             else
-                detect_pairs(std::false_type{}, yes, yes, crossing_pairs_, k0, k1);
+                detect_pairs(std::false_type{}, yes, k0, k1);
         };
 
         const auto started = std::chrono::steady_clock::now();
