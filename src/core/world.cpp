@@ -360,6 +360,11 @@ void World::prune_pairs() {
         move_histories(before);
         return;
     }
+    // Room for every listed pair, here and in the arrays by place: a pruned
+    // list that grows then never moves them (pages a vector reserves are not
+    // resident until written; moving the histories raised the 1.1M bed's peak
+    // memory by a fifth).
+    active_.reserve(nbr_.pairs());
     active_row_.assign(n + 1, 0);
     const double f = prune_fraction;
     for (std::size_t a = 0; a < n; ++a) {
@@ -375,8 +380,11 @@ void World::prune_pairs() {
         }
     }
     active_row_[n] = static_cast<std::uint32_t>(active_.size());
-    checked_i_.resize(active_.size());
-    checked_j_.resize(active_.size());
+    for (auto* v : {&checked_i_, &checked_j_}) {
+        v->clear();
+        v->reserve(nbr_.pairs());
+        v->resize(active_.size());
+    }
     for (std::size_t k = 0; k < active_.size(); ++k) {
         checked_i_[k] = nbr_.i[active_[k]];
         checked_j_[k] = nbr_.j[active_[k]];
@@ -388,21 +396,43 @@ void World::prune_pairs() {
 void World::move_histories(const std::vector<std::uint32_t>& before) {
     if (before == active_) return;
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
-    std::vector<double> history(active_.size() * h, 0.0);
-    std::vector<std::uint8_t> touching(active_.size(), 0);
-    // Both lists are in pair order. A pair checked before and not now has ended
-    // (it could not touch since the last step): its history goes, as the
-    // contact stage would have cleared it at its next look.
-    std::size_t old = 0;
-    for (std::size_t k = 0; k < active_.size(); ++k) {
+    // The place each checked pair had before (both lists are in pair order), or
+    // none: a newly checked pair starts apart. A pair checked before and not
+    // now has ended (it could not touch since the last step): its history goes,
+    // as the contact stage would have cleared it at its next look.
+    constexpr std::uint32_t none = 0xffffffffu;
+    std::vector<std::uint32_t> from(active_.size(), none);
+    for (std::size_t k = 0, old = 0; k < active_.size(); ++k) {
         while (old < before.size() && before[old] < active_[k]) ++old;
-        if (old == before.size() || before[old] != active_[k] || !pair_touching_[old]) continue;
-        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(old * h), h,
-                    history.begin() + static_cast<std::ptrdiff_t>(k * h));
-        touching[k] = 1;
+        if (old < before.size() && before[old] == active_[k])
+            from[k] = static_cast<std::uint32_t>(old);
     }
-    pair_history_.swap(history);
-    pair_touching_.swap(touching);
+    // In place, not into new arrays beside the old (which raised the 1.1M
+    // bed's peak by a third): the order is kept, so the histories that move
+    // to a lower place move in place order and those that move up in reverse,
+    // and neither overwrites one yet to move.
+    if (active_.size() > before.size()) {
+        pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
+        pair_touching_.reserve(nbr_.pairs());
+        pair_history_.resize(active_.size() * h, 0.0);
+        pair_touching_.resize(active_.size(), 0);
+    }
+    auto move = [&](std::size_t k) {
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(from[k] * h), h,
+                    pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h));
+        pair_touching_[k] = pair_touching_[from[k]];
+    };
+    for (std::size_t k = 0; k < active_.size(); ++k)
+        if (from[k] != none && from[k] > k) move(k);
+    for (std::size_t k = active_.size(); k-- > 0;)
+        if (from[k] != none && from[k] < k) move(k);
+    for (std::size_t k = 0; k < active_.size(); ++k)
+        if (from[k] == none) {
+            std::fill_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h, 0.0);
+            pair_touching_[k] = 0;
+        }
+    pair_history_.resize(active_.size() * h);
+    pair_touching_.resize(active_.size());
 }
 
 void World::check_every_pair() {
@@ -466,28 +496,30 @@ void World::save_pair_history() {
 }
 
 void World::restore_pair_history() {
+    // Into the checked pairs' places (prune_pairs has listed them, each with
+    // zero history): a pair the pruned list leaves out cannot touch, and the
+    // pruning would drop its history.
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
-    pair_history_.assign(nbr_.pairs() * h, 0.0);
-    // Pairs with history may be touching; the others start apart with zero history.
-    pair_touching_.assign(nbr_.pairs(), 0);
     const auto& id = particles.cold.id;
-    // Saved history e goes to listed pair q (a key saved twice: the first counts).
-    auto restore = [&](std::size_t q, const SavedHistory& e) {
-        if (pair_touching_[q]) return;
+    // Saved history e goes to the pair at place k (a key saved twice: the first counts).
+    auto restore = [&](std::size_t k, const SavedHistory& e) {
+        if (pair_touching_[k]) return;
+        const std::uint32_t q = active_[k];
         const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
         const double sign = (e.low_is_i == (a < b)) ? 1.0 : -1.0;
-        for (std::size_t k = 0; k < h; ++k)
-            pair_history_[q * h + k] = sign * saved_values_[e.offset + k];
-        pair_touching_[q] = 1;
+        for (std::size_t v = 0; v < h; ++v)
+            pair_history_[k * h + v] = sign * saved_values_[e.offset + v];
+        pair_touching_[k] = 1;
     };
     std::uint32_t max_id = 0;
     for (const std::uint32_t v : id) max_id = std::max(max_id, v);
     const bool any = h > 0 && !saved_.empty();
     if (any && max_id <= 8 * id.size() + 1024) {
         // Each saved history finds its pair: the particles' places by id, then
-        // the partner in the row of the lower place (a row is sorted by
-        // partner). One lookup per saved history, a touching pair, instead of
-        // a hash lookup per listed pair, most of which find nothing.
+        // the partner in the checked row of the lower place (a row is sorted
+        // by partner). One lookup per saved history, a touching pair, instead
+        // of a hash lookup per listed pair, most of which find nothing.
+        const std::vector<std::uint32_t>& partner = pruned_list_ ? checked_j_ : nbr_.j;
         constexpr std::uint32_t absent = 0xffffffffu;
         std::vector<std::uint32_t> place(std::size_t{max_id} + 1, absent);
         for (std::size_t a = 0; a < id.size(); ++a) place[id[a]] = static_cast<std::uint32_t>(a);
@@ -497,27 +529,26 @@ void World::restore_pair_history() {
             const std::uint32_t p = place[low], r = place[high];
             if (p == absent || r == absent) continue;
             const std::uint32_t i = std::min(p, r), j = std::max(p, r);
-            const auto row_begin = nbr_.j.begin() + nbr_.row[i],
-                       row_end = nbr_.j.begin() + nbr_.row[i + 1];
+            const auto row_begin = partner.begin() + active_row_[i],
+                       row_end = partner.begin() + active_row_[i + 1];
             const auto at = std::lower_bound(row_begin, row_end, j);
             if (at != row_end && *at == j)
-                restore(static_cast<std::size_t>(at - nbr_.j.begin()), e);
+                restore(static_cast<std::size_t>(at - partner.begin()), e);
         }
     } else if (any) {
         // Ids far beyond the particles' count (many removed): by key.
         KeyIndex by_key(saved_.size());
         for (std::size_t k = 0; k < saved_.size(); ++k)
             by_key.insert(saved_[k].key, static_cast<std::uint32_t>(k));
-        for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
-            const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
-            const std::uint32_t k = by_key.find(SavedHistory::key_of(a, b));
-            if (k != KeyIndex::not_found) restore(q, saved_[k]);
+        for (std::size_t k = 0; k < active_.size(); ++k) {
+            const std::uint32_t a = id[nbr_.i[active_[k]]], b = id[nbr_.j[active_[k]]];
+            const std::uint32_t e = by_key.find(SavedHistory::key_of(a, b));
+            if (e != KeyIndex::not_found) restore(k, saved_[e]);
         }
     }
     saved_.clear();
     saved_values_.clear();
     history_saved_ = false;
-    check_every_pair();  // the histories are by pair index
 }
 
 void World::remove_particles(const std::vector<char>& flag) {
@@ -544,6 +575,8 @@ void World::rebuild() {
     // The list's history now lives in saved_ until restore_pair_history() fills
     // the new list's: freeing it here lowers the peak memory of a rebuild.
     std::vector<double>().swap(pair_history_);
+    std::vector<std::uint8_t>().swap(pair_touching_);
+    active_.clear();  // of the old list: the new one's checked pairs start with none
     resize_per_particle();
     if (decomposition) {
         // Now owned particles, then ghosts. The owned ones carry their forces,
@@ -568,11 +601,11 @@ void World::rebuild() {
     if (decomposition) decomposition->permuted(order);
     set_margins(0);
     nbr_.build(p, grid, skin, threads, owned_end(), margin_);
-    restore_pair_history();
     build_wall_candidates();
     x_at_rebuild_ = p.x;
     n_at_rebuild_ = p.size();
     prune_after_rebuild();
+    restore_pair_history();
     for (auto& w : walls_) w.wall->mark_rebuilt();
     ++rebuilds_;
     const double seconds =

@@ -258,16 +258,16 @@ class World {
     bool can_append() const;
     void append_to_lists();
     void save_pair_history();
-    void restore_pair_history();
+    void restore_pair_history();  // into the checked pairs, once they are pruned
     // The listed pairs the contact stage checks (active_), from the positions now
     // (every listed pair unless pruned_list_).
     void prune_pairs();
     // Every listed pair checked (active_ the whole list, in order), once the
     // histories and flags are by pair index.
     void check_every_pair();
-    // Moves the histories and flags from the places of `before` (the checked
-    // pairs until now, in pair order) to those of active_; a pair no longer
-    // checked has none (it cannot touch), a newly checked pair starts apart.
+    // Moves the histories and flags, in place, from the places of `before` (the
+    // checked pairs until now, in pair order) to those of active_; a pair no
+    // longer checked has none (it cannot touch), a newly checked one starts apart.
     void move_histories(const std::vector<std::uint32_t>& before);
     // After a rebuild: whether to prune in the coming interval, then prune.
     void prune_after_rebuild();
