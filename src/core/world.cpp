@@ -353,7 +353,10 @@ void World::prune_pairs() {
     const std::size_t n = p.size();
     step_at_prune_ = steps;
     ++prune_count_;
-    const std::vector<std::uint32_t> before = std::move(active_);
+    // The checked pairs until now, whose places the histories have (the two
+    // buffers keep their room from prune to prune).
+    std::vector<std::uint32_t>& before = previous_active_;
+    before.swap(active_);
     active_.clear();
     if (!pruned_list_) {
         check_every_pair();
@@ -396,48 +399,44 @@ void World::prune_pairs() {
 void World::move_histories(const std::vector<std::uint32_t>& before) {
     if (before == active_) return;
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
-    // The place each checked pair had before (both lists are in pair order), or
-    // none: a newly checked pair starts apart. A pair checked before and not
-    // now has ended (it could not touch since the last step): its history goes,
-    // as the contact stage would have cleared it at its next look.
-    constexpr std::uint32_t none = 0xffffffffu;
-    std::vector<std::uint32_t> from(active_.size(), none);
-    for (std::size_t k = 0, old = 0; k < active_.size(); ++k) {
-        while (old < before.size() && before[old] < active_[k]) ++old;
-        if (old < before.size() && before[old] == active_[k])
-            from[k] = static_cast<std::uint32_t>(old);
-    }
     // In place, not into new arrays beside the old (which raised the 1.1M
-    // bed's peak by a third): the order is kept, so the histories that move
-    // to a lower place move in place order and those that move up in reverse,
-    // and neither overwrites one yet to move.
+    // bed's peak by a third). Both lists are in pair order, and so is the
+    // move: the histories that go to a lower place move in place order, then
+    // those that go up in reverse order, and none overwrites one yet to move.
+    // A newly checked pair starts apart. A pair checked before and not now has
+    // ended (it could not touch since the last step): its history goes, as the
+    // contact stage would have cleared it at its next look.
     if (active_.size() > before.size()) {
         pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
         pair_touching_.reserve(nbr_.pairs());
         pair_history_.resize(active_.size() * h, 0.0);
         pair_touching_.resize(active_.size(), 0);
     }
-    auto move = [&](std::size_t k) {
-        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(from[k] * h), h,
+    auto move = [&](std::size_t from, std::size_t k) {
+        std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(from * h), h,
                     pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h));
-        pair_touching_[k] = pair_touching_[from[k]];
+        pair_touching_[k] = pair_touching_[from];
     };
-    for (std::size_t k = 0; k < active_.size(); ++k)
-        if (from[k] != none && from[k] > k) move(k);
-    for (std::size_t k = active_.size(); k-- > 0;)
-        if (from[k] != none && from[k] < k) move(k);
-    for (std::size_t k = 0; k < active_.size(); ++k)
-        if (from[k] == none) {
+    for (std::size_t k = 0, old = 0; k < active_.size(); ++k) {
+        while (old < before.size() && before[old] < active_[k]) ++old;
+        if (old < before.size() && before[old] == active_[k] && old > k) move(old, k);
+    }
+    for (std::size_t k = active_.size(), old = before.size(); k-- > 0;) {
+        while (old > 0 && before[old - 1] > active_[k]) --old;
+        if (old > 0 && before[old - 1] == active_[k]) {
+            if (old - 1 < k) move(old - 1, k);
+        } else {  // no slot still to be read lies here (see above)
             std::fill_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h, 0.0);
             pair_touching_[k] = 0;
         }
+    }
     pair_history_.resize(active_.size() * h);
     pair_touching_.resize(active_.size());
 }
 
 void World::check_every_pair() {
-    std::vector<std::uint32_t>().swap(checked_i_);  // nbr_.i and nbr_.j serve
-    std::vector<std::uint32_t>().swap(checked_j_);
+    checked_i_.clear();  // nbr_.i and nbr_.j serve
+    checked_j_.clear();
     active_.resize(nbr_.pairs());
     std::iota(active_.begin(), active_.end(), 0u);
     active_row_.assign(nbr_.row.begin(), nbr_.row.end());

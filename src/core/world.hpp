@@ -388,7 +388,7 @@ class World {
     // The pruned list: the listed pairs that can touch before the next prune,
     // in pair order, with compressed rows (particle a's are
     // [active_row_[a], active_row_[a + 1])).
-    std::vector<std::uint32_t> active_, active_row_;
+    std::vector<std::uint32_t> active_, active_row_, previous_active_;
     // The i and j of each pair of a pruned list, by place (the whole list's
     // nbr_.i and nbr_.j when not pruned): the pair check reads them as a
     // stream, not through active_ (a load less per pair, and none of them
