@@ -399,6 +399,13 @@ void World::prune_pairs() {
 void World::move_histories(const std::vector<std::uint32_t>& before) {
     if (before == active_) return;
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    if (before.empty()) {  // after a rebuild: restore_pair_history fills them
+        pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
+        pair_touching_.reserve(nbr_.pairs());
+        pair_history_.assign(active_.size() * h, 0.0);
+        pair_touching_.assign(active_.size(), 0);
+        return;
+    }
     // In place, not into new arrays beside the old (which raised the 1.1M
     // bed's peak by a third). Both lists are in pair order, and so is the
     // move: the histories that go to a lower place move in place order, then
@@ -425,7 +432,9 @@ void World::move_histories(const std::vector<std::uint32_t>& before) {
         while (old > 0 && before[old - 1] > active_[k]) --old;
         if (old > 0 && before[old - 1] == active_[k]) {
             if (old - 1 < k) move(old - 1, k);
-        } else {  // no slot still to be read lies here (see above)
+        } else if (k < before.size()) {
+            // No slot still to be read lies here (see above); those past the
+            // old end are zero already.
             std::fill_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h, 0.0);
             pair_touching_[k] = 0;
         }
@@ -679,11 +688,16 @@ void World::append_to_lists() {
                 added.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(k)});
         }
     }
-    // Each old pair's place in the checked list, where its history is.
+    // Each old pair's place in the checked list, where its history is (its
+    // index when every pair is checked).
     constexpr std::uint32_t unchecked = 0xffffffffu;
-    std::vector<std::uint32_t> place_of(nbr_.pairs(), unchecked);
-    for (std::size_t k = 0; k < active_.size(); ++k)
-        place_of[active_[k]] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint32_t> place_of;
+    if (pruned_list_) {
+        place_of.assign(nbr_.pairs(), unchecked);
+        for (std::size_t k = 0; k < active_.size(); ++k)
+            place_of[active_[k]] = static_cast<std::uint32_t>(k);
+    }
+    auto place = [&](std::uint32_t q) { return pruned_list_ ? place_of[q] : q; };
     std::vector<std::uint32_t> old_of;
     nbr_.add_pairs(std::move(added), n, old_of);
     // The histories by the new list's pair index.
@@ -691,8 +705,8 @@ void World::append_to_lists() {
     std::vector<double> history(old_of.size() * h, 0.0);
     std::vector<std::uint8_t> touching(old_of.size(), 0);
     for (std::size_t q = 0; q < old_of.size(); ++q) {
-        if (old_of[q] == NeighbourList::new_pair || place_of[old_of[q]] == unchecked) continue;
-        const std::size_t k = place_of[old_of[q]];
+        if (old_of[q] == NeighbourList::new_pair || place(old_of[q]) == unchecked) continue;
+        const std::size_t k = place(old_of[q]);
         std::copy_n(pair_history_.begin() + static_cast<std::ptrdiff_t>(k * h), h,
                     history.begin() + static_cast<std::ptrdiff_t>(q * h));
         touching[q] = pair_touching_[k];
