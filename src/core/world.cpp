@@ -399,9 +399,9 @@ void World::prune_pairs() {
 void World::move_histories(const std::vector<std::uint32_t>& before) {
     if (before == active_) return;
     const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
+    pair_touching_.reserve(nbr_.pairs());
     if (before.empty()) {  // after a rebuild: restore_pair_history fills them
-        pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
-        pair_touching_.reserve(nbr_.pairs());
         pair_history_.assign(active_.size() * h, 0.0);
         pair_touching_.assign(active_.size(), 0);
         return;
@@ -414,8 +414,6 @@ void World::move_histories(const std::vector<std::uint32_t>& before) {
     // ended (it could not touch since the last step): its history goes, as the
     // contact stage would have cleared it at its next look.
     if (active_.size() > before.size()) {
-        pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
-        pair_touching_.reserve(nbr_.pairs());
         pair_history_.resize(active_.size() * h, 0.0);
         pair_touching_.resize(active_.size(), 0);
     }
@@ -484,8 +482,7 @@ void World::save_pair_history() {
         for (std::size_t k = active_row_[r.begin]; k < active_row_[r.end]; ++k) {
             const double* v = &pair_history_[k * h];
             if (std::all_of(v, v + h, [](double e) { return e == 0.0; })) continue;
-            const std::uint32_t q = active_[k];
-            const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+            const std::uint32_t a = id[checked_i()[k]], b = id[checked_j()[k]];
             mine.push_back(
                 {SavedHistory::key_of(a, b), a < b, {}, static_cast<std::uint32_t>(values.size())});
             values.insert(values.end(), v, v + h);
@@ -512,8 +509,7 @@ void World::restore_pair_history() {
     // Saved history e goes to the pair at place k (a key saved twice: the first counts).
     auto restore = [&](std::size_t k, const SavedHistory& e) {
         if (pair_touching_[k]) return;
-        const std::uint32_t q = active_[k];
-        const std::uint32_t a = id[nbr_.i[q]], b = id[nbr_.j[q]];
+        const std::uint32_t a = id[checked_i()[k]], b = id[checked_j()[k]];
         const double sign = (e.low_is_i == (a < b)) ? 1.0 : -1.0;
         for (std::size_t v = 0; v < h; ++v)
             pair_history_[k * h + v] = sign * saved_values_[e.offset + v];
@@ -527,7 +523,7 @@ void World::restore_pair_history() {
         // the partner in the checked row of the lower place (a row is sorted
         // by partner). One lookup per saved history, a touching pair, instead
         // of a hash lookup per listed pair, most of which find nothing.
-        const std::vector<std::uint32_t>& partner = pruned_list_ ? checked_j_ : nbr_.j;
+        const std::vector<std::uint32_t>& partner = checked_j();
         constexpr std::uint32_t absent = 0xffffffffu;
         std::vector<std::uint32_t> place(std::size_t{max_id} + 1, absent);
         for (std::size_t a = 0; a < id.size(); ++a) place[id[a]] = static_cast<std::uint32_t>(a);
@@ -549,7 +545,7 @@ void World::restore_pair_history() {
         for (std::size_t k = 0; k < saved_.size(); ++k)
             by_key.insert(saved_[k].key, static_cast<std::uint32_t>(k));
         for (std::size_t k = 0; k < active_.size(); ++k) {
-            const std::uint32_t a = id[nbr_.i[active_[k]]], b = id[nbr_.j[active_[k]]];
+            const std::uint32_t a = id[checked_i()[k]], b = id[checked_j()[k]];
             const std::uint32_t e = by_key.find(SavedHistory::key_of(a, b));
             if (e != KeyIndex::not_found) restore(k, saved_[e]);
         }

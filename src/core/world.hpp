@@ -394,6 +394,13 @@ class World {
     // stream, not through active_ (a load less per pair, and none of them
     // waits on another).
     std::vector<std::uint32_t> checked_i_, checked_j_;
+    // The i and j of each checked pair, by its place k.
+    const std::vector<std::uint32_t>& checked_i() const {
+        return pruned_list_ ? checked_i_ : nbr_.i;
+    }
+    const std::vector<std::uint32_t>& checked_j() const {
+        return pruned_list_ ? checked_j_ : nbr_.j;
+    }
     // Like max_drift_, a bound on the largest move since the prune: the sum of
     // each step's largest move (dt times the largest speed), which needs no
     // second reference of places (24 bytes a particle more to read per step).

@@ -92,8 +92,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         crossing_done_size_ = nt;
     }
     // The owner and partner of each checked pair, by its place.
-    const std::uint32_t* const checked_owner = pruned_list_ ? checked_i_.data() : nbr_.i.data();
-    const std::uint32_t* const checked_partner = pruned_list_ ? checked_j_.data() : nbr_.j.data();
+    const std::uint32_t* const checked_owner = checked_i().data();
+    const std::uint32_t* const checked_partner = checked_j().data();
     guarded_ranges_of(bounds, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];

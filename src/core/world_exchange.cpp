@@ -152,7 +152,7 @@ std::size_t World::particle_contacts() const {
     std::size_t count = 0;
     for (std::size_t k = 0; k < active_.size() && k < touching.size(); ++k) {
         if (!touching[k]) continue;
-        const std::uint32_t a = nbr_.i[active_[k]], b = nbr_.j[active_[k]];
+        const std::uint32_t a = checked_i()[k], b = checked_j()[k];
         const bool ga = is_ghost(a), gb = is_ghost(b);
         if (!ga && !gb)
             ++count;
