@@ -1,6 +1,6 @@
 # One test binary; the tests sit in folders that mirror src/ plus physics/.
 add_executable(sinterdem_tests
-  core/units_test.cpp
+  core/units_test.cpp core/contact_lanes_test.cpp
   core/neighbour_list_test.cpp core/key_index_test.cpp
   core/determinism_test.cpp core/memory_policy_test.cpp
   core/insertion_test.cpp core/bed_height_test.cpp core/verlet_test.cpp core/team_test.cpp

@@ -19,6 +19,9 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "core/vec3.hpp"
 
@@ -115,6 +118,9 @@ struct ContactBatch {
     }
     // Copies each contact's history in from its home, before the effects run.
     void load_history() {
+#if defined(__AVX512F__)
+        if (history_size > 0 && history_size <= 8) return load_history_by_eight();
+#endif
         with_history_size([&]<int h>() {
             for (int k = 0; k < size; ++k)
                 for (int e = 0; e < h; ++e) history[e][k] = history_home[k][e];
@@ -122,6 +128,9 @@ struct ContactBatch {
     }
     // Copies each contact's history back to its home.
     void store_history() {
+#if defined(__AVX512F__)
+        if (history_size > 0 && history_size <= 8) return store_history_by_eight();
+#endif
         with_history_size([&]<int h>() {
             for (int k = 0; k < size; ++k)
                 for (int e = 0; e < h; ++e) history_home[k][e] = history[e][k];
@@ -129,6 +138,65 @@ struct ContactBatch {
     }
 
   private:
+#if defined(__AVX512F__)
+    // The history of eight contacts at a time, up to eight doubles each: their
+    // eight records (one masked load or store each) turned into lanes, or back,
+    // in registers (one by one, six loads and six stores a contact took a
+    // fourteenth of the settled bed's time).
+    void load_history_by_eight() {
+        const auto row_mask = static_cast<__mmask8>((1u << history_size) - 1u);
+        for (int c = 0; c < size; c += 8) {
+            __m512d r[8];
+            for (int u = 0; u < 8; ++u)  // a lane past size repeats contact c (not read)
+                r[u] = _mm512_maskz_loadu_pd(
+                    row_mask, history_home[static_cast<std::size_t>(c + (c + u < size ? u : 0))]);
+            transpose8(r);
+            for (int e = 0; e < history_size; ++e)
+                _mm512_storeu_pd(history[static_cast<std::size_t>(e)].data() + c, r[e]);
+        }
+    }
+    void store_history_by_eight() {
+        const auto row_mask = static_cast<__mmask8>((1u << history_size) - 1u);
+        for (int c = 0; c < size; c += 8) {
+            __m512d r[8];
+            for (int e = 0; e < 8; ++e)
+                r[e] = e < history_size
+                           ? _mm512_loadu_pd(history[static_cast<std::size_t>(e)].data() + c)
+                           : _mm512_setzero_pd();
+            transpose8(r);
+            const int rows = std::min(8, size - c);
+            for (int u = 0; u < rows; ++u)
+                _mm512_mask_storeu_pd(history_home[static_cast<std::size_t>(c + u)], row_mask,
+                                      r[u]);
+        }
+    }
+    // The 8 x 8 doubles in r, rows to columns.
+    static void transpose8(__m512d (&r)[8]) {
+        __m512d t[8];
+        // (Permutes only: GCC 12's unpack intrinsics warn of an uninitialised source.)
+        const __m512i lo1 = _mm512_setr_epi64(0, 8, 2, 10, 4, 12, 6, 14);
+        const __m512i hi1 = _mm512_setr_epi64(1, 9, 3, 11, 5, 13, 7, 15);
+        for (std::size_t u = 0; u < 8; u += 2) {  // pairs of rows, element by element
+            t[u] = _mm512_permutex2var_pd(r[u], lo1, r[u + 1]);
+            t[u + 1] = _mm512_permutex2var_pd(r[u], hi1, r[u + 1]);
+        }
+        const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+        const __m512i hi2 = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+        for (std::size_t u = 0; u < 8; u += 4) {  // then pairs of two
+            r[u] = _mm512_permutex2var_pd(t[u], lo2, t[u + 2]);
+            r[u + 1] = _mm512_permutex2var_pd(t[u + 1], lo2, t[u + 3]);
+            r[u + 2] = _mm512_permutex2var_pd(t[u], hi2, t[u + 2]);
+            r[u + 3] = _mm512_permutex2var_pd(t[u + 1], hi2, t[u + 3]);
+        }
+        const __m512i lo4 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+        const __m512i hi4 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+        for (std::size_t u = 0; u < 4; ++u) {  // then fours
+            t[u] = _mm512_permutex2var_pd(r[u], lo4, r[u + 4]);
+            t[u + 4] = _mm512_permutex2var_pd(r[u], hi4, r[u + 4]);
+        }
+        for (std::size_t u = 0; u < 8; ++u) r[u] = t[u];
+    }
+#endif
     // Calls f.template operator()<h>() with h = history_size as a constant, so
     // that the per-contact copies are unrolled: a loop over a run-time count of
     // a few doubles cost more than the copies themselves.

@@ -115,7 +115,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto flush = [&](std::size_t k, bool crossing = false) {
             ContactBatch& b = batches[k];
             if (b.size == 0) return;
-            if (k == 0) complete_pair_kinematics(b);
+            // Own pairs' lanes are complete (add_pair_states), crossing pairs' raw.
+            if (k == 0 && crossing) complete_pair_kinematics(b, 0, b.size);
             b.load_history();
             b.clear_results();
             models_[k == 0 ? 0 : k - 1]->apply(b, ctx);
@@ -282,8 +283,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         bt.set_slot(c, crossing ? k : q, history + std::size_t{k} * h);
                         if constexpr (crossing)
                             add_pair_state(bt, c, copy[row_of[k]], arrays, owner[q], partner[q]);
-                        else
-                            add_pair_state(bt, c, arrays, owner[q], partner[q]);
                         // The partner's sums, which the flush adds to up to a batch
                         // later: a partner beyond the block is often out of cache.
                         if constexpr (far_prefetch) {
@@ -291,6 +290,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                             __builtin_prefetch(torque_sum + partner[q], 1);
                         }
                     }
+                    // Their spheres' state, eight pairs at a time.
+                    if constexpr (!crossing)
+                        add_pair_states(bt, c0, run, arrays, owner, partner, &touching[m]);
                     bt.size = c0 + run;
                     m += run;
                     if (bt.full()) flush(0, crossing);
