@@ -134,6 +134,22 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     store(b.inv_inertia_sum, c, valid, add(gather(i, s.inv_inertia), gather(j, s.inv_inertia)));
 }
 
+// Which of the eight pairs (i[u], j[u]) touch: the pair check's comparison,
+// !(|x_i - x_j|^2 >= (R_i + R_j)^2), with the same operations (so the same
+// pairs, a NaN included), eight pairs at a time.
+inline __mmask8 touching_of_eight(const SphereArrays& s, const std::uint32_t* i,
+                                  const std::uint32_t* j) {
+    __m512d xi, yi, zi, xj, yj, zj;
+    transpose(s.x, i, xi, yi, zi);
+    transpose(s.x, j, xj, yj, zj);
+    const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj),
+                  dz = _mm512_sub_pd(zi, zj);
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __m512d reach = _mm512_add_pd(gather(i, s.radius), gather(j, s.radius));
+    return _mm512_cmp_pd_mask(d2, _mm512_mul_pd(reach, reach), _CMP_NGE_UQ);
+}
+
 }  // namespace lanes_avx512
 #endif
 

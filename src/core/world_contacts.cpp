@@ -186,7 +186,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // its drift, and their histories, with the intent to write).
             const std::size_t prefetch_end = k1 > prefetch_pairs ? k1 - prefetch_pairs : 0;
             constexpr std::uint32_t chunk = 32;
-            std::array<std::uint32_t, chunk> touching;
+            std::array<std::uint32_t, chunk + 8> touching;  // room for a whole group's store
             const std::uint32_t* const checked = crossing_pairs_.data();
             const std::uint32_t* const owner = crossing ? nbr_.i.data() : checked_owner;
             const std::uint32_t* const partner = crossing ? nbr_.j.data() : checked_partner;
@@ -208,65 +208,102 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const SphereCopy* const copy = crossing_copy_.data();
             const TermOnI* const term_of_i = crossing_term_.data();
             const std::uint32_t* const row_of = crossing_row_of_.data();
+            // The partner of pair q's state (see the pair check below).
+            auto prefetch_partner = [&](std::size_t q) __attribute__((always_inline)) {
+                const std::size_t b_ahead = partner[q];
+                const std::size_t ahead = 3 * b_ahead;
+                __builtin_prefetch(xyz + ahead);
+                __builtin_prefetch(vel + ahead);
+                __builtin_prefetch(spin + ahead);
+                __builtin_prefetch(radius + b_ahead);
+                __builtin_prefetch(inv_mass + b_ahead);
+                __builtin_prefetch(inv_inertia + b_ahead);
+            };
             for (std::uint32_t from = k0; from < k1; from += chunk) {
                 const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
-                for (std::uint32_t k = from; k < to; ++k) {
-                    const std::uint32_t q = crossing ? checked[k] : k;
-                    const std::uint32_t a = owner[q], b = partner[q];
-                    // A crossing pair's i: its place from the copy.
-                    const double* const xa =
-                        crossing ? copy[row_of[k]].x.data() : xyz + 3 * std::size_t{a};
-                    const double reach = radius[a] + radius[b];
-                    const double* const xb = xyz + 3 * std::size_t{b};
-                    const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
-                    const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
-                    touching[static_cast<std::size_t>(n_touching)] = k;
-                    n_touching += touch;
-                    // The history of the pairs ahead: the hardware does not fetch
-                    // it in time.
-                    if (k < prefetch_end) {
-                        __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
-                        [[maybe_unused]] const std::size_t q_ahead =
-                            crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
-                        // The state of the partner ahead: in a bed of a million spheres
-                        // it is often out of cache (a neighbour in the next slice of
-                        // cells is a slice's spheres away), and the lanes' stores
-                        // waited on its loads. (In the 17k bed, in slices, these
-                        // prefetches cost 1% more than they saved.)
-                        if constexpr (far_prefetch) {
-                            const std::size_t b_ahead = partner[q_ahead];
-                            const std::size_t ahead = 3 * b_ahead;
-                            __builtin_prefetch(xyz + ahead);
-                            __builtin_prefetch(vel + ahead);
-                            __builtin_prefetch(spin + ahead);
-                            __builtin_prefetch(radius + b_ahead);
-                            __builtin_prefetch(inv_mass + b_ahead);
-                            __builtin_prefetch(inv_inertia + b_ahead);
-                        }
-                        // A crossing pair's i is the other thread's copy, in the
-                        // other core's cache: fetched ahead too.
-                        if constexpr (crossing) {
-                            const char* const c_ahead =
-                                reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
-                            __builtin_prefetch(c_ahead);
-                            __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
-                            const std::size_t a_ahead = owner[q_ahead];
-                            // Its term on i, which the thread of i read last stage
-                            // (see copy_crossing_spheres).
-                            __builtin_prefetch(term_of_i + k + prefetch_pairs, 1);
-                            __builtin_prefetch(radius + a_ahead);
-                            __builtin_prefetch(inv_mass + a_ahead);
-                            __builtin_prefetch(inv_inertia + a_ahead);
+                {  // k: the pair checked
+                    std::uint32_t k = from;
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+                    // Own pairs eight at a time (the scalar loop below does the
+                    // rest, and the crossing pairs, whose i is a copy): the same
+                    // comparison, the same touching list in the same order, the
+                    // same flags and the same prefetches.
+                    if constexpr (!crossing) {
+                        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+                        for (; k + 8 <= to; k += 8) {
+                            const __mmask8 touch =
+                                lanes_avx512::touching_of_eight(arrays, owner + k, partner + k);
+                            const __m256i places =
+                                _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+                            _mm256_storeu_si256(
+                                reinterpret_cast<__m256i*>(touching.data() + n_touching),
+                                _mm256_maskz_compress_epi32(touch, places));
+                            n_touching += __builtin_popcount(touch);
+                            for (std::uint32_t u = k; u < k + 8 && u < prefetch_end; ++u) {
+                                __builtin_prefetch(history + (u + prefetch_pairs) * h, 1);
+                                if constexpr (far_prefetch) prefetch_partner(u + prefetch_pairs);
+                            }
+                            const __m128i was =
+                                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(was_touching + k));
+                            unsigned ended =
+                                _mm_test_epi8_mask(was, was) & ~unsigned{touch} & 0xFFu;
+                            for (; ended != 0; ended &= ended - 1)  // rarely taken
+                                std::fill_n(history + (k + std::size_t(__builtin_ctz(ended))) * h,
+                                            h, 0.0);
+                            _mm_storel_epi64(reinterpret_cast<__m128i*>(was_touching + k),
+                                             _mm_maskz_set1_epi8(touch, 1));
                         }
                     }
-                    // The contact ended: clear its history once. One branch on both
-                    // flags, rarely taken: `was_touching[q] && !touch` branched on the
-                    // flag alone, which is one for half the pairs in no order a
-                    // predictor learns.
-                    const unsigned ended = was_touching[k] & static_cast<unsigned>(!touch);
-                    if (ended) std::fill_n(history + std::size_t{k} * h, h, 0.0);
-                    was_touching[k] = touch;
+#endif
+                    for (; k < to; ++k) {
+                        const std::uint32_t q = crossing ? checked[k] : k;
+                        const std::uint32_t a = owner[q], b = partner[q];
+                        // A crossing pair's i: its place from the copy.
+                        const double* const xa =
+                            crossing ? copy[row_of[k]].x.data() : xyz + 3 * std::size_t{a};
+                        const double reach = radius[a] + radius[b];
+                        const double* const xb = xyz + 3 * std::size_t{b};
+                        const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
+                        const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
+                        touching[static_cast<std::size_t>(n_touching)] = k;
+                        n_touching += touch;
+                        // The history of the pairs ahead: the hardware does not fetch
+                        // it in time.
+                        if (k < prefetch_end) {
+                            __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
+                            [[maybe_unused]] const std::size_t q_ahead =
+                                crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
+                            // The state of the partner ahead: in a bed of a million spheres
+                            // it is often out of cache (a neighbour in the next slice of
+                            // cells is a slice's spheres away), and the lanes' stores
+                            // waited on its loads. (In the 17k bed, in slices, these
+                            // prefetches cost 1% more than they saved.)
+                            if constexpr (far_prefetch) prefetch_partner(q_ahead);
+                            // A crossing pair's i is the other thread's copy, in the
+                            // other core's cache: fetched ahead too.
+                            if constexpr (crossing) {
+                                const char* const c_ahead = reinterpret_cast<const char*>(
+                                    copy + row_of[k + prefetch_pairs]);
+                                __builtin_prefetch(c_ahead);
+                                __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
+                                const std::size_t a_ahead = owner[q_ahead];
+                                // Its term on i, which the thread of i read last stage
+                                // (see copy_crossing_spheres).
+                                __builtin_prefetch(term_of_i + k + prefetch_pairs, 1);
+                                __builtin_prefetch(radius + a_ahead);
+                                __builtin_prefetch(inv_mass + a_ahead);
+                                __builtin_prefetch(inv_inertia + a_ahead);
+                            }
+                        }
+                        // The contact ended: clear its history once. One branch on both
+                        // flags, rarely taken: `was_touching[q] && !touch` branched on the
+                        // flag alone, which is one for half the pairs in no order a
+                        // predictor learns.
+                        const unsigned ended = was_touching[k] & static_cast<unsigned>(!touch);
+                        if (ended) std::fill_n(history + std::size_t{k} * h, h, 0.0);
+                        was_touching[k] = touch;
+                    }
                 }
                 // The touching pairs fill the batch's lanes in runs up to its
                 // capacity, each run a loop with its lane index local and no test

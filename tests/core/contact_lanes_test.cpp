@@ -116,6 +116,39 @@ TEST(contact_lanes, a_lane_outside_the_run_is_left_as_it_was) {
     }
 }
 
+TEST(contact_lanes, the_pair_check_by_eight_finds_the_pairs_of_the_scalar_check) {
+#if defined(__AVX512F__)
+    std::mt19937 rng(8);
+    Spheres s = random_spheres(64, rng);
+    // Sphere 1 just touches 0 (|d| = R0 + R1 exactly in doubles: not touching,
+    // as the scalar check says) and sphere 3 is at NaN (touching, as !(d2 >= r2)).
+    s.radius[0] = s.radius[1] = 0.5;
+    s.x[0] = Vec3(0, 0, 0);
+    s.x[1] = Vec3(1, 0, 0);
+    s.x[3] = Vec3(std::nan(""), 0, 0);
+    std::vector<std::uint32_t> i{0, 2, 3}, j{1, 0, 4};
+    std::uniform_int_distribution<std::uint32_t> pick(0, 63);
+    while (i.size() < 800) {
+        i.push_back(pick(rng));
+        j.push_back((i.back() + 1 + pick(rng) % 8) % 64);  // near in index, as in a list
+    }
+    int touching = 0;
+    for (std::size_t k = 0; k < i.size(); k += 8) {
+        const unsigned got = lanes_avx512::touching_of_eight(s.arrays(), &i[k], &j[k]);
+        for (unsigned u = 0; u < 8; ++u) {
+            const Vec3 d = s.x[i[k + u]] - s.x[j[k + u]];
+            const double reach = s.radius[i[k + u]] + s.radius[j[k + u]];
+            const bool touch = !(d.x() * d.x() + d.y() * d.y() + d.z() * d.z() >= reach * reach);
+            EXPECT_EQ((got >> u) & 1u, unsigned{touch}) << "pair " << k + u;
+            touching += touch;
+        }
+    }
+    EXPECT_EQ(touching > 100 && touching < 700, true) << touching << " of 800 touch";
+#else
+    GTEST_SKIP() << "built without AVX-512: the scalar check alone runs";
+#endif
+}
+
 TEST(contact_lanes, history_copied_by_eight_is_the_history_copied_one_by_one) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
