@@ -113,8 +113,16 @@ struct ContactBatch {
     void clear_results() {
         for (Lane* lane :
              {&fn_repulsive, &fn_adhesion, &kn, &force.x, &force.y, &force.z, &torque_i.x,
-              &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z})
+              &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z}) {
+#if defined(__AVX512F__)
+            // Eight lanes a store, up to the next multiple of eight (the lanes
+            // past size are not read): GCC made each lane a call to memset.
+            for (int c = 0; c < size; c += 8)
+                _mm512_storeu_pd(lane->data() + c, _mm512_setzero_pd());
+#else
             std::fill_n(lane->begin(), size, 0.0);
+#endif
+        }
     }
     // Copies each contact's history in from its home, before the effects run.
     void load_history() {
