@@ -19,8 +19,14 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
-#if defined(__AVX512F__)
+// The AVX-512 paths of the contact stage (lanes moved eight contacts at a
+// time), where the compiler targets a CPU with the foundation, byte-and-word
+// and vector-length parts; elsewhere the scalar paths run, with the same bits.
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#define SINTERDEM_LANES_AVX512 1
 #include <immintrin.h>
+#else
+#define SINTERDEM_LANES_AVX512 0
 #endif
 
 #include "core/vec3.hpp"
@@ -114,7 +120,7 @@ struct ContactBatch {
         for (Lane* lane :
              {&fn_repulsive, &fn_adhesion, &kn, &force.x, &force.y, &force.z, &torque_i.x,
               &torque_i.y, &torque_i.z, &torque_j.x, &torque_j.y, &torque_j.z}) {
-#if defined(__AVX512F__)
+#if SINTERDEM_LANES_AVX512
             // Eight lanes a store, up to the next multiple of eight (the lanes
             // past size are not read): GCC made each lane a call to memset.
             for (int c = 0; c < size; c += 8)
@@ -126,7 +132,7 @@ struct ContactBatch {
     }
     // Copies each contact's history in from its home, before the effects run.
     void load_history() {
-#if defined(__AVX512F__)
+#if SINTERDEM_LANES_AVX512
         if (history_size > 0 && history_size <= 8) return load_history_by_eight();
 #endif
         with_history_size([&]<int h>() {
@@ -136,7 +142,7 @@ struct ContactBatch {
     }
     // Copies each contact's history back to its home.
     void store_history() {
-#if defined(__AVX512F__)
+#if SINTERDEM_LANES_AVX512
         if (history_size > 0 && history_size <= 8) return store_history_by_eight();
 #endif
         with_history_size([&]<int h>() {
@@ -146,7 +152,7 @@ struct ContactBatch {
     }
 
   private:
-#if defined(__AVX512F__)
+#if SINTERDEM_LANES_AVX512
     // The history of eight contacts at a time, up to eight doubles each: their
     // eight records (one masked load or store each) turned into lanes, or back,
     // in registers (one by one, six loads and six stores a contact took a

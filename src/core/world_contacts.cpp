@@ -224,35 +224,23 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 int n_touching = 0;
                 {  // k: the pair checked
                     std::uint32_t k = from;
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#if SINTERDEM_LANES_AVX512
                     // Own pairs eight at a time (the scalar loop below does the
                     // rest, and the crossing pairs, whose i is a copy): the same
                     // comparison, the same touching list in the same order, the
                     // same flags and the same prefetches.
                     if constexpr (!crossing) {
-                        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
                         for (; k + 8 <= to; k += 8) {
                             const __mmask8 touch =
                                 lanes_avx512::touching_of_eight(arrays, owner + k, partner + k);
-                            const __m256i places =
-                                _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
-                            _mm256_storeu_si256(
-                                reinterpret_cast<__m256i*>(touching.data() + n_touching),
-                                _mm256_maskz_compress_epi32(touch, places));
-                            n_touching += __builtin_popcount(touch);
+                            n_touching +=
+                                lanes_avx512::list_touching(touching.data() + n_touching, k, touch);
                             for (std::uint32_t u = k; u < k + 8 && u < prefetch_end; ++u) {
                                 __builtin_prefetch(history + (u + prefetch_pairs) * h, 1);
                                 if constexpr (far_prefetch) prefetch_partner(u + prefetch_pairs);
                             }
-                            const __m128i was =
-                                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(was_touching + k));
-                            unsigned ended =
-                                _mm_test_epi8_mask(was, was) & ~unsigned{touch} & 0xFFu;
-                            for (; ended != 0; ended &= ended - 1)  // rarely taken
-                                std::fill_n(history + (k + std::size_t(__builtin_ctz(ended))) * h,
-                                            h, 0.0);
-                            _mm_storel_epi64(reinterpret_cast<__m128i*>(was_touching + k),
-                                             _mm_maskz_set1_epi8(touch, 1));
+                            lanes_avx512::update_touch_flags(was_touching + k, touch,
+                                                             history + std::size_t{k} * h, h);
                         }
                     }
 #endif

@@ -117,7 +117,7 @@ TEST(contact_lanes, a_lane_outside_the_run_is_left_as_it_was) {
 }
 
 TEST(contact_lanes, the_pair_check_by_eight_finds_the_pairs_of_the_scalar_check) {
-#if defined(__AVX512F__)
+#if SINTERDEM_LANES_AVX512
     std::mt19937 rng(8);
     Spheres s = random_spheres(64, rng);
     // Sphere 1 just touches 0 (|d| = R0 + R1 exactly in doubles: not touching,
