@@ -8,9 +8,9 @@
 // registers of eight by masked loads and permutes; a lane of the batch takes
 // one store of eight.
 //
-// Permutes and the intrinsics' merging forms only: GCC 12's plain forms of
-// several (unpack, 128-bit shuffles, gathers, casts) warn of an
-// uninitialised source.
+// Permutes and the intrinsics' merging forms (a mask of all lanes) only:
+// GCC 12's plain forms of several (unpack, 128-bit shuffles, square roots,
+// gathers, casts) warn of an uninitialised source.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -46,9 +46,7 @@ inline void transpose(const Vec3* v, const std::uint32_t* i, __m512d& x, __m512d
 }
 
 // base[i[0]], ..., base[i[7]]. (Not a gather instruction: on this project's
-// machine eight scalar loads were faster. Where an intrinsic is used in its
-// merging form, with a mask of all lanes, it is that GCC 12's plain form warns
-// of an uninitialised source.)
+// machine eight scalar loads were faster.)
 inline __m512d gather(const std::uint32_t* i, const double* base) {
     return _mm512_setr_pd(base[i[0]], base[i[1]], base[i[2]], base[i[3]], base[i[4]], base[i[5]],
                           base[i[6]], base[i[7]]);
@@ -78,7 +76,7 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     const __m512d ri = gather(i, s.radius), rj = gather(j, s.radius);
     const __m512d reach = add(ri, rj);
     const __m512d dist2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
-    const __m512d dist = _mm512_mask_sqrt_pd(dist2, 0xFF, dist2);  // (see gather)
+    const __m512d dist = _mm512_mask_sqrt_pd(dist2, 0xFF, dist2);  // (merging form: see above)
     const __m512d inv_dist = _mm512_div_pd(_mm512_set1_pd(1.0), dist);
     const __m512d nx = mul(dx, inv_dist), ny = mul(dy, inv_dist), nz = mul(dz, inv_dist);
     const __m512d overlap = sub(reach, dist), half = mul(_mm512_set1_pd(0.5), overlap);
