@@ -10,7 +10,7 @@
 // several lanes at once (one contact at a time, the line that divided by the
 // distance alone took 7% of the contact stage's samples in perf).
 //
-// add_pair_states() does both for a run of pairs, and with AVX-512 does them
+// add_pairs() does both for a run of pairs, their slots too, and with AVX-512 does them
 // eight pairs at a time in registers (pair_lanes_avx512.hpp), with the same bits.
 //
 // Until complete_pair_kinematics() has run, the lanes hold:
@@ -64,18 +64,19 @@ inline void add_pair_state(ContactBatch& b, int c, const SphereCopy& copy, const
                    s.radius[j], s.inv_mass[j], s.inv_inertia[j]);
 }
 
-// The complete lanes (raw state and kinematics) of n pairs in lanes c0, c0 + 1,
-// ...: pair e is the owner and partner at place[e] (owner[place[e]],
-// partner[place[e]]). The same lanes, bit for bit, as add_pair_state() for
-// each pair and then complete_pair_kinematics(). With AVX-512, eight pairs at
-// a time: each sphere's x, y and z are one load, eight of them turn into three
-// lanes in registers, the kinematics run there, and each lane takes one store
-// of eight (the raw lanes' twenty scalar stores a pair, and the kinematics'
-// pass over them, are not made).
+// Adds n touching pairs to lanes c0, c0 + 1, ...: pair e is the owner and
+// partner at place[e] (owner[place[e]], partner[place[e]]); its slot is its
+// place and its history home history + place h. Its lanes are complete (raw
+// state and kinematics), the same, bit for bit, as set_slot(),
+// add_pair_state() and complete_pair_kinematics() make them. With AVX-512,
+// eight pairs at a time: each sphere's x, y and z are one load, eight of them
+// turn into three lanes in registers, the kinematics run there, and each lane
+// takes one store of eight (the raw lanes' twenty scalar stores a pair, and
+// the kinematics' pass over them, are not made).
 inline void complete_pair_kinematics(ContactBatch& b, int from, int to);
-inline void add_pair_states(ContactBatch& b, int c0, int n, const SphereArrays& s,
-                            const std::uint32_t* owner, const std::uint32_t* partner,
-                            const std::uint32_t* place) {
+inline void add_pairs(ContactBatch& b, int c0, int n, const SphereArrays& s,
+                      const std::uint32_t* owner, const std::uint32_t* partner,
+                      const std::uint32_t* place, double* history, std::size_t h) {
 #if SINTERDEM_LANES_AVX512
     for (int e = 0; e < n; e += 8) {
         const int m = std::min(8, n - e);
@@ -86,11 +87,13 @@ inline void add_pair_states(ContactBatch& b, int c0, int n, const SphereArrays& 
             is[static_cast<std::size_t>(u)] = owner[k];
             js[static_cast<std::size_t>(u)] = partner[k];
         }
+        lanes_avx512::set_slots(b, c0 + e, valid, place + e, history, h);
         lanes_avx512::fill(b, c0 + e, valid, s, is.data(), js.data());
     }
 #else
     for (int e = 0; e < n; ++e) {
         const std::uint32_t k = place[e];
+        b.set_slot(c0 + e, k, history + std::size_t{k} * h);
         add_pair_state(b, c0 + e, s, owner[k], partner[k]);
     }
     complete_pair_kinematics(b, c0, c0 + n);

@@ -108,6 +108,20 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     store(b.inv_inertia_sum, c, valid, add(gather(i, s.inv_inertia), gather(j, s.inv_inertia)));
 }
 
+// The slots (the places place[u]) and history homes (history + place[u] h) of
+// lanes c, ..., c + 7, of which `valid` are stored (and read from place).
+inline void set_slots(ContactBatch& b, int c, __mmask8 valid, const std::uint32_t* place,
+                      double* history, std::size_t h) {
+    const __m256i k = _mm256_maskz_loadu_epi32(valid, place);
+    _mm256_mask_storeu_epi32(b.slot.data() + c, valid, k);
+    const __m512i offset =
+        _mm512_maskz_mul_epu32(0xFF, _mm512_maskz_cvtepu32_epi64(0xFF, k),
+                               _mm512_set1_epi64(static_cast<long long>(h * sizeof(double))));
+    const __m512i home =
+        _mm512_add_epi64(_mm512_set1_epi64(reinterpret_cast<long long>(history)), offset);
+    _mm512_mask_storeu_epi64(b.history_home.data() + c, valid, home);
+}
+
 // Which of the eight pairs (i[u], j[u]) touch: the pair check's comparison,
 // !(|x_i - x_j|^2 >= (R_i + R_j)^2), with the same operations (so the same
 // pairs, a NaN included), eight pairs at a time.

@@ -115,7 +115,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto flush = [&](std::size_t k, bool crossing = false) {
             ContactBatch& b = batches[k];
             if (b.size == 0) return;
-            // Own pairs' lanes are complete (add_pair_states), crossing pairs' raw.
+            // Own pairs' lanes are complete (add_pairs), crossing pairs' raw.
             if (k == 0 && crossing) complete_pair_kinematics(b, 0, b.size);
             b.load_history();
             b.clear_results();
@@ -300,24 +300,27 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 ContactBatch& bt = batches[0];
                 for (int m = 0; m < n_touching;) {
                     const int c0 = bt.size, run = std::min(n_touching - m, bt.capacity - c0);
-                    for (int e = 0; e < run; ++e) {
-                        const std::uint32_t k = touching[static_cast<std::size_t>(m + e)];
-                        const std::uint32_t q = crossing ? checked[k] : k;
-                        const int c = c0 + e;
-                        // A crossing pair's results go by its place, another's by its index.
-                        bt.set_slot(c, crossing ? k : q, history + std::size_t{k} * h);
-                        if constexpr (crossing)
+                    if constexpr (crossing) {
+                        for (int e = 0; e < run; ++e) {
+                            const std::uint32_t k = touching[static_cast<std::size_t>(m + e)];
+                            const std::uint32_t q = checked[k];
+                            const int c = c0 + e;
+                            // A crossing pair's results go by its place in crossing_pairs_.
+                            bt.set_slot(c, k, history + std::size_t{k} * h);
                             add_pair_state(bt, c, copy[row_of[k]], arrays, owner[q], partner[q]);
+                        }
+                    } else {
                         // The partner's sums, which the flush adds to up to a batch
                         // later: a partner beyond the block is often out of cache.
-                        if constexpr (far_prefetch) {
-                            __builtin_prefetch(force_sum + partner[q], 1);
-                            __builtin_prefetch(torque_sum + partner[q], 1);
-                        }
+                        if constexpr (far_prefetch)
+                            for (int e = 0; e < run; ++e) {
+                                const std::uint32_t q = touching[static_cast<std::size_t>(m + e)];
+                                __builtin_prefetch(force_sum + partner[q], 1);
+                                __builtin_prefetch(torque_sum + partner[q], 1);
+                            }
+                        // Their slots and spheres' state, eight pairs at a time.
+                        add_pairs(bt, c0, run, arrays, owner, partner, &touching[m], history, h);
                     }
-                    // Their spheres' state, eight pairs at a time.
-                    if constexpr (!crossing)
-                        add_pair_states(bt, c0, run, arrays, owner, partner, &touching[m]);
                     bt.size = c0 + run;
                     m += run;
                     if (bt.full()) flush(0, crossing);

@@ -1,6 +1,7 @@
 // The batch's fast paths against its plain ones, bit for bit: the lanes that
-// add_pair_states() fills (eight pairs at a time with AVX-512) against
-// add_pair_state() and complete_pair_kinematics() one pair at a time, and the
+// add_pairs() fills (eight pairs at a time with AVX-512), and their slots and
+// history homes, against set_slot(), add_pair_state() and
+// complete_pair_kinematics() one pair at a time, and the
 // history copied in and out eight contacts at a time against a loop over each
 // double. The bits matter: every run is bitwise repeatable on any thread
 // count, and the fast paths must not change what a case gives.
@@ -74,6 +75,7 @@ TEST(contact_lanes, pairs_filled_eight_at_a_time_give_the_lanes_of_one_at_a_time
         if (k % 4 != 1) place.push_back(k);
     }
     auto fast = std::make_unique<ContactBatch>(), plain = std::make_unique<ContactBatch>();
+    std::vector<double> history(6 * owner.size());
     // Runs of every length from every start a batch sees (a run starts where
     // the last one ended, and is cut at the batch's end).
     std::size_t next = 0;
@@ -81,9 +83,12 @@ TEST(contact_lanes, pairs_filled_eight_at_a_time_give_the_lanes_of_one_at_a_time
         for (int n = 1; c0 + n <= ContactBatch::capacity; n += 3) {
             if (next + static_cast<std::size_t>(n) > place.size()) next = 0;
             const std::uint32_t* run = place.data() + next;
-            add_pair_states(*fast, c0, n, s.arrays(), owner.data(), partner.data(), run);
-            for (int e = 0; e < n; ++e)
+            add_pairs(*fast, c0, n, s.arrays(), owner.data(), partner.data(), run, history.data(),
+                      6);
+            for (int e = 0; e < n; ++e) {
+                plain->set_slot(c0 + e, run[e], history.data() + 6 * std::size_t{run[e]});
                 add_pair_state(*plain, c0 + e, s.arrays(), owner[run[e]], partner[run[e]]);
+            }
             complete_pair_kinematics(*plain, c0, c0 + n);
             const int to = c0 + n;
             expect_same_lane(fast->normal, plain->normal, c0, to, "normal");
@@ -97,6 +102,14 @@ TEST(contact_lanes, pairs_filled_eight_at_a_time_give_the_lanes_of_one_at_a_time
             expect_same_lane(fast->arm_j, plain->arm_j, c0, to, "arm_j");
             expect_same_lane(fast->inv_inertia_sum, plain->inv_inertia_sum, c0, to,
                              "inv_inertia_sum");
+            for (int c = c0; c < to; ++c) {
+                EXPECT_EQ(fast->slot[static_cast<std::size_t>(c)],
+                          plain->slot[static_cast<std::size_t>(c)])
+                    << "slot of lane " << c;
+                EXPECT_EQ(fast->history_home[static_cast<std::size_t>(c)],
+                          plain->history_home[static_cast<std::size_t>(c)])
+                    << "history home of lane " << c;
+            }
             if (HasFailure()) FAIL() << "run of " << n << " pairs from lane " << c0;
             next += static_cast<std::size_t>(n);
         }
@@ -109,10 +122,13 @@ TEST(contact_lanes, a_lane_outside_the_run_is_left_as_it_was) {
     std::vector<std::uint32_t> owner{0, 2, 4}, partner{1, 3, 5}, place{0, 1, 2};
     auto b = std::make_unique<ContactBatch>();
     b->overlap.fill(-7.0);
-    add_pair_states(*b, 10, 3, s.arrays(), owner.data(), partner.data(), place.data());
+    b->slot.fill(99);
+    std::vector<double> history(6 * 3);
+    add_pairs(*b, 10, 3, s.arrays(), owner.data(), partner.data(), place.data(), history.data(), 6);
     for (int c = 0; c < ContactBatch::capacity; ++c) {
         const bool in_run = c >= 10 && c < 13;
         EXPECT_EQ(b->overlap[static_cast<std::size_t>(c)] == -7.0, !in_run) << "lane " << c;
+        EXPECT_EQ(b->slot[static_cast<std::size_t>(c)] == 99, !in_run) << "slot of lane " << c;
     }
 }
 
