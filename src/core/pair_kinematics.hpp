@@ -64,42 +64,6 @@ inline void add_pair_state(ContactBatch& b, int c, const SphereCopy& copy, const
                    s.radius[j], s.inv_mass[j], s.inv_inertia[j]);
 }
 
-// Adds n touching pairs to lanes c0, c0 + 1, ...: pair e is the owner and
-// partner at place[e] (owner[place[e]], partner[place[e]]); its slot is its
-// place and its history home history + place h. Its lanes are complete (raw
-// state and kinematics), the same, bit for bit, as set_slot(),
-// add_pair_state() and complete_pair_kinematics() make them. With AVX-512,
-// eight pairs at a time: each sphere's x, y and z are one load, eight of them
-// turn into three lanes in registers, the kinematics run there, and each lane
-// takes one store of eight (the raw lanes' twenty scalar stores a pair, and
-// the kinematics' pass over them, are not made).
-inline void complete_pair_kinematics(ContactBatch& b, int from, int to);
-inline void add_pairs(ContactBatch& b, int c0, int n, const SphereArrays& s,
-                      const std::uint32_t* owner, const std::uint32_t* partner,
-                      const std::uint32_t* place, double* history, std::size_t h) {
-#if SINTERDEM_LANES_AVX512
-    for (int e = 0; e < n; e += 8) {
-        const int m = std::min(8, n - e);
-        const auto valid = static_cast<__mmask8>((1u << m) - 1u);
-        std::array<std::uint32_t, 8> is, js;  // a lane past n repeats pair 0 (not stored)
-        for (int u = 0; u < 8; ++u) {
-            const std::uint32_t k = place[e + (u < m ? u : 0)];
-            is[static_cast<std::size_t>(u)] = owner[k];
-            js[static_cast<std::size_t>(u)] = partner[k];
-        }
-        lanes_avx512::set_slots(b, c0 + e, valid, place + e, history, h);
-        lanes_avx512::fill(b, c0 + e, valid, s, is.data(), js.data());
-    }
-#else
-    for (int e = 0; e < n; ++e) {
-        const std::uint32_t k = place[e];
-        b.set_slot(c0 + e, k, history + std::size_t{k} * h);
-        add_pair_state(b, c0 + e, s, owner[k], partner[k]);
-    }
-    complete_pair_kinematics(b, c0, c0 + n);
-#endif
-}
-
 // The contact point lies midway in the overlap: arm = R - d/2 on each side.
 // Lanes [from, to).
 inline void complete_pair_kinematics(ContactBatch& b, int from, int to) {
@@ -139,6 +103,41 @@ inline void complete_pair_kinematics(ContactBatch& b, int from, int to) {
         b.r_eff[k] = ri * rj / reach;
         b.m_eff[k] = 1.0 / b.m_eff[k];
     }
+}
+
+// Adds n touching pairs to lanes c0, c0 + 1, ...: pair e is the owner and
+// partner at place[e] (owner[place[e]], partner[place[e]]); its slot is its
+// place and its history home history + place h. Its lanes are complete (raw
+// state and kinematics), the same, bit for bit, as set_slot(),
+// add_pair_state() and complete_pair_kinematics() make them. With AVX-512,
+// eight pairs at a time: each sphere's x, y and z are one load, eight of them
+// turn into three lanes in registers, the kinematics run there, and each lane
+// takes one store of eight (the raw lanes' twenty scalar stores a pair, and
+// the kinematics' pass over them, are not made).
+inline void add_pairs(ContactBatch& b, int c0, int n, const SphereArrays& s,
+                      const std::uint32_t* owner, const std::uint32_t* partner,
+                      const std::uint32_t* place, double* history, std::size_t h) {
+#if SINTERDEM_LANES_AVX512
+    for (int e = 0; e < n; e += 8) {
+        const int m = std::min(8, n - e);
+        const auto valid = static_cast<__mmask8>((1u << m) - 1u);
+        std::array<std::uint32_t, 8> is, js;  // a lane past n repeats pair 0 (not stored)
+        for (int u = 0; u < 8; ++u) {
+            const std::uint32_t k = place[e + (u < m ? u : 0)];
+            is[static_cast<std::size_t>(u)] = owner[k];
+            js[static_cast<std::size_t>(u)] = partner[k];
+        }
+        lanes_avx512::set_slots(b, c0 + e, valid, place + e, history, h);
+        lanes_avx512::fill(b, c0 + e, valid, s, is.data(), js.data());
+    }
+#else
+    for (int e = 0; e < n; ++e) {
+        const std::uint32_t k = place[e];
+        b.set_slot(c0 + e, k, history + std::size_t{k} * h);
+        add_pair_state(b, c0 + e, s, owner[k], partner[k]);
+    }
+    complete_pair_kinematics(b, c0, c0 + n);
+#endif
 }
 
 }  // namespace sinterdem

@@ -52,6 +52,36 @@ inline __m512d gather(const std::uint32_t* i, const double* base) {
                           base[i[6]], base[i[7]]);
 }
 
+inline __m512d add(__m512d p, __m512d q) {
+    return _mm512_add_pd(p, q);
+}
+inline __m512d sub(__m512d p, __m512d q) {
+    return _mm512_sub_pd(p, q);
+}
+inline __m512d mul(__m512d p, __m512d q) {
+    return _mm512_mul_pd(p, q);
+}
+
+// The separation x_i - x_j of the eight pairs (i[u], j[u]), its square
+// |x_i - x_j|^2 and the radii, as the scalar pair check and set_pair_lanes()
+// compute them.
+struct Separation {
+    __m512d dx, dy, dz, d2, ri, rj;
+};
+inline Separation separation(const SphereArrays& s, const std::uint32_t* i,
+                             const std::uint32_t* j) {
+    __m512d xi, yi, zi, xj, yj, zj;
+    transpose(s.x, i, xi, yi, zi);
+    transpose(s.x, j, xj, yj, zj);
+    const __m512d dx = sub(xi, xj), dy = sub(yi, yj), dz = sub(zi, zj);
+    return {dx,
+            dy,
+            dz,
+            add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz)),
+            gather(i, s.radius),
+            gather(j, s.radius)};
+}
+
 inline void store(Lane& lane, int c, __mmask8 valid, __m512d v) {
     _mm512_mask_storeu_pd(lane.data() + c, valid, v);
 }
@@ -66,17 +96,10 @@ inline void store(Lane3& lane, int c, __mmask8 valid, __m512d x, __m512d y, __m5
 // eight pairs (i[u], j[u]) into lanes c, ..., c + 7, of which `valid` are stored.
 inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
                  const std::uint32_t* i, const std::uint32_t* j) {
-    const auto add = [](__m512d p, __m512d q) { return _mm512_add_pd(p, q); };
-    const auto sub = [](__m512d p, __m512d q) { return _mm512_sub_pd(p, q); };
-    const auto mul = [](__m512d p, __m512d q) { return _mm512_mul_pd(p, q); };
-    __m512d xi, yi, zi, xj, yj, zj;
-    transpose(s.x, i, xi, yi, zi);
-    transpose(s.x, j, xj, yj, zj);
-    const __m512d dx = sub(xi, xj), dy = sub(yi, yj), dz = sub(zi, zj);
-    const __m512d ri = gather(i, s.radius), rj = gather(j, s.radius);
+    const Separation p = separation(s, i, j);
+    const __m512d dx = p.dx, dy = p.dy, dz = p.dz, ri = p.ri, rj = p.rj;
     const __m512d reach = add(ri, rj);
-    const __m512d dist2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
-    const __m512d dist = _mm512_mask_sqrt_pd(dist2, 0xFF, dist2);  // (merging form: see above)
+    const __m512d dist = _mm512_mask_sqrt_pd(p.d2, 0xFF, p.d2);  // (merging form: see above)
     const __m512d inv_dist = _mm512_div_pd(_mm512_set1_pd(1.0), dist);
     const __m512d nx = mul(dx, inv_dist), ny = mul(dy, inv_dist), nz = mul(dz, inv_dist);
     const __m512d overlap = sub(reach, dist), half = mul(_mm512_set1_pd(0.5), overlap);
@@ -90,6 +113,7 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     transpose(s.omega, i, wix, wiy, wiz);
     transpose(s.omega, j, wjx, wjy, wjz);
     store(b.omega_relative, c, valid, sub(wix, wjx), sub(wiy, wjy), sub(wiz, wjz));
+    __m512d xi, yi, zi, xj, yj, zj;  // the velocities
     transpose(s.v, i, xi, yi, zi);
     transpose(s.v, j, xj, yj, zj);
     // v_rel = (v_i - arm_i omega_i x n) - (v_j + arm_j omega_j x n)
@@ -127,15 +151,9 @@ inline void set_slots(ContactBatch& b, int c, __mmask8 valid, const std::uint32_
 // pairs, a NaN included), eight pairs at a time.
 inline __mmask8 touching_of_eight(const SphereArrays& s, const std::uint32_t* i,
                                   const std::uint32_t* j) {
-    __m512d xi, yi, zi, xj, yj, zj;
-    transpose(s.x, i, xi, yi, zi);
-    transpose(s.x, j, xj, yj, zj);
-    const __m512d dx = _mm512_sub_pd(xi, xj), dy = _mm512_sub_pd(yi, yj),
-                  dz = _mm512_sub_pd(zi, zj);
-    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                     _mm512_mul_pd(dz, dz));
-    const __m512d reach = _mm512_add_pd(gather(i, s.radius), gather(j, s.radius));
-    return _mm512_cmp_pd_mask(d2, _mm512_mul_pd(reach, reach), _CMP_NGE_UQ);
+    const Separation p = separation(s, i, j);
+    const __m512d reach = add(p.ri, p.rj);
+    return _mm512_cmp_pd_mask(p.d2, mul(reach, reach), _CMP_NGE_UQ);
 }
 
 // Writes the places k, ..., k + 7 of the pairs in `touch` to list[0], ...,

@@ -208,16 +208,42 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             const SphereCopy* const copy = crossing_copy_.data();
             const TermOnI* const term_of_i = crossing_term_.data();
             const std::uint32_t* const row_of = crossing_row_of_.data();
-            // The partner of pair q's state (see the pair check below).
-            auto prefetch_partner = [&](std::size_t q) __attribute__((always_inline)) {
-                const std::size_t b_ahead = partner[q];
-                const std::size_t ahead = 3 * b_ahead;
-                __builtin_prefetch(xyz + ahead);
-                __builtin_prefetch(vel + ahead);
-                __builtin_prefetch(spin + ahead);
-                __builtin_prefetch(radius + b_ahead);
-                __builtin_prefetch(inv_mass + b_ahead);
-                __builtin_prefetch(inv_inertia + b_ahead);
+            // The history of the pairs `prefetch_pairs` after checked pair k, and
+            // what else the hardware does not fetch in time.
+            auto prefetch_ahead = [&](std::uint32_t k) __attribute__((always_inline)) {
+                __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
+                [[maybe_unused]] const std::size_t q_ahead =
+                    crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
+                // The state of the partner ahead: in a bed of a million spheres
+                // it is often out of cache (a neighbour in the next slice of
+                // cells is a slice's spheres away), and the lanes' stores
+                // waited on its loads. (In the 17k bed, in slices, these
+                // prefetches cost 1% more than they saved.)
+                if constexpr (far_prefetch) {
+                    const std::size_t b_ahead = partner[q_ahead];
+                    const std::size_t ahead = 3 * b_ahead;
+                    __builtin_prefetch(xyz + ahead);
+                    __builtin_prefetch(vel + ahead);
+                    __builtin_prefetch(spin + ahead);
+                    __builtin_prefetch(radius + b_ahead);
+                    __builtin_prefetch(inv_mass + b_ahead);
+                    __builtin_prefetch(inv_inertia + b_ahead);
+                }
+                // A crossing pair's i is the other thread's copy, in the
+                // other core's cache: fetched ahead too.
+                if constexpr (crossing) {
+                    const char* const c_ahead =
+                        reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
+                    __builtin_prefetch(c_ahead);
+                    __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
+                    const std::size_t a_ahead = owner[q_ahead];
+                    // Its term on i, which the thread of i read last stage
+                    // (see copy_crossing_spheres).
+                    __builtin_prefetch(term_of_i + k + prefetch_pairs, 1);
+                    __builtin_prefetch(radius + a_ahead);
+                    __builtin_prefetch(inv_mass + a_ahead);
+                    __builtin_prefetch(inv_inertia + a_ahead);
+                }
             };
             for (std::uint32_t from = k0; from < k1; from += chunk) {
                 const std::uint32_t to = std::min(k1, from + chunk);
@@ -235,10 +261,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                                 lanes_avx512::touching_of_eight(arrays, owner + k, partner + k);
                             n_touching +=
                                 lanes_avx512::list_touching(touching.data() + n_touching, k, touch);
-                            for (std::uint32_t u = k; u < k + 8 && u < prefetch_end; ++u) {
-                                __builtin_prefetch(history + (u + prefetch_pairs) * h, 1);
-                                if constexpr (far_prefetch) prefetch_partner(u + prefetch_pairs);
-                            }
+                            for (std::uint32_t u = k; u < k + 8 && u < prefetch_end; ++u)
+                                prefetch_ahead(u);
                             lanes_avx512::update_touch_flags(was_touching + k, touch,
                                                              history + std::size_t{k} * h, h);
                         }
@@ -256,34 +280,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
                         touching[static_cast<std::size_t>(n_touching)] = k;
                         n_touching += touch;
-                        // The history of the pairs ahead: the hardware does not fetch
-                        // it in time.
-                        if (k < prefetch_end) {
-                            __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
-                            [[maybe_unused]] const std::size_t q_ahead =
-                                crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
-                            // The state of the partner ahead: in a bed of a million spheres
-                            // it is often out of cache (a neighbour in the next slice of
-                            // cells is a slice's spheres away), and the lanes' stores
-                            // waited on its loads. (In the 17k bed, in slices, these
-                            // prefetches cost 1% more than they saved.)
-                            if constexpr (far_prefetch) prefetch_partner(q_ahead);
-                            // A crossing pair's i is the other thread's copy, in the
-                            // other core's cache: fetched ahead too.
-                            if constexpr (crossing) {
-                                const char* const c_ahead = reinterpret_cast<const char*>(
-                                    copy + row_of[k + prefetch_pairs]);
-                                __builtin_prefetch(c_ahead);
-                                __builtin_prefetch(c_ahead + sizeof(SphereCopy) - 1);
-                                const std::size_t a_ahead = owner[q_ahead];
-                                // Its term on i, which the thread of i read last stage
-                                // (see copy_crossing_spheres).
-                                __builtin_prefetch(term_of_i + k + prefetch_pairs, 1);
-                                __builtin_prefetch(radius + a_ahead);
-                                __builtin_prefetch(inv_mass + a_ahead);
-                                __builtin_prefetch(inv_inertia + a_ahead);
-                            }
-                        }
+                        if (k < prefetch_end) prefetch_ahead(k);
                         // The contact ended: clear its history once. One branch on both
                         // flags, rarely taken: `was_touching[q] && !touch` branched on the
                         // flag alone, which is one for half the pairs in no order a
