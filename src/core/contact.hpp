@@ -19,16 +19,8 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
-// The AVX-512 paths of the contact stage (lanes moved eight contacts at a
-// time), where the compiler targets a CPU with the foundation, byte-and-word
-// and vector-length parts; elsewhere the scalar paths run, with the same bits.
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
-#define SINTERDEM_LANES_AVX512 1
-#include <immintrin.h>
-#else
-#define SINTERDEM_LANES_AVX512 0
-#endif
 
+#include "core/avx512.hpp"  // the AVX-512 paths: lanes moved eight contacts at a time
 #include "core/vec3.hpp"
 
 namespace sinterdem {

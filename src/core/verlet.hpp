@@ -4,7 +4,9 @@
 // pointers, so that the compiler vectorises them. Through Eigen's 3-vectors, one
 // particle at a time, the two kicks and the drift took 9% of the instructions of
 // the settled bed (tools/results/settled_bed.md). Each component is computed
-// as before (v + (h/m) F, x + dt v), so the results are the same bits.
+// as before (v + (h/m) F, x + dt v), so the results are the same bits. With
+// AVX-512 the kick and the measured drift take eight particles at a time in
+// the layout they have in memory (verlet_avx512.hpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "core/verlet_avx512.hpp"
 
 namespace sinterdem {
 
@@ -35,7 +38,17 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
     const double* __restrict t = raw(p.torque);
     const double* __restrict inv_mass = p.inv_mass.data();
     const double* __restrict inv_inertia = p.inv_inertia.data();
-    for (std::size_t i = begin; i < end; ++i) {
+    std::size_t i = begin;
+#if SINTERDEM_LANES_AVX512
+    const __m512d hv = _mm512_set1_pd(h);
+    for (; i + 8 <= end; i += 8) {
+        verlet_avx512::kick_eight(v + 3 * i, f + 3 * i,
+                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_mass + i)));
+        verlet_avx512::kick_eight(w + 3 * i, t + 3 * i,
+                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_inertia + i)));
+    }
+#endif
+    for (; i < end; ++i) {
         const double a = h * inv_mass[i], b = h * inv_inertia[i];
         const std::size_t k = 3 * i;
         v[k] += a * f[k];
@@ -78,6 +91,32 @@ void drift_measured(double* __restrict x, const double* __restrict v, const doub
             f = finite_max(f, (v[k] * v[k] + v[k + 1] * v[k + 1] + v[k + 2] * v[k + 2]) * scale);
     };
     std::size_t i = begin;
+#if SINTERDEM_LANES_AVX512
+    namespace lanes8 = verlet_avx512;
+    static_assert(lanes == 8);
+    __m512d worst8 = _mm512_setzero_pd(), fastest8 = _mm512_setzero_pd();
+    const __m512d dt8 = _mm512_set1_pd(dt);
+    for (; i + lanes <= end; i += lanes) {
+        __m512d d2[3], v2[3];
+        for (std::size_t u = 0; u < 3; ++u) {
+            const std::size_t k = 3 * i + 8 * u;
+            const __m512d vu = _mm512_loadu_pd(v + k);
+            const __m512d xu = _mm512_add_pd(_mm512_loadu_pd(x + k), _mm512_mul_pd(dt8, vu));
+            _mm512_storeu_pd(x + k, xu);
+            const __m512d du = _mm512_sub_pd(xu, _mm512_loadu_pd(x0 + k));
+            d2[u] = _mm512_mul_pd(du, du);
+            v2[u] = _mm512_mul_pd(vu, vu);
+        }
+        const __m512d scale = Scaled ? _mm512_loadu_pd(inv_margin2 + i) : _mm512_set1_pd(1.0);
+        worst8 = lanes8::finite_max(
+            worst8, _mm512_mul_pd(lanes8::sum_of_three(d2[0], d2[1], d2[2]), scale));
+        if constexpr (WithSpeed)
+            fastest8 = lanes8::finite_max(
+                fastest8, _mm512_mul_pd(lanes8::sum_of_three(v2[0], v2[1], v2[2]), scale));
+    }
+    _mm512_storeu_pd(worst_of.data(), worst8);
+    _mm512_storeu_pd(fastest_of.data(), fastest8);
+#endif
     for (; i + lanes <= end; i += lanes)
         for (std::size_t l = 0; l < lanes; ++l) one(i + l, worst_of[l], fastest_of[l]);
     for (; i < end; ++i) one(i, worst_of[0], fastest_of[0]);

@@ -80,3 +80,34 @@ TEST(drift, a_particle_that_is_not_finite_makes_the_distance_infinite) {
         EXPECT_EQ(speed2, HUGE_VAL) << at;
     }
 }
+
+// Each particle's velocity and spin take its own h/m and h/I times its own force
+// and torque, for every lane of a group of eight and the tail after them (the
+// AVX-512 path spreads each particle's factor over its x, y and z): the same
+// bits as the scalar formula, which is what the loops compute with no contraction.
+TEST(half_kick, gives_each_particle_its_own_mass_and_inertia_in_every_lane_and_the_tail) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1), radius(0.002, 0.01), density(1000, 5000);
+    for (const std::size_t begin : {0u, 3u}) {
+        Particles p;
+        for (int i = 0; i < 21; ++i) {
+            p.add(Vec3(u(rng), u(rng), u(rng)), Vec3(u(rng), u(rng), u(rng)), radius(rng),
+                  density(rng), 0.0);
+            p.omega.back() = Vec3(u(rng), u(rng), u(rng));
+            p.force.back() = Vec3(u(rng), u(rng), u(rng));
+            p.torque.back() = 1e-6 * Vec3(u(rng), u(rng), u(rng));
+        }
+        const std::vector<Vec3> v0 = p.v, w0 = p.omega;
+        const double h = 1e-5;
+        half_kick(p, begin, p.size(), h);
+        for (std::size_t i = 0; i < p.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                const bool kicked = i >= begin;
+                const double a = h * p.inv_mass[i], b = h * p.inv_inertia[i];
+                EXPECT_EQ(p.v[i][c], kicked ? v0[i][c] + a * p.force[i][c] : v0[i][c])
+                    << "particle " << i << " component " << c;
+                EXPECT_EQ(p.omega[i][c], kicked ? w0[i][c] + b * p.torque[i][c] : w0[i][c])
+                    << "particle " << i << " component " << c;
+            }
+    }
+}
