@@ -74,7 +74,9 @@ std::string stats_header() {
 std::string stats_row(const World& w, std::size_t inserted, double mass_out, double wall_clock) {
     const BedStatistics s = bed_statistics(w);
     char line[256];
-    std::snprintf(line, sizeof line, "%.6g,%zu,%zu,%.6g,%.6g,%.6g,%.6g,%.4f,%zu,%.3f\n", w.time,
+    // The mass out to ten digits: with the counts it closes the mass balance
+    // to a fraction of a sphere in any case (six left 1e-5 of one over).
+    std::snprintf(line, sizeof line, "%.6g,%zu,%zu,%.10g,%.6g,%.6g,%.6g,%.4f,%zu,%.3f\n", w.time,
                   s.particles, inserted, mass_out, s.kinetic_energy, s.max_speed, s.bed_height,
                   s.coordination, s.wall_contacts, wall_clock);
     return line;

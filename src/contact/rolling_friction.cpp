@@ -92,29 +92,28 @@ class RollingFriction : public Effect {
                 mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
-            const double mn = std::sqrt(mn2), wn = std::sqrt(wx * wx + wy * wy + wz * wz);
-            const double safe_wn = wn > 0 ? wn : 1.0, safe_mn = mn > 0 ? mn : 1.0;
-            const double m_stop = wn * inertia * inv_dt, inv_wn = 1.0 / safe_wn;
             // Rolling, the contact either stops within this step (it stops with no
-            // torque stored in the spring, which would reverse w) or rolls on at
-            // the cap, Eq. (5), with the spring reset to hold it. Every select
-            // below tests one comparison of doubles: that is what vectorises.
-            const double m_stop_if_moving = wn > 0 ? m_stop : HUGE_VAL;
-            const double to_stop = -(m_stop * inv_wn), to_cap = -(m_max * inv_wn);
-            const double keep = m_max / safe_mn;
-            const double cap_x = wn > 0 ? to_cap * wx : mx * keep;
-            const double cap_y = wn > 0 ? to_cap * wy : my * keep;
-            const double cap_z = wn > 0 ? to_cap * wz : mz * keep;
-            const double roll_x = m_stop_if_moving < m_max ? to_stop * wx : cap_x;
-            const double roll_y = m_stop_if_moving < m_max ? to_stop * wy : cap_y;
-            const double roll_z = m_stop_if_moving < m_max ? to_stop * wz : cap_z;
+            // torque stored in the spring, which would reverse w): |w| I*/dt, the
+            // torque that stops it, is below the cap (compared squared); or it rolls
+            // on at the cap, Eq. (5), -m_max w/|w|, with the spring reset to hold
+            // it. With w = 0 the spring's torque is scaled to the cap: the cap is
+            // m_max u/|u| with u = -w, or M. Every select below tests one
+            // comparison of doubles: that is what vectorises.
+            const double wn2 = wx * wx + wy * wy + wz * wz;
+            const double stop_per_w = inertia * inv_dt;  // |M| that stops w within dt, per |w|
+            const double stop2 = wn2 > 0 ? wn2 * (stop_per_w * stop_per_w) : HUGE_VAL;
+            const bool stops = stop2 < m_max * m_max;
+            const double ux = wn2 > 0 ? -wx : mx, uy = wn2 > 0 ? -wy : my, uz = wn2 > 0 ? -wz : mz;
+            const double un2 = wn2 > 0 ? wn2 : mn2;
+            const double to_cap = m_max / std::sqrt(un2 > 0 ? un2 : 1.0);
+            const double roll_x = stops ? -stop_per_w * wx : to_cap * ux;
+            const double roll_y = stops ? -stop_per_w * wy : to_cap * uy;
+            const double roll_z = stops ? -stop_per_w * wz : to_cap * uz;
             const double safe_kr = kr > 0 ? kr : 1.0;
             const double inv_kr = kr > 0 ? 1.0 / safe_kr : 0.0;
-            const double hold_x = -roll_x * inv_kr, hold_y = -roll_y * inv_kr,
-                         hold_z = -roll_z * inv_kr;
-            const double roll_hx = m_stop_if_moving < m_max ? 0.0 : hold_x;
-            const double roll_hy = m_stop_if_moving < m_max ? 0.0 : hold_y;
-            const double roll_hz = m_stop_if_moving < m_max ? 0.0 : hold_z;
+            const double roll_hx = stops ? 0.0 : -roll_x * inv_kr;
+            const double roll_hy = stops ? 0.0 : -roll_y * inv_kr;
+            const double roll_hz = stops ? 0.0 : -roll_z * inv_kr;
             mx = rolls ? roll_x : mx;
             my = rolls ? roll_y : my;
             mz = rolls ? roll_z : mz;

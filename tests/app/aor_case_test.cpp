@@ -63,11 +63,14 @@ SmallHeap run_small_heap(int adhesion_mN) {
 
 }  // namespace
 
-// Seeds 1-3 of this scaled-down case gave 14.3, 12.1 and 15.8 degrees without
-// adhesion and 24.4, 20.0 and 23.0 with 15 mN (cases/aor/results/README.md,
-// stop 7): a rise of 8.4 degrees in the means, where one seed's angle scatters
-// by about 2. Half the mean rise, 4 degrees, is asked of seed 1. (One test, so
-// that the two runs are made once: ctest runs each test in a process of its own.)
+// Adhesion steepens the heap, and a steeper heap on the pipe holds more spheres.
+// The held count is the measure asked of one seed: its angle fit scatters too
+// much. Seeds 1-4 of this scaled-down case (2026-12-24, two builds that differ
+// in rounding only) held 173 to 187 spheres without adhesion and 217 to 229
+// with 15 mN, at least 33 more in each seed; 20 more are asked. Their angles
+// rose by 0.8 to 12.6 degrees (means 16.5 and 23.9 over the eight pairs), so
+// one seed is asked only that the angle does not fall. (One test, so that the
+// two runs are made once: ctest runs each test in a process of its own.)
 TEST(aor_case, scaled_down_heap_forms_keeps_its_mass_and_steepens_with_adhesion) {
     const std::map<int, SmallHeap> heaps{{0, run_small_heap(0)}, {15, run_small_heap(15)}};
     const double sphere = 2500 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.004, 3);
@@ -80,6 +83,6 @@ TEST(aor_case, scaled_down_heap_forms_keeps_its_mass_and_steepens_with_adhesion)
         EXPECT_NEAR(h.particles + h.mass_out / sphere, h.inserted, 1e-6) << force << " mN";
     }
     const SmallHeap &dry = heaps.at(0), &wet = heaps.at(15);
-    EXPECT_GT(wet.angle - dry.angle, 4.0) << "0 mN: " << dry.angle << ", 15 mN: " << wet.angle;
-    EXPECT_GT(wet.heap, dry.heap);  // a steeper heap holds more spheres on the pipe
+    EXPECT_GT(wet.heap, dry.heap + 20) << "0 mN: " << dry.heap << ", 15 mN: " << wet.heap;
+    EXPECT_GT(wet.angle, dry.angle) << "0 mN: " << dry.angle << ", 15 mN: " << wet.angle;
 }

@@ -30,9 +30,12 @@ namespace {
 fs::path run_small(const std::string& name, const std::string& sets) {
     const fs::path dir = fs::temp_directory_path() / ("sinterdem_charging_" + name);
     fs::remove_all(dir);
+    // The outflow is counted at 350 mm (the case's plane is at 450 mm, which
+    // the toe of the bed reaches only at the end of its 4 s: see the test).
     const std::string cmd = std::string(SINTERDEM_BINARY) + " run " + SINTERDEM_SOURCE_DIR +
-                            "/cases/charging/charging_small.toml --quiet " + sets + " --out " +
-                            dir.string() + " > " + dir.string() + ".log 2>&1";
+                            "/cases/charging/charging_small.toml --quiet "
+                            "--set 'probes.1.point=[\"350 mm\", 0, 0]' " +
+                            sets + " --out " + dir.string() + " > " + dir.string() + ".log 2>&1";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << read_file(dir.string() + ".log");
     return dir;
 }
@@ -63,11 +66,15 @@ TEST(charging_case, bed_is_carried_out_and_the_bar_raises_porosity_in_its_cells)
         run_small("nobar", "--set walls.5.enabled=false --set probes.0.solids=[]");
 
     for (const auto& dir : {bar, plain}) {
-        // The pallet started and carried bed through the plane at 450 mm (a
-        // pallet that stands still carries nothing there: 0 kg, measured).
+        // The pallet started and carried bed through the plane at 350 mm.
+        // Measured (2026-12-24, seeds 1-3, two builds that differ in rounding
+        // only): 0.16 to 0.43 kg crossed by 4 s, with the bar or without; a
+        // pallet that stands still lets 0.02 to 0.04 kg roll over it while
+        // the bed is fed. (At the case's 450 mm, only the bed's toe arrives
+        // in 4 s: 0 to 0.054 kg, a few spheres.)
         const auto out = split(last_line(read_file(dir / "probe_out.csv")));
         ASSERT_EQ(out.size(), 3u) << dir;
-        EXPECT_GT(std::stod(out[1]), 0.01) << dir << ": no bed carried out (kg crossed)";
+        EXPECT_GT(std::stod(out[1]), 0.1) << dir << ": no bed carried out (kg crossed)";
     }
     const auto with = last_porosity(bar), without = last_porosity(plain);
     ASSERT_EQ(with.size(), 8u * 4u * 3u);

@@ -90,3 +90,58 @@ TEST(spinning_on_plane, constant_torque_never_reverses_the_rolling_velocity) {
     EXPECT_GT(w_min, -1e-12);
     EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
 }
+
+// The branch of the law that the runs above rarely reach: a contact with no
+// relative rotation (w = 0) whose rolling spring holds more than the cap,
+// mu_r R* |f_n|, rolls at the cap in the direction of the spring's torque, and
+// the spring is reset to hold it: M = -k_r phi m_max/|k_r phi|, phi' = -M/k_r.
+// A spring under the cap keeps its torque and its history. Eleven contacts
+// (a group of eight lanes and a tail of three), alternately over and under the
+// cap; the effect's own arithmetic, so within 1e-12 relative.
+TEST(rolling_friction, a_spring_over_the_cap_at_rest_rolls_at_the_cap_in_its_direction) {
+    const double kn_wall = 2e4, mu_r = 0.2, ratio = 0.25, d = 1e-4, radius = 0.004;
+    const auto rolling_law = law({{"voigt_normal", {{"stiffness", num(kn_wall)}, {"damping", "0"}}},
+                                  {"rolling_friction",
+                                   {{"coefficient", num(mu_r)},
+                                    {"lever", "particle_radius"},
+                                    {"stiffness_ratio", num(ratio)}}}});
+    ASSERT_EQ(rolling_law->history_size(), 3);
+    auto b = std::make_unique<ContactBatch>();
+    const int n = 11;
+    b->size = n;
+    b->history_size = 3;
+    const double kr = ratio * kn_wall * radius * radius, m_max = mu_r * radius * kn_wall * d;
+    for (int k = 0; k < n; ++k) {
+        b->normal.set(k, Vec3(0, 0, 1));
+        b->overlap[k] = d;
+        b->overlap_rate[k] = 0;
+        b->v_tangential.set(k, Vec3::Zero());
+        b->omega_relative.set(k, Vec3::Zero());
+        b->r_eff[k] = radius;
+        b->m_eff[k] = 1e-3;
+        b->arm_i[k] = radius - d;
+        b->arm_j[k] = 0;
+        b->inv_inertia_sum[k] = 1e8;
+        // The spring's torque at 3 (over) or 0.5 (under) times the cap, turned by k.
+        const double scale = (k % 2 == 0 ? 3.0 : 0.5) * m_max / kr, angle = 0.7 * k;
+        b->history[0][k] = scale * std::cos(angle);
+        b->history[1][k] = scale * std::sin(angle);
+        b->history[2][k] = 0;
+    }
+    const ContactBatch before = *b;
+    b->clear_results();
+    rolling_law->apply(*b, StepContext{1e-5});
+    for (int k = 0; k < n; ++k) {
+        const Vec3 phi(before.history[0][k], before.history[1][k], before.history[2][k]);
+        const Vec3 spring = -kr * phi;
+        const bool over = spring.norm() > m_max;
+        const Vec3 m = over ? Vec3(spring * (m_max / spring.norm())) : spring;
+        const Vec3 held = over ? Vec3(-m / kr) : phi;
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(b->torque_i.at(k)[c], m[c], 1e-12 * m_max) << "contact " << k;
+            EXPECT_NEAR(b->torque_j.at(k)[c], -m[c], 1e-12 * m_max) << "contact " << k;
+            EXPECT_NEAR(b->history[static_cast<std::size_t>(c)][k], held[c], 1e-12 * m_max / kr)
+                << "contact " << k;
+        }
+    }
+}
