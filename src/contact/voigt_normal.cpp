@@ -62,7 +62,9 @@ class VoigtNormal : public Effect {
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             double eta = eta_given;
-            if constexpr (from_restitution) eta += eta_per_sqrt_mk * std::sqrt(b.m_eff[k] * kn);
+            // m* = 1/(1/m_i + 1/m_j), taken here: no other effect needs it.
+            if constexpr (from_restitution)
+                eta += eta_per_sqrt_mk * std::sqrt(1.0 / b.inv_mass_sum[k] * kn);
             const double fn = kn * b.overlap[k] + eta * b.overlap_rate[k];
             b.fn_repulsive[k] = fn;
             b.kn[k] = kn;

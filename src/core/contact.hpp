@@ -57,7 +57,7 @@ struct ContactBatch {
                                        // tangential part
     Lane3 omega_relative;              // omega_i - omega_j
     alignas(64) Lane r_eff;            // R* = Ri Rj/(Ri+Rj); Ri for a wall
-    alignas(64) Lane m_eff;            // m* = mi mj/(mi+mj); mi for a wall
+    alignas(64) Lane inv_mass_sum;     // 1/mi + 1/mj (1/mi for a wall), 1/kg: m* is its inverse
     alignas(64) Lane arm_i;            // lever arm from the centre of i to the contact point, m
     alignas(64) Lane arm_j;            // the same for j (0 for a wall)
     alignas(64) Lane inv_inertia_sum;  // 1/Ii + 1/Ij (1/Ii for a wall), 1/(kg m^2)

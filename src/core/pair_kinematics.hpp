@@ -5,10 +5,12 @@
 // add_pair_state(): the separation x_i - x_j, the radii, the velocities and the
 // inverse masses and inertias. complete_pair_kinematics() then turns the lanes
 // of the whole batch into what the effects read (the unit normal, the overlap,
-// the lever arms, the relative velocities, R* and m*), in one loop that the
-// compiler vectorises: the square root and the three divisions per contact run
+// the lever arms, the relative velocities and R*), in one loop that the
+// compiler vectorises: the square root and the two divisions per contact run
 // several lanes at once (one contact at a time, the line that divided by the
-// distance alone took 7% of the contact stage's samples in perf).
+// distance alone took 7% of the contact stage's samples in perf). The sums
+// 1/m_i + 1/m_j and 1/I_i + 1/I_j stay sums: an effect that needs m* or I*
+// inverts them itself (most laws need neither, and a division is not free).
 //
 // add_pairs() does both for a run of pairs, their slots too, and with AVX-512 does them
 // eight pairs at a time in registers (pair_lanes_avx512.hpp), with the same bits.
@@ -19,7 +21,6 @@
 //   arm_i, arm_j    R_i, R_j
 //   v_tangential    v_i          scratch_v  v_j
 //   omega_relative  omega_i      scratch_w  omega_j
-//   m_eff           1/m_i + 1/m_j
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -45,7 +46,7 @@ inline void set_pair_lanes(ContactBatch& b, int c, const double* xi, const doubl
     b.scratch_v.set(c, vj);
     b.omega_relative.set(c, wi);
     b.scratch_w.set(c, wj);
-    b.m_eff[c] = inv_mi + inv_mj;
+    b.inv_mass_sum[c] = inv_mi + inv_mj;
     b.inv_inertia_sum[c] = inv_ii + inv_ij;
 }
 
@@ -101,7 +102,6 @@ inline void complete_pair_kinematics(ContactBatch& b, int from, int to) {
         b.omega_relative.y[k] = wiy - wjy;
         b.omega_relative.z[k] = wiz - wjz;
         b.r_eff[k] = ri * rj / reach;
-        b.m_eff[k] = 1.0 / b.m_eff[k];
     }
 }
 

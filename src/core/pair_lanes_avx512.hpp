@@ -127,8 +127,7 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     store(b.overlap_rate, c, valid, mul(_mm512_set1_pd(-1.0), vn));  // -vn, its sign too
     store(b.v_tangential, c, valid, sub(vx, mul(vn, nx)), sub(vy, mul(vn, ny)),
           sub(vz, mul(vn, nz)));
-    store(b.m_eff, c, valid,
-          _mm512_div_pd(_mm512_set1_pd(1.0), add(gather(i, s.inv_mass), gather(j, s.inv_mass))));
+    store(b.inv_mass_sum, c, valid, add(gather(i, s.inv_mass), gather(j, s.inv_mass)));
     store(b.inv_inertia_sum, c, valid, add(gather(i, s.inv_inertia), gather(j, s.inv_inertia)));
 }
 

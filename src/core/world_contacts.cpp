@@ -441,7 +441,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     bt.v_tangential.set(c, v_rel - vn * tw.normal);
                     bt.omega_relative.set(c, wa);
                     bt.r_eff[c] = ra;
-                    bt.m_eff[c] = 1.0 / p.inv_mass[a];
+                    bt.inv_mass_sum[c] = p.inv_mass[a];
                     bt.inv_inertia_sum[c] = p.inv_inertia[a];
                     if (bt.full()) flush(bi);
                 }

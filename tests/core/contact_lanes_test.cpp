@@ -97,7 +97,7 @@ TEST(contact_lanes, pairs_filled_eight_at_a_time_give_the_lanes_of_one_at_a_time
             expect_same_lane(fast->v_tangential, plain->v_tangential, c0, to, "v_tangential");
             expect_same_lane(fast->omega_relative, plain->omega_relative, c0, to, "omega_relative");
             expect_same_lane(fast->r_eff, plain->r_eff, c0, to, "r_eff");
-            expect_same_lane(fast->m_eff, plain->m_eff, c0, to, "m_eff");
+            expect_same_lane(fast->inv_mass_sum, plain->inv_mass_sum, c0, to, "inv_mass_sum");
             expect_same_lane(fast->arm_i, plain->arm_i, c0, to, "arm_i");
             expect_same_lane(fast->arm_j, plain->arm_j, c0, to, "arm_j");
             expect_same_lane(fast->inv_inertia_sum, plain->inv_inertia_sum, c0, to,

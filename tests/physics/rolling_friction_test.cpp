@@ -118,7 +118,7 @@ TEST(rolling_friction, a_spring_over_the_cap_at_rest_rolls_at_the_cap_in_its_dir
         b->v_tangential.set(k, Vec3::Zero());
         b->omega_relative.set(k, Vec3::Zero());
         b->r_eff[k] = radius;
-        b->m_eff[k] = 1e-3;
+        b->inv_mass_sum[k] = 1e3;
         b->arm_i[k] = radius - d;
         b->arm_j[k] = 0;
         b->inv_inertia_sum[k] = 1e8;
