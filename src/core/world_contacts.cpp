@@ -62,13 +62,15 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     }
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
-    // Past about 100k particles their state no longer fits in the cache: the
-    // pair check also prefetches the partner's radius, masses and sums, and each
-    // thread's range is done in blocks of 2048 particles (see below). In the
-    // bench's bed of 1.1M spheres each was 10 to 20% faster; in its 17k bed,
-    // 2 to 3% slower, so a small case keeps one block and a loop without them.
+    // Each thread's range is done in blocks of 2048 particles (see below), so
+    // that a block's sums and second half kick find its spheres in cache (in
+    // the bench's 17k bed, 5% faster than one block: 1024 gave the same, 4096
+    // less). Past about 100k particles their state no longer fits in the cache
+    // at all, and the pair check also prefetches the partner's radius, masses
+    // and sums: in the bench's bed of 1.1M spheres 10 to 20% faster, in its 17k
+    // bed 2 to 3% slower, so a small case keeps a loop without them.
     const bool far = n > 100000;
-    const std::size_t particles_per_block = far ? 2048 : n;
+    constexpr std::size_t particles_per_block = 2048;
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
     // of particles i. A pair whose j lies in a later thread's range ("crossing")
