@@ -352,8 +352,27 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         // The pair terms are summed in the particle's force and torque
         // themselves, which sum_forces() then completes (a separate array of
         // pair sums was 48 bytes more per particle to carry through the cache).
-        std::fill(p.force.begin() + r.begin, p.force.begin() + r.end, Vec3::Zero());
-        std::fill(p.torque.begin() + r.begin, p.torque.begin() + r.end, Vec3::Zero());
+        // They are zeroed up to `zeroed`, ahead of the pairs that add to them:
+        // each block's own particles and its pairs' partners before the block
+        // (a pass over the whole range first, in a bed of a million spheres,
+        // wrote them out to memory and the blocks read them back). A range
+        // with crossing pairs, whose partners lie anywhere in it, zeroes it all.
+        std::size_t zeroed = r.begin;
+        auto zero_sums_to = [&](std::size_t end) {
+            if (end <= zeroed) return;
+            std::fill(p.force.begin() + zeroed, p.force.begin() + end, Vec3::Zero());
+            std::fill(p.torque.begin() + zeroed, p.torque.begin() + end, Vec3::Zero());
+            zeroed = end;
+        };
+        // The end of the particles that the pairs of particles [b0, b1) reach:
+        // a row is sorted by partner, so its last pair has its farthest.
+        auto reach_of_block = [&](std::size_t b0, std::size_t b1) {
+            std::size_t end = b1;
+            for (std::size_t a = b0; a < b1; ++a)
+                if (active_row_[a + 1] > active_row_[a])
+                    end = std::max(end, std::size_t{checked_partner[active_row_[a + 1] - 1]} + 1);
+            return std::min(end, r.end);
+        };
         // The terms of this thread's crossing pairs on their i, for the rows
         // crossing_[from, to), once the later threads have published them; a
         // row's are the last terms of its particle.
@@ -504,6 +523,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 ~Publish() { flag.store(stage, std::memory_order_release); }
             } publish{crossing_done_[static_cast<std::size_t>(t)].stage, stage};
             if (crossing_here) {
+                zero_sums_to(r.end);
                 wall_contacts(c1, first_walls_end);
                 // The copies of the earlier ranges' spheres that its crossing pairs read.
                 for (int u = 0; u < t; ++u) copy_crossing_spheres(bounds, u, stage, true);
@@ -523,6 +543,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // pair order cannot involve its particle a (it lies in the row of
             // some b > a, and its partner comes after b), so they are still the
             // last of a's terms.
+            zero_sums_to(reach_of_block(b0, b1));
             const std::size_t block_rows = row;
             std::uint32_t from = active_row_[b0];
             for (; row < crossing_.size() && crossing_[row].particle < b1; ++row) {
