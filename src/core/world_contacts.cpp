@@ -364,14 +364,16 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             std::fill(p.torque.begin() + zeroed, p.torque.begin() + end, Vec3::Zero());
             zeroed = end;
         };
-        // The end of the particles that the pairs of particles [b0, b1) reach:
-        // a row is sorted by partner, so its last pair has its farthest.
-        auto reach_of_block = [&](std::size_t b0, std::size_t b1) {
+        // Zeroes the sums that the pairs of particles [b0, b1) add to, up to
+        // their farthest partner (a row is sorted by partner, so its last pair
+        // has its farthest); nothing where the whole range was zeroed first.
+        auto zero_sums_of_block = [&](std::size_t b0, std::size_t b1) {
+            if (zeroed == r.end) return;
             std::size_t end = b1;
             for (std::size_t a = b0; a < b1; ++a)
                 if (active_row_[a + 1] > active_row_[a])
                     end = std::max(end, std::size_t{checked_partner[active_row_[a + 1] - 1]} + 1);
-            return std::min(end, r.end);
+            zero_sums_to(std::min(end, r.end));
         };
         // The terms of this thread's crossing pairs on their i, for the rows
         // crossing_[from, to), once the later threads have published them; a
@@ -543,7 +545,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // pair order cannot involve its particle a (it lies in the row of
             // some b > a, and its partner comes after b), so they are still the
             // last of a's terms.
-            zero_sums_to(reach_of_block(b0, b1));
+            zero_sums_of_block(b0, b1);
             const std::size_t block_rows = row;
             std::uint32_t from = active_row_[b0];
             for (; row < crossing_.size() && crossing_[row].particle < b1; ++row) {
