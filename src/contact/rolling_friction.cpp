@@ -104,7 +104,9 @@ class RollingFriction : public Effect {
             const double stop2 = wn2 > 0 ? wn2 * (stop_per_w * stop_per_w) : HUGE_VAL;
             const bool stops = stop2 < m_max * m_max;
             const double ux = wn2 > 0 ? -wx : mx, uy = wn2 > 0 ? -wy : my, uz = wn2 > 0 ? -wz : mz;
-            const double un2 = wn2 > 0 ? wn2 : mn2;
+            // |u|^2 as a sum (wn2 + 0 or 0 + mn2, the same value as a select):
+            // over a select GCC took the root and the division of both.
+            const double un2 = wn2 + (wn2 > 0 ? 0.0 : mn2);
             const double to_cap = m_max / std::sqrt(un2 > 0 ? un2 : 1.0);
             const double roll_x = stops ? -stop_per_w * wx : to_cap * ux;
             const double roll_y = stops ? -stop_per_w * wy : to_cap * uy;
