@@ -29,8 +29,10 @@ inline const double* raw(const std::vector<Vec3>& a) {
 }
 }  // namespace verlet_detail
 
-// v += h F / m and omega += h T / I for the particles [begin, end).
-inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h) {
+// v += h F / m and omega += h T / I for the particles [begin, end), `kicks`
+// times over in one pass (the second half kick of a step and the first of the
+// next, with the same forces: the same bits as two calls).
+inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h, int kicks = 1) {
     using verlet_detail::raw;
     double* __restrict v = raw(p.v);
     double* __restrict w = raw(p.omega);
@@ -43,20 +45,22 @@ inline void half_kick(Particles& p, std::size_t begin, std::size_t end, double h
     const __m512d hv = _mm512_set1_pd(h);
     for (; i + 8 <= end; i += 8) {
         verlet_avx512::kick_eight(v + 3 * i, f + 3 * i,
-                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_mass + i)));
+                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_mass + i)), kicks);
         verlet_avx512::kick_eight(w + 3 * i, t + 3 * i,
-                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_inertia + i)));
+                                  _mm512_mul_pd(hv, _mm512_loadu_pd(inv_inertia + i)), kicks);
     }
 #endif
     for (; i < end; ++i) {
         const double a = h * inv_mass[i], b = h * inv_inertia[i];
         const std::size_t k = 3 * i;
-        v[k] += a * f[k];
-        v[k + 1] += a * f[k + 1];
-        v[k + 2] += a * f[k + 2];
-        w[k] += b * t[k];
-        w[k + 1] += b * t[k + 1];
-        w[k + 2] += b * t[k + 2];
+        for (int n = 0; n < kicks; ++n) {
+            v[k] += a * f[k];
+            v[k + 1] += a * f[k + 1];
+            v[k + 2] += a * f[k + 2];
+            w[k] += b * t[k];
+            w[k + 1] += b * t[k + 1];
+            w[k + 2] += b * t[k + 2];
+        }
     }
 }
 

@@ -25,11 +25,14 @@ inline __m512d repeat_by_three(__m512d a, int u) {
     return _mm512_permutex2var_pd(a, part[u], a);
 }
 
-// v += a f for the 24 doubles of eight particles from v and f, a repeated by three.
-inline void kick_eight(double* v, const double* f, __m512d a) {
+// v += a f, `kicks` times, for the 24 doubles of eight particles from v and
+// f, a repeated by three.
+inline void kick_eight(double* v, const double* f, __m512d a, int kicks) {
     for (int u = 0; u < 3; ++u) {
-        const __m512d vu = _mm512_loadu_pd(v + 8 * u), fu = _mm512_loadu_pd(f + 8 * u);
-        _mm512_storeu_pd(v + 8 * u, _mm512_add_pd(vu, _mm512_mul_pd(repeat_by_three(a, u), fu)));
+        const __m512d fu = _mm512_loadu_pd(f + 8 * u), au = repeat_by_three(a, u);
+        __m512d vu = _mm512_loadu_pd(v + 8 * u);
+        for (int k = 0; k < kicks; ++k) vu = _mm512_add_pd(vu, _mm512_mul_pd(au, fu));
+        _mm512_storeu_pd(v + 8 * u, vu);
     }
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "core/error.hpp"
 #include "core/key_index.hpp"
@@ -141,6 +142,22 @@ void World::timed(Stage s, void (World::*stage)()) {
 }
 
 void World::step() {
+    advance(false);
+}
+
+void World::run(std::uint64_t n) {
+    for (std::uint64_t k = 0; k < n; ++k) advance(k + 1 < n);
+}
+
+bool World::can_drift_ahead() const {
+    // The next step's insert_delete hooks would see the particles a drift
+    // ahead, as would this step's observers and health check; a decomposition
+    // updates its ghosts from the owners' drift in the neighbours stage.
+    return insert_delete_stage.empty() && observe_stage.empty() && decomposition == nullptr &&
+           !(health_every > 0 && (steps + 1) % static_cast<std::uint64_t>(health_every) == 0);
+}
+
+void World::advance(bool may_drift_ahead) {
     require(!models_.empty(), "no contact law: call set_particle_model first");
     const std::size_t before = particles.size();
     const bool running = forces_valid_;
@@ -167,9 +184,12 @@ void World::step() {
                 }
     }
     timed(Stage::move_walls, &World::move_walls);
-    timed(Stage::kick_drift, &World::kick_drift);
+    // Taken by the last contact stage, or now. (A wall's motion reads no particle.)
+    if (!std::exchange(drifted_ahead_, false)) timed(Stage::kick_drift, &World::kick_drift);
     timed(Stage::neighbours, &World::neighbours);
+    drift_ahead_ = may_drift_ahead && can_drift_ahead();
     timed(Stage::contacts, &World::contacts_and_kick);
+    drifted_ahead_ = std::exchange(drift_ahead_, false);
     time += dt;
     ++steps;
     // The deepest wall contact is known from the contact stage; the pair scan
@@ -223,7 +243,7 @@ void World::check_health() const {
             << " overlaps wall "
             << walls_[static_cast<std::size_t>(deepest_wall_.wall)].wall->name() << " by "
             << 100 * deepest_wall_.fraction << "% of its radius (limit " << 100 * max_overlap
-            << "%, run.max_overlap) at " << point_text(p.x[a])
+            << "%, run.max_overlap) at " << point_text(deepest_wall_.at)
             << ": the contact is too soft for the load or the impact, or dt too large";
         throw SimulationError(msg.str());
     }
@@ -256,19 +276,34 @@ void World::kick_drift() {
     const int nt = team(n);
     // The drift since the last rebuild is measured in the same pass (the
     // neighbours stage needs its largest), not in a pass of its own.
-    const bool known = x_at_rebuild_.size() >= n;
+    const DriftMeasure m = drift_measure();
     drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
-    speed_of_.assign(drift_of_.size(), HUGE_VAL);
-    const std::vector<Vec3>* reference = known ? &x_at_rebuild_ : nullptr;
+    speed_of_.assign(drift_of_.size(), m.with_speed ? 0.0 : HUGE_VAL);
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
     guarded_ranges_of(particle_bounds(n), [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
-        drift_of_[static_cast<std::size_t>(t)] =
-            drift(p, r.begin, r.end, dt, reference,
-                  known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr,
-                  pruned_list_ ? &speed_of_[static_cast<std::size_t>(t)] : nullptr);
+        drift_measured(m, r.begin, r.end, drift_of_[static_cast<std::size_t>(t)],
+                       speed_of_[static_cast<std::size_t>(t)]);
     });
+    take_drift_measure();
+}
+
+World::DriftMeasure World::drift_measure() const {
+    const bool known = x_at_rebuild_.size() >= owned_end();
+    return {known ? &x_at_rebuild_ : nullptr,
+            known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr, pruned_list_};
+}
+
+void World::drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
+                           double& fastest) {
+    double speed2 = 0;
+    worst = std::max(worst, drift(particles, b0, b1, dt, m.reference, m.inv_margin2,
+                                  m.with_speed ? &speed2 : nullptr));
+    if (m.with_speed) fastest = std::max(fastest, speed2);
+}
+
+void World::take_drift_measure() {
     const double scale = inv_margin2_.empty() ? 1.0 : 0.5 * skin;
     max_drift_ = scale * std::sqrt(*std::max_element(drift_of_.begin(), drift_of_.end()));
     // No particle moved farther since the prune than the steps' largest moves added up.
@@ -1050,6 +1085,7 @@ void World::load_state(const std::string& bytes, const std::string& what) {
     time = s.time;
     steps = s.steps;
     dt = s.dt;
+    drifted_ahead_ = false;  // the state is of `time`
     particles = std::move(s.p);
     const std::size_t n = particles.size();
     saved_ = std::move(s.saved);

@@ -43,7 +43,9 @@ class SimulationError : public std::runtime_error {
 };
 
 // `contacts` ends with the second half kick of velocity Verlet (block by block,
-// while the particles are in cache; see World::contact_forces).
+// while the particles are in cache; see World::contact_forces). Within
+// World::run, a step that nothing observes may also take the next step's
+// first half kick and drift there, block by block (World::drift_ahead_).
 enum class Stage { insert_delete, move_walls, kick_drift, neighbours, contacts, observe };
 inline constexpr int stage_count = 6;
 const char* stage_name(Stage s);
@@ -151,9 +153,14 @@ class World {
     static constexpr double auto_steps_per_contact = 50;  // dt = "auto" is t_c / 50
 
     void step();
-    void run(std::uint64_t n) {
-        for (std::uint64_t k = 0; k < n; ++k) step();
-    }
+    // n steps, the same bits as n calls of step(). Between two of them (not
+    // after the last) the contact stage may take the next step's first half
+    // kick and drift while its blocks are in cache, where nothing would read
+    // the state in between: no insert_delete or observe hooks, no health check
+    // due, no decomposition (see can_drift_ahead). If a step throws, the
+    // particles may then be a drift ahead of `time` (x at t + dt, v at
+    // t + dt/2); a later step() goes on from there as the run would have.
+    void run(std::uint64_t n);
 
     // Checkpoints. prepare_checkpoint() rebuilds the neighbour lists now, so that a
     // run resumed from the state saved right after it continues bit for bit as the
@@ -174,6 +181,8 @@ class World {
     // Times the pair list was pruned again between rebuilds, and the pairs the
     // contact stage checks now (listed pairs: neighbour_list().pairs()).
     std::uint64_t prunes() const { return prunes_; }
+    // Contact stages that took the next step's first half kick and drift (see run()).
+    std::uint64_t drifts_ahead() const { return drifts_ahead_; }
     std::size_t checked_pairs() const { return active_.size(); }
     // Touching pairs of the last step (with ghosts: those this rank counts, so
     // that the sum over ranks counts each pair once).
@@ -199,6 +208,7 @@ class World {
         double fraction = 0;  // of the particle's radius
         std::size_t particle = 0;
         int wall = 0;
+        Vec3 at = Vec3::Zero();  // the particle's place in the contact stage
     };
     WallOverlap deepest_wall_;  // of the last contact stage
     struct WallEntry {
@@ -239,7 +249,23 @@ class World {
     void timed(Stage s, void (World::*stage)());
     void insert_delete();
     void move_walls();
+    void advance(bool may_drift_ahead);  // one step
     void kick_drift();
+    // The inputs of the drift's measure (see drift() in verlet.hpp), and the
+    // measure of [b0, b1) added to a range's largest drift and speed.
+    struct DriftMeasure {
+        const std::vector<Vec3>* reference;
+        const double* inv_margin2;
+        bool with_speed;
+    };
+    DriftMeasure drift_measure() const;
+    void drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
+                        double& fastest);
+    // max_drift_ and prune_drift_ from the threads' drift_of_ and speed_of_.
+    void take_drift_measure();
+    // Whether nothing reads or changes the particles between this step's
+    // contact stage and the next step's kick and drift.
+    bool can_drift_ahead() const;
     void neighbours();
     // The forces at the current positions, without advancing the contacts'
     // history: the places are those of the last evaluation (particles were
@@ -453,9 +479,13 @@ class World {
     // largest fraction of its margin a particle moved, times skin / 2.
     double max_drift_ = HUGE_VAL;
     std::vector<double> drift_of_;  // per thread
+    // This step's contact stage also takes the next step's first half kick and
+    // drift (set by advance() for that stage); it did (the next step skips its
+    // kick_drift).
+    bool drift_ahead_ = false, drifted_ahead_ = false;
     std::size_t n_at_rebuild_ = static_cast<std::size_t>(-1);
     bool forces_valid_ = false;
-    std::uint64_t rebuilds_ = 0, appends_ = 0, prunes_ = 0;
+    std::uint64_t rebuilds_ = 0, appends_ = 0, prunes_ = 0, drifts_ahead_ = 0;
     // Particles with an id below this have forces from the last contact
     // evaluation (step(): an insertion or removal keeps them).
     std::uint32_t forces_known_below_ = 0;

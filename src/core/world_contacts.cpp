@@ -62,6 +62,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     }
     constexpr std::size_t prefetch_pairs = 16;
     const std::size_t kick_end = then_kick ? owned_end() : 0;
+    // The next step's first half kick and drift, block by block after the
+    // second half kick (see World::run): a block's forces are final then, and
+    // no later pair of the stage reads its particles (see below).
+    const bool drift_next = then_kick && drift_ahead_;
+    const DriftMeasure ahead_measure = drift_measure();
     // Each thread's range is done in blocks of 2048 particles (see below), so
     // that a block's sums and second half kick find its spheres in cache (in
     // the bench's 17k bed, 5% faster than one block: 1024 gave the same, 4096
@@ -96,6 +101,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // The owner and partner of each checked pair, by its place.
     const std::uint32_t* const checked_owner = checked_i().data();
     const std::uint32_t* const checked_partner = checked_j().data();
+    if (drift_next) {
+        drift_of_.assign(static_cast<std::size_t>(nt), 0.0);
+        speed_of_.assign(drift_of_.size(), ahead_measure.with_speed ? 0.0 : HUGE_VAL);
+    }
     guarded_ranges_of(bounds, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
@@ -347,8 +356,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         const auto started = std::chrono::steady_clock::now();
         // The first of this range's rows with crossing pairs, an index into crossing_.
         const std::size_t first_row = first_crossing_row(r.begin);
-        // Their spheres' state, for the threads of their j (see crossing_copy_).
-        copy_crossing_spheres(bounds, t, stage);
+        // Their spheres' state, for the threads of their j (see crossing_copy_),
+        // copied before this thread's kicks and drift change it, by this thread
+        // or by the one that claimed the copy first.
+        copy_crossing_spheres(bounds, t, stage, true);
         // The pair terms are summed in the particle's force and torque
         // themselves, which sum_forces() then completes (a separate array of
         // pair sums was 48 bytes more per particle to carry through the cache).
@@ -451,7 +462,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                                          hist + static_cast<std::size_t>(slot_of[k]) * hw);
                     wall_results.emplace_back();
                     if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
-                        d = {tw.overlap / ra, a, touch_wall[k]};
+                        d = {tw.overlap / ra, a, touch_wall[k], xa};
                     const double arm_i = ra - tw.overlap;
                     Vec3 v_rel = va - arm_i * wa.cross(tw.normal);
                     if (!we.still) v_rel -= we.wall->velocity_at(tw.point);
@@ -535,6 +546,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
             flush(0, true);
         }
+        // This range's largest drift and speed, with drift_next (as in kick_drift).
+        double worst_drift = 0, fastest = ahead_measure.with_speed ? 0.0 : HUGE_VAL;
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             const std::size_t c0 = c1;
@@ -562,7 +575,16 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // particles (a pair's partner comes after its owner), so the block
             // takes its second half kick now, its velocities still in cache. A
             // ghost is kicked by its owner's rank.
-            if (b0 < kick_end) half_kick(p, b0, std::min(b1, kick_end), 0.5 * dt);
+            if (b0 < kick_end) {
+                const std::size_t e = std::min(b1, kick_end);
+                // With drift_next, the next step's first half kick too.
+                half_kick(p, b0, e, 0.5 * dt, drift_next ? 2 : 1);
+                if (drift_next) drift_measured(ahead_measure, b0, e, worst_drift, fastest);
+            }
+        }
+        if (drift_next) {
+            drift_of_[static_cast<std::size_t>(t)] = worst_drift;
+            speed_of_[static_cast<std::size_t>(t)] = fastest;
         }
         if (nt > 1)
             balance_.record(
@@ -578,6 +600,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         if (sc.deepest.fraction > deepest_wall_.fraction) deepest_wall_ = sc.deepest;
         pp_contacts_ += sc.pair_contacts;
         wall_touches_ += sc.wall_contacts;
+    }
+    if (drift_next) {
+        take_drift_measure();
+        ++drifts_ahead_;
     }
     forces_valid_ = true;
     forces_known_below_ = p.next_id();

@@ -161,3 +161,45 @@ TEST(determinism, a_pruned_pair_list_gives_the_bits_of_the_full_list) {
         }
     }
 }
+
+// Within run(), a step that nothing observes takes the next step's first half
+// kick and drift in its contact stage, block by block (World::drift_ahead_):
+// the same operations on the same values, so run(n) must give the bits of n
+// calls of step(), with the pruned list (the speeds' measure) or without it
+// and with margins by speed (the scaled measure), on one thread and on two.
+TEST(determinism, run_drifting_ahead_gives_the_bits_of_single_steps) {
+    PourOptions pruned, margins;
+    margins.prune_fraction = 1;
+    margins.skin_lookahead = 0.01;
+    for (const PourOptions& o : {pruned, margins})
+        for (int threads : {1, 2}) {
+            World ahead = pour(threads, 2000, {}, o), single = pour(1, 2000, {}, o);
+            // The spheres are in; without the insertion hook nothing reads the
+            // particles between steps but the health check every 50 steps.
+            ahead.insert_delete_stage.clear();
+            single.insert_delete_stage.clear();
+            const std::uint64_t before = ahead.drifts_ahead();
+            ahead.run(1000);
+            for (int k = 0; k < 1000; ++k) single.step();
+            // All but the steps after which the health check runs (steps
+            // 2050, ..., 3000, the last of them the run's last).
+            EXPECT_EQ(ahead.drifts_ahead() - before, 1000u - 20);
+            EXPECT_EQ(single.drifts_ahead(), 0u);
+            EXPECT_GT(ahead.rebuilds(), 0u);
+            EXPECT_TRUE(same_bits(ahead.particles.x, single.particles.x)) << threads;
+            EXPECT_TRUE(same_bits(ahead.particles.v, single.particles.v)) << threads;
+            EXPECT_TRUE(same_bits(ahead.particles.omega, single.particles.omega)) << threads;
+            EXPECT_EQ(ahead.rebuilds(), single.rebuilds());
+            EXPECT_EQ(ahead.prunes(), single.prunes());
+        }
+}
+
+// A step with observers never drifts ahead: they read the state of its end.
+TEST(determinism, run_with_an_observer_takes_each_drift_in_its_own_step) {
+    World w = pour(1, 200);
+    std::vector<double> seen;
+    w.observe_stage.push_back([&](World& world) { seen.push_back(world.particles.x[0].z()); });
+    w.run(100);
+    EXPECT_EQ(w.drifts_ahead(), 0u);
+    EXPECT_EQ(seen.size(), 100u);
+}
