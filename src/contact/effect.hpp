@@ -56,6 +56,18 @@ inline void rotate_into_tangent_plane(double& x, double& y, double& z, double nx
     z = turned ? rz * scale : z;
 }
 
+// rotate_into_tangent_plane() for the history vector (x, y, z) of every
+// contact of the batch, in a loop of its own before the effect's: its
+// division and square root, then the effect's own (the friction caps), made
+// one chain per contact longer than the out-of-order window covers; apart,
+// the contacts' chains overlap. The same operations: the same bits.
+inline void rotate_into_tangent_planes(const ContactBatch& b, Lane& x, Lane& y, Lane& z) {
+    const int n = b.size;
+#pragma GCC ivdep
+    for (int k = 0; k < n; ++k)
+        rotate_into_tangent_plane(x[k], y[k], z[k], b.normal.x[k], b.normal.y[k], b.normal.z[k]);
+}
+
 struct EffectContext {
     StepContext step;
     LimitForce limit_force;

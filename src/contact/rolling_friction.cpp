@@ -69,6 +69,7 @@ class RollingFriction : public Effect {
         // Divisions and square roots set the pace of this loop: each is taken
         // once per contact and reused as a product.
         auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
+        rotate_into_tangent_planes(b, hx, hy, hz);
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
@@ -78,7 +79,6 @@ class RollingFriction : public Effect {
             const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
                          wz = oz - twist * b.normal.z[k];
             double px = hx[k], py = hy[k], pz = hz[k];
-            rotate_into_tangent_plane(px, py, pz, b.normal.x[k], b.normal.y[k], b.normal.z[k]);
             px += wx * dt;
             py += wy * dt;
             pz += wz * dt;

@@ -32,11 +32,11 @@ class TangentialSpring : public Effect {
         const double inv_kt = 1.0 / kt;  // a product in the loop: a division costs ten
         const double w_adh = adhesion_weight(ctx.limit_force);
         auto [hx, hy, hz] = b.history_vector(ctx.history_offset);
+        rotate_into_tangent_planes(b, hx, hy, hz);
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             double xx = hx[k], xy = hy[k], xz = hz[k];
-            rotate_into_tangent_plane(xx, xy, xz, b.normal.x[k], b.normal.y[k], b.normal.z[k]);
             xx += b.v_tangential.x[k] * dt;
             xy += b.v_tangential.y[k] * dt;
             xz += b.v_tangential.z[k] * dt;
