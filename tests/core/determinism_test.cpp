@@ -194,6 +194,26 @@ TEST(determinism, run_drifting_ahead_gives_the_bits_of_single_steps) {
         }
 }
 
+// The same with three ranges of uneven shares, on three threads and on a
+// team of one that takes them all (the later ones first: range 0 drifts its
+// spheres only after range 1 has read them, through its copy).
+TEST(determinism, run_drifting_ahead_over_uneven_ranges_gives_the_bits_of_single_steps) {
+    World single = pour(1, 2000);
+    single.insert_delete_stage.clear();
+    for (int k = 0; k < 500; ++k) single.step();
+    for (int team : {3, 1}) {
+        const int limit = set_team_limit(team);
+        World ahead = pour(3, 2000, {0.5, 0.1, 0.4});
+        ahead.insert_delete_stage.clear();
+        ahead.run(500);
+        set_team_limit(limit);
+        EXPECT_GT(ahead.drifts_ahead(), 400u);
+        EXPECT_TRUE(same_bits(ahead.particles.x, single.particles.x)) << "team of " << team;
+        EXPECT_TRUE(same_bits(ahead.particles.v, single.particles.v)) << "team of " << team;
+        EXPECT_TRUE(same_bits(ahead.particles.omega, single.particles.omega)) << "team of " << team;
+    }
+}
+
 // A step with observers never drifts ahead: they read the state of its end.
 TEST(determinism, run_with_an_observer_takes_each_drift_in_its_own_step) {
     World w = pour(1, 200);
