@@ -95,10 +95,28 @@ inline void store(Lane3& lane, int c, __mmask8 valid, __m512d x, __m512d y, __m5
 // eight pairs (i[u], j[u]) into lanes c, ..., c + 7, of which `valid` are stored.
 inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
                  const std::uint32_t* i, const std::uint32_t* j) {
-    const Separation p = separation(s, i, j);
-    const __m512d dx = p.dx, dy = p.dy, dz = p.dz, ri = p.ri, rj = p.rj;
+    // Every value of the i side first, then of the j side: eight indices live
+    // at a time, not sixteen (with sixteen, GCC spilled them to the stack and
+    // loaded them again for each array).
+    struct Side {
+        __m512d x, y, z, wx, wy, wz, vx, vy, vz, r, inv_m, inv_i;
+    };
+    auto side = [&](const std::uint32_t* k) __attribute__((always_inline)) {
+        Side e;
+        transpose(s.x, k, e.x, e.y, e.z);
+        e.r = gather(k, s.radius);
+        transpose(s.omega, k, e.wx, e.wy, e.wz);
+        transpose(s.v, k, e.vx, e.vy, e.vz);
+        e.inv_m = gather(k, s.inv_mass);
+        e.inv_i = gather(k, s.inv_inertia);
+        return e;
+    };
+    const Side si = side(i), sj = side(j);
+    const __m512d dx = sub(si.x, sj.x), dy = sub(si.y, sj.y), dz = sub(si.z, sj.z);
+    const __m512d d2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
+    const __m512d ri = si.r, rj = sj.r;
     const __m512d reach = add(ri, rj);
-    const __m512d dist = _mm512_mask_sqrt_pd(p.d2, 0xFF, p.d2);  // (merging form: see above)
+    const __m512d dist = _mm512_mask_sqrt_pd(d2, 0xFF, d2);  // (merging form: see above)
     const __m512d inv_dist = _mm512_div_pd(_mm512_set1_pd(1.0), dist);
     const __m512d nx = mul(dx, inv_dist), ny = mul(dy, inv_dist), nz = mul(dz, inv_dist);
     const __m512d overlap = sub(reach, dist), half = mul(_mm512_set1_pd(0.5), overlap);
@@ -108,26 +126,21 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
     store(b.arm_i, c, valid, arm_i);
     store(b.arm_j, c, valid, arm_j);
     store(b.r_eff, c, valid, _mm512_div_pd(mul(ri, rj), reach));
-    __m512d wix, wiy, wiz, wjx, wjy, wjz;
-    transpose(s.omega, i, wix, wiy, wiz);
-    transpose(s.omega, j, wjx, wjy, wjz);
+    const __m512d wix = si.wx, wiy = si.wy, wiz = si.wz, wjx = sj.wx, wjy = sj.wy, wjz = sj.wz;
     store(b.omega_relative, c, valid, sub(wix, wjx), sub(wiy, wjy), sub(wiz, wjz));
-    __m512d xi, yi, zi, xj, yj, zj;  // the velocities
-    transpose(s.v, i, xi, yi, zi);
-    transpose(s.v, j, xj, yj, zj);
     // v_rel = (v_i - arm_i omega_i x n) - (v_j + arm_j omega_j x n)
-    const __m512d vx = sub(sub(xi, mul(arm_i, sub(mul(wiy, nz), mul(wiz, ny)))),
-                           add(xj, mul(arm_j, sub(mul(wjy, nz), mul(wjz, ny)))));
-    const __m512d vy = sub(sub(yi, mul(arm_i, sub(mul(wiz, nx), mul(wix, nz)))),
-                           add(yj, mul(arm_j, sub(mul(wjz, nx), mul(wjx, nz)))));
-    const __m512d vz = sub(sub(zi, mul(arm_i, sub(mul(wix, ny), mul(wiy, nx)))),
-                           add(zj, mul(arm_j, sub(mul(wjx, ny), mul(wjy, nx)))));
+    const __m512d vx = sub(sub(si.vx, mul(arm_i, sub(mul(wiy, nz), mul(wiz, ny)))),
+                           add(sj.vx, mul(arm_j, sub(mul(wjy, nz), mul(wjz, ny)))));
+    const __m512d vy = sub(sub(si.vy, mul(arm_i, sub(mul(wiz, nx), mul(wix, nz)))),
+                           add(sj.vy, mul(arm_j, sub(mul(wjz, nx), mul(wjx, nz)))));
+    const __m512d vz = sub(sub(si.vz, mul(arm_i, sub(mul(wix, ny), mul(wiy, nx)))),
+                           add(sj.vz, mul(arm_j, sub(mul(wjx, ny), mul(wjy, nx)))));
     const __m512d vn = add(add(mul(vx, nx), mul(vy, ny)), mul(vz, nz));
     store(b.overlap_rate, c, valid, mul(_mm512_set1_pd(-1.0), vn));  // -vn, its sign too
     store(b.v_tangential, c, valid, sub(vx, mul(vn, nx)), sub(vy, mul(vn, ny)),
           sub(vz, mul(vn, nz)));
-    store(b.inv_mass_sum, c, valid, add(gather(i, s.inv_mass), gather(j, s.inv_mass)));
-    store(b.inv_inertia_sum, c, valid, add(gather(i, s.inv_inertia), gather(j, s.inv_inertia)));
+    store(b.inv_mass_sum, c, valid, add(si.inv_m, sj.inv_m));
+    store(b.inv_inertia_sum, c, valid, add(si.inv_i, sj.inv_i));
 }
 
 // The slots (the places place[u]) and history homes (history + place[u] h) of
