@@ -61,24 +61,16 @@ inline __m512d mul(__m512d p, __m512d q) {
     return _mm512_mul_pd(p, q);
 }
 
-// The separation x_i - x_j of the eight pairs (i[u], j[u]), its square
-// |x_i - x_j|^2 and the radii, as the scalar pair check and set_pair_lanes()
+// The separation x_i - x_j of eight pairs from their spheres' places, and
+// its square |x_i - x_j|^2, as the scalar pair check and set_pair_lanes()
 // compute them.
 struct Separation {
-    __m512d dx, dy, dz, d2, ri, rj;
+    __m512d dx, dy, dz, d2;
 };
-inline Separation separation(const SphereArrays& s, const std::uint32_t* i,
-                             const std::uint32_t* j) {
-    __m512d xi, yi, zi, xj, yj, zj;
-    transpose(s.x, i, xi, yi, zi);
-    transpose(s.x, j, xj, yj, zj);
+inline Separation separation(__m512d xi, __m512d yi, __m512d zi, __m512d xj, __m512d yj,
+                             __m512d zj) {
     const __m512d dx = sub(xi, xj), dy = sub(yi, yj), dz = sub(zi, zj);
-    return {dx,
-            dy,
-            dz,
-            add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz)),
-            gather(i, s.radius),
-            gather(j, s.radius)};
+    return {dx, dy, dz, add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz))};
 }
 
 inline void store(Lane& lane, int c, __mmask8 valid, __m512d v) {
@@ -112,8 +104,7 @@ inline void fill(ContactBatch& b, int c, __mmask8 valid, const SphereArrays& s,
         return e;
     };
     const Side si = side(i), sj = side(j);
-    const __m512d dx = sub(si.x, sj.x), dy = sub(si.y, sj.y), dz = sub(si.z, sj.z);
-    const __m512d d2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
+    const auto [dx, dy, dz, d2] = separation(si.x, si.y, si.z, sj.x, sj.y, sj.z);
     const __m512d ri = si.r, rj = sj.r;
     const __m512d reach = add(ri, rj);
     const __m512d dist = _mm512_mask_sqrt_pd(d2, 0xFF, d2);  // (merging form: see above)
@@ -162,9 +153,14 @@ inline void set_slots(ContactBatch& b, int c, __mmask8 valid, const std::uint32_
 // pairs, a NaN included), eight pairs at a time.
 inline __mmask8 touching_of_eight(const SphereArrays& s, const std::uint32_t* i,
                                   const std::uint32_t* j) {
-    const Separation p = separation(s, i, j);
-    const __m512d reach = add(p.ri, p.rj);
-    return _mm512_cmp_pd_mask(p.d2, mul(reach, reach), _CMP_NGE_UQ);
+    // The i side, then the j side (see fill).
+    __m512d xi, yi, zi, xj, yj, zj;
+    transpose(s.x, i, xi, yi, zi);
+    const __m512d ri = gather(i, s.radius);
+    transpose(s.x, j, xj, yj, zj);
+    const __m512d reach = add(ri, gather(j, s.radius));
+    return _mm512_cmp_pd_mask(separation(xi, yi, zi, xj, yj, zj).d2, mul(reach, reach),
+                              _CMP_NGE_UQ);
 }
 
 // Writes the places k, ..., k + 7 of the pairs in `touch` to list[0], ...,
