@@ -277,8 +277,7 @@ void World::kick_drift() {
     // The drift since the last rebuild is measured in the same pass (the
     // neighbours stage needs its largest), not in a pass of its own.
     const DriftMeasure m = drift_measure();
-    drift_of_.assign(static_cast<std::size_t>(std::max(nt, 1)), 0.0);
-    speed_of_.assign(drift_of_.size(), m.with_speed ? 0.0 : HUGE_VAL);
+    start_drift_measure(nt, m);
     // Each thread takes the range it had in the contact stage, whose forces and
     // velocities it wrote last (in its cache, not the other core's).
     guarded_ranges_of(particle_bounds(n), [&](Range r, int t) {
@@ -293,6 +292,11 @@ World::DriftMeasure World::drift_measure() const {
     const bool known = x_at_rebuild_.size() >= owned_end();
     return {known ? &x_at_rebuild_ : nullptr,
             known && !inv_margin2_.empty() ? inv_margin2_.data() : nullptr, pruned_list_};
+}
+
+void World::start_drift_measure(int ranges, const DriftMeasure& m) {
+    drift_of_.assign(static_cast<std::size_t>(std::max(ranges, 1)), 0.0);
+    speed_of_.assign(drift_of_.size(), m.with_speed ? 0.0 : HUGE_VAL);
 }
 
 void World::drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,

@@ -259,6 +259,8 @@ class World {
         bool with_speed;
     };
     DriftMeasure drift_measure() const;
+    // drift_of_ and speed_of_ set for `ranges` ranges to add their measures to.
+    void start_drift_measure(int ranges, const DriftMeasure& m);
     void drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
                         double& fastest);
     // max_drift_ and prune_drift_ from the threads' drift_of_ and speed_of_.

@@ -101,10 +101,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // The owner and partner of each checked pair, by its place.
     const std::uint32_t* const checked_owner = checked_i().data();
     const std::uint32_t* const checked_partner = checked_j().data();
-    if (drift_next) {
-        drift_of_.assign(static_cast<std::size_t>(nt), 0.0);
-        speed_of_.assign(drift_of_.size(), ahead_measure.with_speed ? 0.0 : HUGE_VAL);
-    }
+    if (drift_next) start_drift_measure(nt, ahead_measure);
     guarded_ranges_of(bounds, [&](Range r, int t) {
         // Per-thread buffers, kept between steps (no allocation in a step).
         ContactScratch& sc = scratch_[static_cast<std::size_t>(t)];
@@ -546,8 +543,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 static_cast<std::uint32_t>(crossing_split_[static_cast<std::size_t>(t) + 1]));
             flush(0, true);
         }
-        // This range's largest drift and speed, with drift_next (as in kick_drift).
-        double worst_drift = 0, fastest = ahead_measure.with_speed ? 0.0 : HUGE_VAL;
         for (std::size_t b0 = r.begin; b0 < r.end; b0 += particles_per_block) {
             const std::size_t b1 = std::min(r.end, b0 + particles_per_block);
             const std::size_t c0 = c1;
@@ -579,12 +574,11 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 const std::size_t e = std::min(b1, kick_end);
                 // With drift_next, the next step's first half kick too.
                 half_kick(p, b0, e, 0.5 * dt, drift_next ? 2 : 1);
-                if (drift_next) drift_measured(ahead_measure, b0, e, worst_drift, fastest);
+                // The range's largest drift and speed, as in kick_drift.
+                if (drift_next)
+                    drift_measured(ahead_measure, b0, e, drift_of_[static_cast<std::size_t>(t)],
+                                   speed_of_[static_cast<std::size_t>(t)]);
             }
-        }
-        if (drift_next) {
-            drift_of_[static_cast<std::size_t>(t)] = worst_drift;
-            speed_of_[static_cast<std::size_t>(t)] = fastest;
         }
         if (nt > 1)
             balance_.record(
