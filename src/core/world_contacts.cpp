@@ -22,6 +22,15 @@ namespace {
 // wall results, which does not, the three divisions per particle ran one at a
 // time (perf annotate showed the loop's stores waiting on them). Each component
 // is computed as before, so the bits are the same.
+// Prefetches the lines of a[from, to).
+void prefetch_lines(const double* a, std::size_t from, std::size_t to) {
+    constexpr std::uintptr_t line = 64;
+    const auto first = reinterpret_cast<std::uintptr_t>(a + from) & ~(line - 1);
+    const auto end = reinterpret_cast<std::uintptr_t>(a + to);
+    for (std::uintptr_t l = first; l < end; l += line)
+        __builtin_prefetch(reinterpret_cast<const void*>(l));
+}
+
 void add_weight_and_walls(Particles& p, const std::vector<Vec3>& wall_force, const Vec3& gravity,
                           std::size_t b0, std::size_t b1) {
     double* __restrict f = p.force.data()->data();
@@ -71,9 +80,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // that a block's sums and second half kick find its spheres in cache (in
     // the bench's 17k bed, 5% faster than one block: 1024 gave the same, 4096
     // less). Past about 100k particles their state no longer fits in the cache
-    // at all, and the pair check also prefetches the partner's radius, masses
-    // and sums: in the bench's bed of 1.1M spheres 10 to 20% faster, in its 17k
-    // bed 2 to 3% slower, so a small case keeps a loop without them.
+    // at all, and the pair check also prefetches its partners' state (see
+    // reach_partners): in the bench's bed of 1.1M spheres 10 to 20% faster,
+    // in its 17k bed 2 to 3% slower, so a small case keeps a loop without it.
     const bool far = n > 100000;
     constexpr std::size_t particles_per_block = 2048;
     // Every particle sums its pair forces in pair order, for any thread count
@@ -116,6 +125,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
         auto& touch_wall = sc.touch_wall;
         auto& wall_results = sc.wall_results;  // one per wall contact, in order of detection
         auto& wall_first = sc.wall_first;
+        // In a bed too large for the cache, the partners below `reached` have
+        // had their state prefetched (see reach_partners).
+        std::size_t reached = r.begin;
 
         // Runs batch k's law and adds its terms. Pair batch 0 with `crossing`
         // holds crossing pairs: their terms on j are added, those on i kept for
@@ -210,8 +222,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             double* const history = crossing ? crossing_history_.data() : pair_history_.data();
             std::uint8_t* const was_touching =
                 crossing ? crossing_touch_.data() : pair_touching_.data();
-            const Vec3* const force_sum = p.force.data();
-            const Vec3* const torque_sum = p.torque.data();
             const SphereArrays arrays{x, p.v.data(), p.omega.data(), radius, inv_mass, inv_inertia};
             const SphereCopy* const copy = crossing_copy_.data();
             const TermOnI* const term_of_i = crossing_term_.data();
@@ -222,21 +232,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
                 [[maybe_unused]] const std::size_t q_ahead =
                     crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
-                // The state of the partner ahead: in a bed of a million spheres
-                // it is often out of cache (a neighbour in the next slice of
-                // cells is a slice's spheres away), and the lanes' stores
-                // waited on its loads. (In the 17k bed, in slices, these
-                // prefetches cost 1% more than they saved.)
-                if constexpr (far_prefetch) {
-                    const std::size_t b_ahead = partner[q_ahead];
-                    const std::size_t ahead = 3 * b_ahead;
-                    __builtin_prefetch(xyz + ahead);
-                    __builtin_prefetch(vel + ahead);
-                    __builtin_prefetch(spin + ahead);
-                    __builtin_prefetch(radius + b_ahead);
-                    __builtin_prefetch(inv_mass + b_ahead);
-                    __builtin_prefetch(inv_inertia + b_ahead);
-                }
                 // A crossing pair's i is the other thread's copy, in the
                 // other core's cache: fetched ahead too.
                 if constexpr (crossing) {
@@ -253,9 +248,38 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     __builtin_prefetch(inv_inertia + a_ahead);
                 }
             };
+            // In a bed of a million spheres, the state of the partners of the
+            // own pairs [u0, u1) not reached before, prefetched a chunk ahead
+            // of their lanes: a particle's state is first read as the partner
+            // of one in the slice of cells before its own, a slice's spheres
+            // ahead of the pairs' owners, where it is out of cache. The
+            // farthest partner of the pairs so far moves along that front in
+            // order, so the lines between it and the last one are the next to
+            // be needed. (Until stop 30 each pair prefetched its partner's
+            // state 16 pairs ahead, six prefetches a pair, most of them for
+            // lines in cache, and the fill its partner's sums.)
+            auto reach_partners = [&](std::uint32_t u0, std::uint32_t u1)
+                __attribute__((always_inline)) {
+                std::uint32_t farthest = 0;
+                for (std::uint32_t u = u0; u < u1; ++u) farthest = std::max(farthest, partner[u]);
+                const std::size_t end = std::size_t{farthest} + 1;
+                if (end <= reached) return;
+                // After a jump (a range's first chunk), the last spheres only.
+                constexpr std::size_t most = 512;
+                const std::size_t from = std::max(reached, end > most ? end - most : 0);
+                prefetch_lines(xyz, 3 * from, 3 * end);
+                prefetch_lines(vel, 3 * from, 3 * end);
+                prefetch_lines(spin, 3 * from, 3 * end);
+                prefetch_lines(radius, from, end);
+                prefetch_lines(inv_mass, from, end);
+                prefetch_lines(inv_inertia, from, end);
+                reached = end;
+            };
             for (std::uint32_t from = k0; from < k1; from += chunk) {
                 const std::uint32_t to = std::min(k1, from + chunk);
                 int n_touching = 0;
+                if constexpr (far_prefetch && !crossing)
+                    reach_partners(to, std::min(k1, to + chunk));
                 {  // k: the pair checked
                     std::uint32_t k = from;
 #if SINTERDEM_LANES_AVX512
@@ -315,14 +339,6 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                             add_pair_state(bt, c, copy[row_of[k]], arrays, owner[q], partner[q]);
                         }
                     } else {
-                        // The partner's sums, which the flush adds to up to a batch
-                        // later: a partner beyond the block is often out of cache.
-                        if constexpr (far_prefetch)
-                            for (int e = 0; e < run; ++e) {
-                                const std::uint32_t q = touching[static_cast<std::size_t>(m + e)];
-                                __builtin_prefetch(force_sum + partner[q], 1);
-                                __builtin_prefetch(torque_sum + partner[q], 1);
-                            }
                         // Their slots and spheres' state, eight pairs at a time.
                         add_pairs(bt, c0, run, arrays, owner, partner, &touching[m], history, h);
                     }
