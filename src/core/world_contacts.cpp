@@ -445,10 +445,27 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             constexpr std::size_t wall_ahead = 8;  // particles
             for (std::size_t m = c0; m < c1; ++m) {
                 // The candidates of the particle `wall_ahead` later on its first
-                // wall (most have one).
+                // wall (most have one). In a bed of a million spheres, the
+                // lines that lead to them and to its wall history too, the
+                // first of them twice as far ahead: wall_row_ and wall_entry_
+                // are by particle, and out of cache there, so each step of
+                // that chain waited on memory (in the bench's 1.1M bed, 71 to
+                // 73 against 74 to 77 ns per particle-step; the 17k bed keeps
+                // its loop, where they are in cache).
+                if (far && m + 2 * wall_ahead < c1) {
+                    const std::size_t later = wall_particles_[m + 2 * wall_ahead];
+                    __builtin_prefetch(&wall_row_[later]);
+                    __builtin_prefetch(&wall_entry_[later]);
+                }
                 if (m + wall_ahead < c1) {
                     const std::size_t ahead = wall_particles_[m + wall_ahead];
                     const std::uint32_t k = wall_row_[ahead];
+                    if (far) {
+                        __builtin_prefetch(&wall_cand_wall_[k]);
+                        const std::size_t e = wall_entry_[ahead];
+                        __builtin_prefetch(&wall_key_[e * wall_slots], 1);
+                        __builtin_prefetch(wall_history_.data() + e * wall_slots * hw, 1);
+                    }
                     walls_[wall_cand_wall_[k]].wall->prefetch(group(k, group_end(ahead, k)));
                 }
                 const std::size_t a = wall_particles_[m];
