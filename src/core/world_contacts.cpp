@@ -79,11 +79,12 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // Each thread's range is done in blocks of 2048 particles (see below), so
     // that a block's sums and second half kick find its spheres in cache (in
     // the bench's 17k bed, 5% faster than one block: 1024 gave the same, 4096
-    // less). Past about 100k particles their state no longer fits in the cache
-    // at all, and the pair check also prefetches its partners' state (see
-    // reach_partners): in the bench's bed of 1.1M spheres 10 to 20% faster,
-    // in its 17k bed 2 to 3% slower, so a small case keeps a loop without it.
-    const bool far = n > 100000;
+    // less). In a larger bed their state no longer fits in the cache at all,
+    // and the pair check also prefetches its partners' state (see
+    // reach_partners) and the wall path its lines: in the bench's bed of 1.1M
+    // spheres 10 to 20% faster, in its 69k bed 6 to 10%, in its 17k bed 2.5%
+    // slower (stop 30), so a small case keeps the loops without them.
+    const bool far = n > 40000;
     constexpr std::size_t particles_per_block = 2048;
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range
