@@ -9,7 +9,7 @@
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 //                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
-//                               [--prune F]
+//                               [--prune F] [--below H]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -24,10 +24,15 @@
 // long instead, so the sides of every tile but the outer ones slump (the bed
 // flows, and rebuilds its lists far more often than the settled bed);
 // --tiles NxM lays N x M copies (for weak scaling over MPI ranks).
-// --sizes 1,2x3,8 builds those tilings' beds once, then times them in turn in
-// each round (--steps for one tile, fewer for more), and prints the cost per
-// particle-step of each against the first's, the median of the rounds (the
-// peak memory is then not printed: run one size alone with --tiles for it).
+// --below H keeps only the spheres whose centres lie below H metres (the
+// bed's lower part, still at rest: a smaller settled bed, e.g. 10k spheres
+// below 0.12 m).
+// --sizes 1@0.12,1,2x3,8 builds those tilings' beds once (an item's @H cuts
+// it as --below H does), then times them in turn in each round (--steps for
+// one whole tile, more or fewer in proportion to the spheres), and prints the
+// cost per particle-step of each against the first's, the median of the
+// rounds (the peak memory is then not printed: run one size alone with
+// --tiles for it).
 // --scaling (with --threads T, T > 1) measures the threads against what the host
 // allows: each round runs, as child processes of this one, the bed on one thread
 // on each CPU of --cpus (default 0 to T-1) in turn, on T threads over those
@@ -50,6 +55,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -77,18 +83,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// One bed of --sizes: N x M tiles, cut at a height (HUGE_VAL: whole).
+struct BedSize {
+    int tiles = 1, tiles_y = 1;
+    double below = HUGE_VAL;
+};
+
 struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
     int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1, tiles_y = 1;
+    double below = HUGE_VAL;  // --below: spheres whose centres lie lower only, m
     bool liggghts = true;
-    int liggghts_ranks = 1;                  // > 1: LIGGGHTS under mpirun -np liggghts_ranks
-    bool sinterdem = true;                   // false: LIGGGHTS only
-    std::string cpus;                        // empty: wherever the system runs it
-    bool keep_memory = true;                 // keep_freed_memory(), as the sinterdem binary does
-    bool open_tiles = false;                 // one box around all tiles, not one box each
-    std::vector<std::pair<int, int>> sizes;  // --sizes: the tilings run in each round
-    bool scaling = false;                    // --scaling: threads against copies
-    double prune = World{}.prune_fraction;   // --prune
+    int liggghts_ranks = 1;                 // > 1: LIGGGHTS under mpirun -np liggghts_ranks
+    bool sinterdem = true;                  // false: LIGGGHTS only
+    std::string cpus;                       // empty: wherever the system runs it
+    bool keep_memory = true;                // keep_freed_memory(), as the sinterdem binary does
+    bool open_tiles = false;                // one box around all tiles, not one box each
+    std::vector<BedSize> sizes;             // --sizes: the beds run in each round
+    bool scaling = false;                   // --scaling: threads against copies
+    double prune = World{}.prune_fraction;  // --prune
 };
 
 // "N" or "NxM": N x N or N x M tiles.
@@ -96,6 +109,35 @@ std::pair<int, int> parse_tiles(const std::string& t) {
     const int n = std::max(1, std::atoi(t.c_str()));
     const auto x = t.find('x');
     return {n, x == std::string::npos ? n : std::max(1, std::atoi(t.c_str() + x + 1))};
+}
+
+// A height in metres, > 0; throws naming `what` if `t` is not one.
+double parse_height(const std::string& t, const std::string& what) {
+    char* end = nullptr;
+    const double h = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !(h > 0) || !std::isfinite(h))
+        throw std::runtime_error(what + ": '" + t + "' is not a positive height in metres");
+    return h;
+}
+
+// "N", "NxM", either with "@H": N x N or N x M tiles, below H metres.
+BedSize parse_size(const std::string& t) {
+    const auto at = t.find('@');
+    BedSize b;
+    std::tie(b.tiles, b.tiles_y) = parse_tiles(t.substr(0, at));
+    if (at != std::string::npos) b.below = parse_height(t.substr(at + 1), "--sizes " + t);
+    return b;
+}
+
+// "8x8", or "1x1 below 0.12 m".
+std::string size_name(const BedSize& b) {
+    std::string name = std::to_string(b.tiles) + "x" + std::to_string(b.tiles_y);
+    if (b.below < HUGE_VAL) {
+        char cut[48];
+        std::snprintf(cut, sizeof cut, " below %g m", b.below);
+        name += cut;
+    }
+    return name;
 }
 
 // The items of a comma-separated list ("0,1" or "1,2x3,8"), empty ones kept.
@@ -134,12 +176,14 @@ std::size_t memory_kb(const char* key) {
 // in x and y, 0.201 m apart (the bed is 0.2 m wide: neighbouring tiles do not touch).
 constexpr double tile_pitch = 0.201;  // m
 
-void read_bed(const std::string& gz, World& w, int tiles, int tiles_y) {
+// Returns the number of spheres of one whole tile (before any cut).
+std::size_t read_bed(const std::string& gz, World& w, int tiles, int tiles_y, double below) {
     const std::string cmd = "gzip -dc '" + gz + "'";
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot read " + gz);
     char line[512];
     bool atoms = false;
+    std::size_t per_tile = 0;
     while (std::fgets(line, sizeof line, f)) {
         if (std::strncmp(line, "Atoms", 5) == 0) {
             atoms = true;
@@ -148,13 +192,17 @@ void read_bed(const std::string& gz, World& w, int tiles, int tiles_y) {
         if (!atoms) continue;
         long id, type;
         double d, rho, x, y, z;
-        if (std::sscanf(line, "%ld %ld %lf %lf %lf %lf %lf", &id, &type, &d, &rho, &x, &y, &z) == 7)
+        if (std::sscanf(line, "%ld %ld %lf %lf %lf %lf %lf", &id, &type, &d, &rho, &x, &y, &z) != 7)
+            continue;
+        ++per_tile;
+        if (z < below)
             for (int i = 0; i < tiles; ++i)
                 for (int j = 0; j < tiles_y; ++j)
                     w.particles.add(Vec3(x + tile_pitch * i, y + tile_pitch * j, z), Vec3::Zero(),
                                     d / 2, rho, 0);
     }
     pclose(f);
+    return per_tile;
 }
 
 // The bench's box, generated: one box per tile (tessellated into 10 N^2
@@ -186,6 +234,7 @@ struct Result {
 struct Bed {
     std::unique_ptr<World> world;
     std::size_t triangles = 0, rss_before_kb = 0;
+    std::size_t tile_spheres = 0;  // in one whole tile
 };
 
 Bed make_bed(const Options& o, Decomposition* d) {
@@ -210,7 +259,9 @@ Bed make_bed(const Options& o, Decomposition* d) {
     bed.triangles = box.triangles.size();
     w.add_wall(std::make_unique<MeshWall>("box", std::move(box)));
     bed.rss_before_kb = memory_kb("VmRSS:");
-    read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y);
+    bed.tile_spheres = read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y, o.below);
+    if (w.particles.size() == 0)
+        throw std::runtime_error("--below " + std::to_string(o.below) + ": no sphere lies lower");
     if (d) d->keep_owned(w);
     w.run(100);  // builds lists, settles the restart transient
     return bed;
@@ -354,9 +405,10 @@ struct Child {
     std::string command;
 };
 Child start_child(const Options& o, const std::string& self, const std::string& args) {
-    const std::string cmd = "'" + self + "' --bench '" + o.bench + "' --steps " +
-                            std::to_string(o.steps) + " --rounds 1 --no-liggghts --prune " +
-                            std::to_string(o.prune) + " " + args;
+    const std::string cmd =
+        "'" + self + "' --bench '" + o.bench + "' --steps " + std::to_string(o.steps) +
+        " --rounds 1 --no-liggghts --prune " + std::to_string(o.prune) +
+        (o.below < HUGE_VAL ? " --below " + std::to_string(o.below) : "") + " " + args;
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot start " + cmd);
     return {f, cmd};
@@ -434,14 +486,19 @@ int run_sizes(Options o, Decomposition* d) {
     const bool root = !d || d->rank() == 0;
     std::vector<Bed> beds;
     std::vector<Options> options;
-    for (const auto& [nx, ny] : o.sizes) {
-        o.tiles = nx;
-        o.tiles_y = ny;
-        // A whole number of the steps that the stage timers sample.
-        const int every = World::timing_every;
-        o.steps = std::max(2 * every, steps / (nx * ny) / every * every);
-        options.push_back(o);
+    for (const BedSize& size : o.sizes) {
+        o.tiles = size.tiles;
+        o.tiles_y = size.tiles_y;
+        o.below = size.below;
         beds.push_back(make_bed(o, d));
+        // As many particle-steps as `steps` of one whole tile, in a whole
+        // number of the steps that the stage timers sample.
+        double n = static_cast<double>(beds.back().world->owned_count());
+        if (d) n = d->sum(n);
+        const int every = World::timing_every;
+        const double per_tile = static_cast<double>(beds.back().tile_spheres);
+        o.steps = std::max(2 * every, static_cast<int>(steps * per_tile / n) / every * every);
+        options.push_back(o);
     }
     const std::size_t sizes = beds.size();
     std::vector<std::vector<double>> cost(sizes), contacts(sizes), kick(sizes);
@@ -457,19 +514,19 @@ int run_sizes(Options o, Decomposition* d) {
             contacts[k].push_back(ns(res, Stage::contacts));
             kick[k].push_back(ns(res, Stage::kick_drift));
             if (root && r > 0)
-                std::printf("  tiles %dx%d: %zu particles, %d steps: %.3g particle-steps/s\n",
-                            options[k].tiles, options[k].tiles_y,
-                            static_cast<std::size_t>(res.particles), options[k].steps, res.rate);
+                std::printf("  tiles %s: %zu particles, %d steps: %.3g particle-steps/s\n",
+                            size_name(o.sizes[k]).c_str(), static_cast<std::size_t>(res.particles),
+                            options[k].steps, res.rate);
         }
         for (std::size_t k = 0; k < sizes; ++k) cost[k].push_back(rate[0] / rate[k]);
     }
     if (!root) return 0;
     for (std::size_t k = 0; k < sizes; ++k)
         std::printf(
-            "tiles %dx%d: cost per particle-step %.2f times the first size's (median of %d "
+            "tiles %s: cost per particle-step %.2f times the first size's (median of %d "
             "rounds; %.2f to %.2f); contacts %.1f ns, kick_drift %.1f ns per particle-step "
             "(medians)\n",
-            o.sizes[k].first, o.sizes[k].second, median(cost[k]), o.rounds,
+            size_name(o.sizes[k]).c_str(), median(cost[k]), o.rounds,
             *std::min_element(cost[k].begin(), cost[k].end()),
             *std::max_element(cost[k].begin(), cost[k].end()), median(contacts[k]),
             median(kick[k]));
@@ -497,8 +554,17 @@ int main(int argc, char** argv) {
             o.rounds = std::atoi(next().c_str());
         else if (a == "--tiles")
             std::tie(o.tiles, o.tiles_y) = parse_tiles(next());
-        else if (a == "--sizes") {
-            for (const std::string& item : comma_list(next())) o.sizes.push_back(parse_tiles(item));
+        else if (a == "--sizes" || a == "--below") {
+            try {
+                if (a == "--below")
+                    o.below = parse_height(next(), a);
+                else
+                    for (const std::string& item : comma_list(next()))
+                        o.sizes.push_back(parse_size(item));
+            } catch (const std::runtime_error& e) {
+                std::fprintf(stderr, "bench_settled_bed: %s\n", e.what());
+                return 2;
+            }
         } else if (a == "--no-liggghts")
             o.liggghts = false;
         else if (a == "--open-tiles")
@@ -531,7 +597,8 @@ int main(int argc, char** argv) {
                      o.cpus.c_str());
         return 2;
     }
-    const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && !d && have_liggghts();
+    const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && o.below == HUGE_VAL && !d &&
+                     have_liggghts();
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
         if (!o.sizes.empty()) return run_sizes(o, d);
