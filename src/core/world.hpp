@@ -344,6 +344,7 @@ class World {
         std::vector<int> touch_wall;
         std::vector<TermOnI> wall_results;
         std::vector<std::uint32_t> wall_first;
+        std::vector<Vec3> wall_particle_pairs;             // a block's wall particles' pair sums
         std::size_t pair_contacts = 0, wall_contacts = 0;  // counted in this stage
         WallOverlap deepest;
     };

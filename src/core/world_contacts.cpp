@@ -17,11 +17,6 @@
 namespace sinterdem {
 namespace {
 
-// force += (gravity / (1/m) + wall force) for the particles [b0, b1), in a loop
-// of its own on the raw arrays, so that it vectorises: inside the loop over the
-// wall results, which does not, the three divisions per particle ran one at a
-// time (perf annotate showed the loop's stores waiting on them). Each component
-// is computed as before, so the bits are the same.
 // Prefetches the lines of a[from, to).
 void prefetch_lines(const double* a, std::size_t from, std::size_t to) {
     constexpr std::uintptr_t line = 64;
@@ -31,18 +26,29 @@ void prefetch_lines(const double* a, std::size_t from, std::size_t to) {
         __builtin_prefetch(reinterpret_cast<const void*>(l));
 }
 
-void add_weight_and_walls(Particles& p, const std::vector<Vec3>& wall_force, const Vec3& gravity,
-                          std::size_t b0, std::size_t b1) {
+// force += gravity / (1/m) for the particles [b0, b1), in a loop of its own on
+// the raw arrays, so that it vectorises: inside the loop over the wall results,
+// which does not, the three divisions per particle ran one at a time (perf
+// annotate showed the loop's stores waiting on them).
+void add_weight(Particles& p, const Vec3& gravity, std::size_t b0, std::size_t b1) {
     double* __restrict f = p.force.data()->data();
-    const double* __restrict w = wall_force.data()->data();
     const double* __restrict inv_mass = p.inv_mass.data();
     const double gx = gravity.x(), gy = gravity.y(), gz = gravity.z();
     for (std::size_t a = b0; a < b1; ++a) {
         const std::size_t k = 3 * a;
-        f[k] = gx / inv_mass[a] + w[k] + f[k];
-        f[k + 1] = gy / inv_mass[a] + w[k + 1] + f[k + 1];
-        f[k + 2] = gz / inv_mass[a] + w[k + 2] + f[k + 2];
+        f[k] = gx / inv_mass[a] + f[k];
+        f[k + 1] = gy / inv_mass[a] + f[k + 1];
+        f[k + 2] = gz / inv_mass[a] + f[k + 2];
     }
+}
+
+// The force of particle a from its pair sum, its weight and its wall force:
+// (gravity / (1/m) + wall) + pairs, in that order.
+Vec3 with_weight_and_walls(const Vec3& pairs, const Vec3& wall, const Vec3& gravity,
+                           double inv_mass) {
+    return {gravity.x() / inv_mass + wall.x() + pairs.x(),
+            gravity.y() / inv_mass + wall.y() + pairs.y(),
+            gravity.z() / inv_mass + wall.z() + pairs.z()};
 }
 
 }  // namespace
@@ -514,9 +520,19 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             wall_first[c1 - c0] = static_cast<std::uint32_t>(wall_results.size());
         };
         // The forces and torques of the particles [b0, b1), once their pairs and
-        // wall contacts (of wall_particles_[c0, c1)) are all flushed. The other
-        // particles' wall forces are zero (see build_wall_candidates).
+        // wall contacts (of wall_particles_[c0, c1)) are all flushed: gravity,
+        // the walls and the pairs. Every pair term of a particle in this range
+        // was added by this thread (see above), so the sum is complete here,
+        // without another pass of the team. The particles without wall
+        // candidates have no wall force (see build_wall_candidates), and the
+        // others' are added to their pair sums, kept aside, in a loop of their
+        // own: a pass that added wall_force_ to every particle read 24 bytes a
+        // particle more, out of cache in a large bed (0.5 ns per particle-step
+        // of the bench's 1.1M bed, perf), for the 11% of its spheres that
+        // have candidates.
         auto sum_forces = [&](std::size_t b0, std::size_t b1, std::size_t c0, std::size_t c1) {
+            auto& pairs_of = sc.wall_particle_pairs;
+            pairs_of.resize(c1 - c0);
             for (std::size_t m = c0; m < c1; ++m) {
                 const std::size_t a = wall_particles_[m];
                 Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
@@ -526,11 +542,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 }
                 wall_force_[a] = f;
                 p.torque[a] = tq + p.torque[a];
+                pairs_of[m - c0] = p.force[a];
             }
-            // Gravity, the walls, and the pairs: every pair term of a particle
-            // in this range was added by this thread (see above), so the sum
-            // is complete here, without another pass of the team.
-            add_weight_and_walls(p, wall_force_, gravity, b0, b1);
+            add_weight(p, gravity, b0, b1);
+            for (std::size_t m = c0; m < c1; ++m) {
+                const std::size_t a = wall_particles_[m];
+                p.force[a] =
+                    with_weight_and_walls(pairs_of[m - c0], wall_force_[a], gravity, p.inv_mass[a]);
+            }
         };
         // The range in blocks of particles, each done whole while its particles
         // are in cache (in a bed of a million spheres, a pass over the range for
