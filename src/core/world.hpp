@@ -85,6 +85,11 @@ class World {
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
     std::size_t min_particles_per_thread = 1024;
+    // From this many particles the contact stage takes its loops for a bed
+    // whose state does not fit in the cache: prefetches along the partners'
+    // front and along the wall path's chain (world_contacts.cpp). Results never
+    // depend on it; only the time does.
+    std::size_t large_bed_from = 40000;
     // The shares of the contact stage's work per thread, fixed (one per thread,
     // for a study of the scaling or a test of the bits); empty, the default: the
     // shares follow the threads' measured times (thread_balance.hpp).

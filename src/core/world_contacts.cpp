@@ -89,8 +89,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // and the pair check also prefetches its partners' state (see
     // reach_partners) and the wall path its lines: in the bench's bed of 1.1M
     // spheres 10 to 20% faster, in its 69k bed 6 to 10%, in its 17k bed 2.5%
-    // slower (stop 30), so a small case keeps the loops without them.
-    const bool far = n > 40000;
+    // slower (stop 30), so a case below large_bed_from particles keeps the
+    // loops without them.
+    const bool far = n >= large_bed_from;
     constexpr std::size_t particles_per_block = 2048;
     // Every particle sums its pair forces in pair order, for any thread count
     // (the same bits on 1 and on N threads). A thread owns the pairs of its range

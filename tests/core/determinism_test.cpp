@@ -24,6 +24,7 @@ struct PourOptions {
     double prune_fraction = World{}.prune_fraction;
     double skin_lookahead = 0;
     std::uint32_t first_id = 0;  // the id of the first sphere inserted
+    std::size_t large_bed_from = World{}.large_bed_from;
 };
 
 World pour(int threads, int steps, std::vector<double> shares = {}, PourOptions o = {}) {
@@ -31,6 +32,7 @@ World pour(int threads, int steps, std::vector<double> shares = {}, PourOptions 
     w.threads = threads;
     w.prune_fraction = o.prune_fraction;
     w.skin_lookahead = o.skin_lookahead;
+    w.large_bed_from = o.large_bed_from;
     w.particles.set_next_id(o.first_id);
     w.contact_shares = std::move(shares);
     w.min_particles_per_thread = 1;  // two threads really share every pass
@@ -211,6 +213,26 @@ TEST(determinism, run_drifting_ahead_over_uneven_ranges_gives_the_bits_of_single
         EXPECT_TRUE(same_bits(ahead.particles.x, single.particles.x)) << "team of " << team;
         EXPECT_TRUE(same_bits(ahead.particles.v, single.particles.v)) << "team of " << team;
         EXPECT_TRUE(same_bits(ahead.particles.omega, single.particles.omega)) << "team of " << team;
+    }
+}
+
+// The loops for a bed out of cache (World::large_bed_from) only prefetch: a
+// pour that takes them from its first sphere gives the bits of the small
+// bed's loops, stepping and drifting ahead, on one thread and on two.
+TEST(determinism, the_large_bed_loops_give_the_bits_of_the_small_bed_loops) {
+    PourOptions large;
+    large.large_bed_from = 0;
+    for (int threads : {1, 2}) {
+        World small = pour(threads, 3000), big = pour(threads, 3000, {}, large);
+        small.insert_delete_stage.clear();
+        big.insert_delete_stage.clear();
+        small.run(500);
+        big.run(500);
+        EXPECT_GT(big.drifts_ahead(), 400u);
+        EXPECT_GT(big.wall_contacts(), 50u);  // the wall path's prefetches ran
+        EXPECT_TRUE(same_bits(small.particles.x, big.particles.x)) << threads;
+        EXPECT_TRUE(same_bits(small.particles.v, big.particles.v)) << threads;
+        EXPECT_TRUE(same_bits(small.particles.omega, big.particles.omega)) << threads;
     }
 }
 
