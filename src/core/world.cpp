@@ -883,42 +883,55 @@ void World::match_wall_slots(std::size_t a, const std::vector<WallTouch>& touche
     std::uint64_t* keys = &wall_key_[entry * wall_slots];
     Vec3* slot_normal = &wall_normal_[entry * wall_slots];
     double* hist = wall_history_.data() + entry * wall_slots * hw;
-    std::array<bool, wall_slots> used{};
     if (touches.size() > slot_of.size()) too_many_touches(a, touches.size());
     auto key_of = [&](std::size_t k) {
         return std::uint64_t(touch_wall[k]) << 32 | touches[k].feature;
     };
+    // The slots s for which is(s) holds, one bit each: the loops over the
+    // slots without a branch per slot (each break on a match was a branch on
+    // data, mispredicted in turn).
+    auto slots_where = [&](auto&& is) {
+        unsigned m = 0;
+        for (int s = 0; s < wall_slots; ++s) m |= static_cast<unsigned>(is(s)) << s;
+        return m;
+    };
+    auto lowest = [](unsigned m) { return __builtin_ctz(m); };
+    unsigned used = 0;
     for (std::size_t k = 0; k < touches.size(); ++k) {
-        slot_of[k] = -1;
-        for (int s = 0; s < wall_slots; ++s)
-            if (keys[s] == key_of(k) && !used[static_cast<std::size_t>(s)]) {
-                slot_of[k] = s;
-                used[static_cast<std::size_t>(s)] = true;
-                break;
-            }
+        const std::uint64_t key = key_of(k);
+        const unsigned free = slots_where([&](int s) { return keys[s] == key; }) & ~used;
+        slot_of[k] = free != 0 ? lowest(free) : -1;
+        used |= free & (0u - free);  // its lowest bit
     }
     for (std::size_t k = 0; k < touches.size(); ++k) {
         if (slot_of[k] >= 0) continue;
-        for (int s = 0; s < wall_slots; ++s)
-            if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot &&
-                (keys[s] >> 32) == static_cast<std::uint64_t>(touch_wall[k]) &&
-                slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
+        const auto wall = static_cast<std::uint64_t>(touch_wall[k]);
+        for (unsigned m = slots_where([&](int s) {
+                              return keys[s] != empty_slot && (keys[s] >> 32) == wall;
+                          }) &
+                          ~used;
+             m != 0; m &= m - 1) {
+            const int s = lowest(m);
+            if (slot_normal[s].dot(touches[k].normal) > history_transfer_cos) {
                 slot_of[k] = s;
-                used[static_cast<std::size_t>(s)] = true;
+                used |= 1u << s;
                 keys[s] = key_of(k);
                 break;
             }
-    }
-    for (int s = 0; s < wall_slots; ++s)
-        if (!used[static_cast<std::size_t>(s)] && keys[s] != empty_slot) {
-            keys[s] = empty_slot;
-            std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
         }
+    }
+    for (unsigned m = slots_where([&](int s) { return keys[s] != empty_slot; }) & ~used; m != 0;
+         m &= m - 1) {
+        const int s = lowest(m);
+        keys[s] = empty_slot;
+        std::fill(hist + s * hw, hist + (s + 1) * hw, 0.0);
+    }
+    unsigned empty = slots_where([&](int s) { return keys[s] == empty_slot; });
     for (std::size_t k = 0; k < touches.size(); ++k) {
         if (slot_of[k] < 0) {
-            int s = 0;
-            while (s < wall_slots && keys[s] != empty_slot) ++s;
-            if (s == wall_slots) too_many_touches(a, touches.size());
+            if (empty == 0) too_many_touches(a, touches.size());
+            const int s = lowest(empty);
+            empty &= empty - 1;
             keys[s] = key_of(k);
             slot_of[k] = s;
         }
