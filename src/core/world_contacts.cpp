@@ -397,15 +397,16 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             zeroed = end;
         };
         // Zeroes the sums that the pairs of particles [b0, b1) add to, up to
-        // their farthest partner (a row is sorted by partner, so its last pair
-        // has its farthest); nothing where the whole range was zeroed first.
+        // their farthest partner; nothing where the whole range was zeroed
+        // first. (The largest partner of the block's pairs, one reduction over
+        // their contiguous partners that vectorises: a loop over the rows for
+        // each one's last partner took a branch and a scattered load a row.)
         auto zero_sums_of_block = [&](std::size_t b0, std::size_t b1) {
             if (zeroed == r.end) return;
-            std::size_t end = b1;
-            for (std::size_t a = b0; a < b1; ++a)
-                if (active_row_[a + 1] > active_row_[a])
-                    end = std::max(end, std::size_t{checked_partner[active_row_[a + 1] - 1]} + 1);
-            zero_sums_to(std::min(end, r.end));
+            std::uint32_t farthest = 0;
+            for (std::uint32_t k = active_row_[b0]; k < active_row_[b1]; ++k)
+                farthest = std::max(farthest, checked_partner[k]);
+            zero_sums_to(std::min(std::max(b1, std::size_t{farthest} + 1), r.end));
         };
         // The terms of this thread's crossing pairs on their i, for the rows
         // crossing_[from, to), once the later threads have published them; a
