@@ -256,16 +256,17 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     __builtin_prefetch(inv_inertia + a_ahead);
                 }
             };
-            // In a bed of a million spheres, the state of the partners of the
-            // own pairs [u0, u1) not reached before, prefetched a chunk ahead
-            // of their lanes: a particle's state is first read as the partner
-            // of one in the slice of cells before its own, a slice's spheres
-            // ahead of the pairs' owners, where it is out of cache. The
-            // farthest partner of the pairs so far moves along that front in
-            // order, so the lines between it and the last one are the next to
-            // be needed. (Until stop 30 each pair prefetched its partner's
-            // state 16 pairs ahead, six prefetches a pair, most of them for
-            // lines in cache, and the fill its partner's sums.)
+            // In a bed too large for the cache (large_bed_from), the state of
+            // the partners of the own pairs [u0, u1) not reached before,
+            // prefetched a chunk ahead of their lanes: a particle's state is
+            // first read as the partner of one in the slice of cells before
+            // its own, a slice's spheres ahead of the pairs' owners, where it
+            // is out of cache. The farthest partner of the pairs so far moves
+            // along that front in order, so the lines between it and the last
+            // one are the next to be needed. (Until stop 30 each pair
+            // prefetched its partner's state 16 pairs ahead, six prefetches a
+            // pair, most of them for lines in cache, and the fill its
+            // partner's sums.)
             auto reach_partners = [&](std::uint32_t u0, std::uint32_t u1)
                 __attribute__((always_inline)) {
                 std::uint32_t farthest = 0;
@@ -454,7 +455,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             constexpr std::size_t wall_ahead = 8;  // particles
             for (std::size_t m = c0; m < c1; ++m) {
                 // The candidates of the particle `wall_ahead` later on its first
-                // wall (most have one). In a bed of a million spheres, the
+                // wall (most have one). In a bed too large for the cache, the
                 // lines that lead to them and to its wall history too, the
                 // first of them twice as far ahead: wall_row_ and wall_entry_
                 // are by particle, and out of cache there, so each step of
