@@ -238,11 +238,10 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // what else the hardware does not fetch in time.
             auto prefetch_ahead = [&](std::uint32_t k) __attribute__((always_inline)) {
                 __builtin_prefetch(history + (k + prefetch_pairs) * h, 1);
-                [[maybe_unused]] const std::size_t q_ahead =
-                    crossing ? checked[k + prefetch_pairs] : k + prefetch_pairs;
                 // A crossing pair's i is the other thread's copy, in the
                 // other core's cache: fetched ahead too.
                 if constexpr (crossing) {
+                    const std::size_t q_ahead = checked[k + prefetch_pairs];
                     const char* const c_ahead =
                         reinterpret_cast<const char*>(copy + row_of[k + prefetch_pairs]);
                     __builtin_prefetch(c_ahead);
