@@ -9,7 +9,7 @@
 //                               [--tessellate N] [--rounds R] [--no-liggghts] [--tiles N]
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 //                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
-//                               [--prune F] [--below H]
+//                               [--prune F] [--below H] [--width W] [--settle N]
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -27,8 +27,13 @@
 // --below H keeps only the spheres whose centres lie below H metres (the
 // bed's lower part, still at rest: a smaller settled bed, e.g. 10k spheres
 // below 0.12 m).
-// --sizes 1@0.12,1,2x3,8 builds those tilings' beds once (an item's @H cuts
-// it as --below H does), then times them in turn in each round (--steps for
+// --width W keeps only the spheres wholly within W metres of the box's -x side,
+// in a box W wide, and runs N (--settle, default 25000) untimed steps before
+// timing: the spheres beside the new side slump into the gaps that the cut
+// left, and the bed settles again at its full depth (a 10,068-sphere bed 0.12
+// m wide, at rest, with 4.42 contacts a sphere against the whole bed's 4.55).
+// --sizes 1w0.12,1@0.12,1,2x3,8 builds those tilings' beds once (an item's wW
+// and @H cut it as --width W and --below H do), then times them in turn in each round (--steps for
 // one whole tile, more or fewer in proportion to the spheres), and prints the
 // cost per particle-step of each against the first's, the median of the
 // rounds (the peak memory is then not printed: run one size alone with
@@ -83,16 +88,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One bed of --sizes: N x M tiles, cut at a height (HUGE_VAL: whole).
+// The bench's data file is tiled n x n in x and y, 0.201 m apart (the bed is 0.2 m wide:
+// neighbouring tiles do not touch).
+constexpr double tile_pitch = 0.201;  // m
+constexpr double box_side = -0.1;     // m, the box's -x and -y sides (it is 0.2 m wide)
+
+// A bed: N x M tiles, each cut at a height and to a width (HUGE_VAL: whole).
 struct BedSize {
     int tiles = 1, tiles_y = 1;
-    double below = HUGE_VAL;
+    double below = HUGE_VAL;  // spheres whose centres lie lower only, m
+    double width = HUGE_VAL;  // spheres within this width of a box's -x side, in a box as wide, m
+    bool whole() const { return below == HUGE_VAL && width == HUGE_VAL; }
+    bool tiled() const { return tiles > 1 || tiles_y > 1; }
 };
 
 struct Options {
     std::string bench = "../shared/bench/liggghts_settled_bed";
-    int steps = 5000, threads = 1, tessellate = 0, rounds = 2, tiles = 1, tiles_y = 1;
-    double below = HUGE_VAL;  // --below: spheres whose centres lie lower only, m
+    int steps = 5000, threads = 1, tessellate = 0, rounds = 2;
+    BedSize bed;         // --tiles, --below, --width
+    int settle = 25000;  // --settle: untimed steps of a bed cut to a width
     bool liggghts = true;
     int liggghts_ranks = 1;                 // > 1: LIGGGHTS under mpirun -np liggghts_ranks
     bool sinterdem = true;                  // false: LIGGGHTS only
@@ -111,29 +125,47 @@ std::pair<int, int> parse_tiles(const std::string& t) {
     return {n, x == std::string::npos ? n : std::max(1, std::atoi(t.c_str() + x + 1))};
 }
 
-// A height in metres, > 0; throws naming `what` if `t` is not one.
-double parse_height(const std::string& t, const std::string& what) {
+// A length in metres, > 0; throws naming `what` if `t` is not one.
+double parse_metres(const std::string& t, const std::string& what) {
     char* end = nullptr;
     const double h = std::strtod(t.c_str(), &end);
     if (t.empty() || *end != '\0' || !(h > 0) || !std::isfinite(h))
-        throw std::runtime_error(what + ": '" + t + "' is not a positive height in metres");
+        throw std::runtime_error(what + ": '" + t + "' is not a positive length in metres");
     return h;
 }
 
-// "N", "NxM", either with "@H": N x N or N x M tiles, below H metres.
+// A width in metres, no more than the box's.
+double parse_width(const std::string& t, const std::string& what) {
+    const double w = parse_metres(t, what);
+    if (w > -2 * box_side)
+        throw std::runtime_error(what + ": " + t + " m is wider than the box (0.2 m)");
+    return w;
+}
+
+// "N" or "NxM", then "wW" or "@H" or both: N x N or N x M tiles, W metres
+// wide, below H metres.
 BedSize parse_size(const std::string& t) {
-    const auto at = t.find('@');
+    const auto at = t.find('@'), wide = t.find('w');
+    if (wide != std::string::npos && at != std::string::npos && wide > at)
+        throw std::runtime_error("--sizes " + t + ": give the width (w) before the height (@)");
     BedSize b;
-    std::tie(b.tiles, b.tiles_y) = parse_tiles(t.substr(0, at));
-    if (at != std::string::npos) b.below = parse_height(t.substr(at + 1), "--sizes " + t);
+    std::tie(b.tiles, b.tiles_y) = parse_tiles(t.substr(0, std::min(at, wide)));
+    if (wide != std::string::npos)
+        b.width = parse_width(t.substr(wide + 1, at == std::string::npos ? at : at - wide - 1),
+                              "--sizes " + t);
+    if (at != std::string::npos) b.below = parse_metres(t.substr(at + 1), "--sizes " + t);
     return b;
 }
 
-// "8x8", or "1x1 below 0.12 m".
+// "8x8", or "1x1 0.116 m wide below 0.12 m".
 std::string size_name(const BedSize& b) {
     std::string name = std::to_string(b.tiles) + "x" + std::to_string(b.tiles_y);
+    char cut[48];
+    if (b.width < HUGE_VAL) {
+        std::snprintf(cut, sizeof cut, " %g m wide", b.width);
+        name += cut;
+    }
     if (b.below < HUGE_VAL) {
-        char cut[48];
         std::snprintf(cut, sizeof cut, " below %g m", b.below);
         name += cut;
     }
@@ -172,12 +204,15 @@ std::size_t memory_kb(const char* key) {
     return 0;
 }
 
-// The LAMMPS data file: "id type diameter density x y z" per atom; tiled n x n
-// in x and y, 0.201 m apart (the bed is 0.2 m wide: neighbouring tiles do not touch).
-constexpr double tile_pitch = 0.201;  // m
+// The box's +x side in a bed cut to a width.
+double box_end_x(const BedSize& b) {
+    return b.width < HUGE_VAL ? box_side + b.width : -box_side;
+}
 
-// Returns the number of spheres of one whole tile (before any cut).
-std::size_t read_bed(const std::string& gz, World& w, int tiles, int tiles_y, double below) {
+// Reads the LAMMPS data file ("id type diameter density x y z" per atom) into
+// w, tiled and cut as b asks (a sphere cut to a width lies wholly inside the
+// narrower box). Returns the number of spheres of one whole tile.
+std::size_t read_bed(const std::string& gz, World& w, const BedSize& b) {
     const std::string cmd = "gzip -dc '" + gz + "'";
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot read " + gz);
@@ -195,9 +230,10 @@ std::size_t read_bed(const std::string& gz, World& w, int tiles, int tiles_y, do
         if (std::sscanf(line, "%ld %ld %lf %lf %lf %lf %lf", &id, &type, &d, &rho, &x, &y, &z) != 7)
             continue;
         ++per_tile;
-        if (z < below)
-            for (int i = 0; i < tiles; ++i)
-                for (int j = 0; j < tiles_y; ++j)
+        const bool inside = b.width == HUGE_VAL || x + d / 2 <= box_end_x(b);
+        if (z < b.below && inside)
+            for (int i = 0; i < b.tiles; ++i)
+                for (int j = 0; j < b.tiles_y; ++j)
                     w.particles.add(Vec3(x + tile_pitch * i, y + tile_pitch * j, z), Vec3::Zero(),
                                     d / 2, rho, 0);
     }
@@ -209,16 +245,17 @@ std::size_t read_bed(const std::string& gz, World& w, int tiles, int tiles_y, do
 // triangles each), or with --open-tiles one box around all the tiles.
 TriangleMesh tiled_boxes(const Options& o) {
     const int n = std::max(o.tessellate, 1);
+    const BedSize& b = o.bed;
+    const Vec3 lo(box_side, box_side, 0), hi(box_end_x(b), -box_side, 0.4);
     if (o.open_tiles) {
-        const double wide = tile_pitch * (o.tiles - 1), long_ = tile_pitch * (o.tiles_y - 1);
-        return box_mesh(Vec3(-0.1, -0.1, 0), Vec3(0.1 + wide, 0.1 + long_, 0.4), n, true);
+        const Vec3 wide(tile_pitch * (b.tiles - 1), tile_pitch * (b.tiles_y - 1), 0);
+        return box_mesh(lo, hi + wide, n, true);
     }
     TriangleMesh boxes;
-    for (int i = 0; i < o.tiles; ++i)
-        for (int j = 0; j < o.tiles_y; ++j) {
+    for (int i = 0; i < b.tiles; ++i)
+        for (int j = 0; j < b.tiles_y; ++j) {
             const Vec3 at(tile_pitch * i, tile_pitch * j, 0);
-            append_mesh(boxes,
-                        box_mesh(Vec3(-0.1, -0.1, 0) + at, Vec3(0.1, 0.1, 0.4) + at, n, true));
+            append_mesh(boxes, box_mesh(lo + at, hi + at, n, true));
         }
     return boxes;
 }
@@ -230,12 +267,29 @@ struct Result {
 };
 
 // A bed ready to time: its world after the 100 steps that build the lists and
-// settle the restart's transient.
+// settle the restart's transient (and, cut to a width, the steps that settle
+// it against its new side).
 struct Bed {
     std::unique_ptr<World> world;
     std::size_t triangles = 0, rss_before_kb = 0;
     std::size_t tile_spheres = 0;  // in one whole tile
 };
+
+// Runs `steps` untimed steps of a bed cut to a width, whose spheres beside the
+// new side slump into the gaps the cut left, and prints how it ends.
+void settle(World& w, int steps, Decomposition* d) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::uint64_t rebuilds = w.rebuilds();
+    w.run(static_cast<std::uint64_t>(steps));
+    BedStatistics b;
+    observe_whole(w, d, [&] { b = bed_statistics(w); });
+    if (d && d->rank() != 0) return;
+    std::printf(
+        "  settled against the cut: %d steps (%.2f s), kinetic energy %.3g J, coordination "
+        "%.3f, rebuilds %llu\n",
+        steps, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+        b.kinetic_energy, b.coordination, static_cast<unsigned long long>(w.rebuilds() - rebuilds));
+}
 
 Bed make_bed(const Options& o, Decomposition* d) {
     Bed bed{std::make_unique<World>()};
@@ -250,7 +304,8 @@ Bed make_bed(const Options& o, Decomposition* d) {
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
         {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
-    const bool generated = o.tessellate > 0 || o.tiles > 1 || o.tiles_y > 1;
+    const BedSize& b = o.bed;
+    const bool generated = o.tessellate > 0 || b.tiled() || b.width < HUGE_VAL;
     TriangleMesh box = generated ? tiled_boxes(o) : load_mesh(o.bench + "/box.stl", {});
     if (generated) {
         LoadReport r;
@@ -259,11 +314,12 @@ Bed make_bed(const Options& o, Decomposition* d) {
     bed.triangles = box.triangles.size();
     w.add_wall(std::make_unique<MeshWall>("box", std::move(box)));
     bed.rss_before_kb = memory_kb("VmRSS:");
-    bed.tile_spheres = read_bed(o.bench + "/data.bed.gz", w, o.tiles, o.tiles_y, o.below);
+    bed.tile_spheres = read_bed(o.bench + "/data.bed.gz", w, b);
     if (w.particles.size() == 0)
-        throw std::runtime_error("--below " + std::to_string(o.below) + ": no sphere lies lower");
+        throw std::runtime_error("the bed cut " + size_name(b) + " holds no sphere");
     if (d) d->keep_owned(w);
     w.run(100);  // builds lists, settles the restart transient
+    if (b.width < HUGE_VAL) settle(w, o.settle, d);
     return bed;
 }
 
@@ -398,6 +454,21 @@ double median(std::vector<double> v) {
     return m == 0 ? 0.0 : m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
 }
 
+// The options that cut a child's bed as this one's, each length as given.
+std::string cut_options(const Options& o) {
+    std::string cut;
+    char length[48];
+    if (o.bed.below < HUGE_VAL) {
+        std::snprintf(length, sizeof length, " --below %.17g", o.bed.below);
+        cut += length;
+    }
+    if (o.bed.width < HUGE_VAL) {
+        std::snprintf(length, sizeof length, " --width %.17g --settle %d", o.bed.width, o.settle);
+        cut += length;
+    }
+    return cut;
+}
+
 // A child process: this bench with `args`; returns its sinterdem rate. The
 // children start at once and run side by side until each is read.
 struct Child {
@@ -405,10 +476,9 @@ struct Child {
     std::string command;
 };
 Child start_child(const Options& o, const std::string& self, const std::string& args) {
-    const std::string cmd =
-        "'" + self + "' --bench '" + o.bench + "' --steps " + std::to_string(o.steps) +
-        " --rounds 1 --no-liggghts --prune " + std::to_string(o.prune) +
-        (o.below < HUGE_VAL ? " --below " + std::to_string(o.below) : "") + " " + args;
+    const std::string cmd = "'" + self + "' --bench '" + o.bench + "' --steps " +
+                            std::to_string(o.steps) + " --rounds 1 --no-liggghts --prune " +
+                            std::to_string(o.prune) + cut_options(o) + " " + args;
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot start " + cmd);
     return {f, cmd};
@@ -487,9 +557,7 @@ int run_sizes(Options o, Decomposition* d) {
     std::vector<Bed> beds;
     std::vector<Options> options;
     for (const BedSize& size : o.sizes) {
-        o.tiles = size.tiles;
-        o.tiles_y = size.tiles_y;
-        o.below = size.below;
+        o.bed = size;
         beds.push_back(make_bed(o, d));
         // As many particle-steps as `steps` of one whole tile, in a whole
         // number of the steps that the stage timers sample.
@@ -553,11 +621,15 @@ int main(int argc, char** argv) {
         else if (a == "--rounds")
             o.rounds = std::atoi(next().c_str());
         else if (a == "--tiles")
-            std::tie(o.tiles, o.tiles_y) = parse_tiles(next());
-        else if (a == "--sizes" || a == "--below") {
+            std::tie(o.bed.tiles, o.bed.tiles_y) = parse_tiles(next());
+        else if (a == "--settle")
+            o.settle = std::max(0, std::atoi(next().c_str()));
+        else if (a == "--sizes" || a == "--below" || a == "--width") {
             try {
                 if (a == "--below")
-                    o.below = parse_height(next(), a);
+                    o.bed.below = parse_metres(next(), a);
+                else if (a == "--width")
+                    o.bed.width = parse_width(next(), a);
                 else
                     for (const std::string& item : comma_list(next()))
                         o.sizes.push_back(parse_size(item));
@@ -597,8 +669,7 @@ int main(int argc, char** argv) {
                      o.cpus.c_str());
         return 2;
     }
-    const bool lig = o.liggghts && o.tiles == 1 && o.tiles_y == 1 && o.below == HUGE_VAL && !d &&
-                     have_liggghts();
+    const bool lig = o.liggghts && !o.bed.tiled() && o.bed.whole() && !d && have_liggghts();
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
         if (!o.sizes.empty()) return run_sizes(o, d);
