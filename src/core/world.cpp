@@ -282,8 +282,8 @@ void World::kick_drift() {
     // velocities it wrote last (in its cache, not the other core's).
     guarded_ranges_of(particle_bounds(n), [&](Range r, int t) {
         half_kick(p, r.begin, r.end, h);
-        drift_measured(m, r.begin, r.end, drift_of_[static_cast<std::size_t>(t)],
-                       speed_of_[static_cast<std::size_t>(t)]);
+        drift_and_measure(m, r.begin, r.end, drift_of_[static_cast<std::size_t>(t)],
+                          speed_of_[static_cast<std::size_t>(t)]);
     });
     take_drift_measure();
 }
@@ -299,8 +299,8 @@ void World::start_drift_measure(int ranges, const DriftMeasure& m) {
     speed_of_.assign(drift_of_.size(), m.with_speed ? 0.0 : HUGE_VAL);
 }
 
-void World::drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
-                           double& fastest) {
+void World::drift_and_measure(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
+                              double& fastest) {
     double speed2 = 0;
     worst = std::max(worst, drift(particles, b0, b1, dt, m.reference, m.inv_margin2,
                                   m.with_speed ? &speed2 : nullptr));

@@ -257,7 +257,7 @@ class World {
     void advance(bool may_drift_ahead);  // one step
     void kick_drift();
     // The inputs of the drift's measure (see drift() in verlet.hpp), and the
-    // measure of [b0, b1) added to a range's largest drift and speed.
+    // drift of [b0, b1), its measure added to a range's largest drift and speed.
     struct DriftMeasure {
         const std::vector<Vec3>* reference;
         const double* inv_margin2;
@@ -266,8 +266,8 @@ class World {
     DriftMeasure drift_measure() const;
     // drift_of_ and speed_of_ set for `ranges` ranges to add their measures to.
     void start_drift_measure(int ranges, const DriftMeasure& m);
-    void drift_measured(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
-                        double& fastest);
+    void drift_and_measure(const DriftMeasure& m, std::size_t b0, std::size_t b1, double& worst,
+                           double& fastest);
     // max_drift_ and prune_drift_ from the threads' drift_of_ and speed_of_.
     void take_drift_measure();
     // Whether nothing reads or changes the particles between this step's

@@ -631,8 +631,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 half_kick(p, b0, e, 0.5 * dt, drift_next ? 2 : 1);
                 // The range's largest drift and speed, as in kick_drift.
                 if (drift_next)
-                    drift_measured(ahead_measure, b0, e, drift_of_[static_cast<std::size_t>(t)],
-                                   speed_of_[static_cast<std::size_t>(t)]);
+                    drift_and_measure(ahead_measure, b0, e, drift_of_[static_cast<std::size_t>(t)],
+                                      speed_of_[static_cast<std::size_t>(t)]);
             }
         }
         if (nt > 1)
