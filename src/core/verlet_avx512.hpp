@@ -17,12 +17,14 @@ namespace sinterdem::verlet_avx512 {
 // Eight particles' factors a (one lane each) repeated as their x, y, z in a row:
 // part u of three holds doubles 8u, ..., 8u + 7 of the 24.
 inline __m512d repeat_by_three(__m512d a, int u) {
-    static const __m512i part[3] = {_mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2),
-                                    _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
-                                    _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7)};
+    // The indices made in place, constants the compiler keeps in registers (as
+    // a static array they cost a test of its guard at each call).
+    const __m512i part = u == 0   ? _mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2)
+                         : u == 1 ? _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5)
+                                  : _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7);
     // (A two-source permute of a with itself: GCC 12 warns of an uninitialised
     // source in the one-source intrinsic.)
-    return _mm512_permutex2var_pd(a, part[u], a);
+    return _mm512_permutex2var_pd(a, part, a);
 }
 
 // v += a f, `kicks` times, for the 24 doubles of eight particles from v and
