@@ -209,22 +209,44 @@ std::string point_text(const Vec3& x) {
 }
 }  // namespace
 
+bool World::any_pair_too_deep() const {
+    const auto& p = particles;
+    const std::uint32_t* const pi = nbr_.i.data();
+    const std::uint32_t* const pj = nbr_.j.data();
+    const double* const x = p.x.data()->data();
+    const double* const r = p.radius.data();
+    const double limit = max_overlap;
+    // overlap / min(R_a, R_b) > limit where |x_a - x_b| < R_a + R_b - limit min(R_a, R_b):
+    // compared squared, where that reach is positive (a NaN place compares false).
+    bool deep = false;
+    for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
+        const std::size_t a = pi[q], b = pj[q];
+        const double dx = x[3 * a] - x[3 * b], dy = x[3 * a + 1] - x[3 * b + 1],
+                     dz = x[3 * a + 2] - x[3 * b + 2];
+        const double reach = r[a] + r[b] - limit * std::min(r[a], r[b]);
+        deep |= reach > 0 && dx * dx + dy * dy + dz * dz < reach * reach;
+    }
+    return deep;
+}
+
 void World::check_health() const {
     const auto& p = particles;
     const auto& id = p.cold.id;
     double worst = 0;
     std::size_t worst_pair = 0;
     // Every listed pair: one apart has no overlap, and the flags of the
-    // crossing pairs are elsewhere while they are listed.
-    for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
-        const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
-        const double overlap = p.radius[a] + p.radius[b] - (p.x[a] - p.x[b]).norm();
-        const double fraction = overlap / std::min(p.radius[a], p.radius[b]);
-        if (fraction > worst) {
-            worst = fraction;
-            worst_pair = q;
+    // crossing pairs are elsewhere while they are listed. The deepest is
+    // sought only when one is too deep: that test takes no root or division.
+    if (any_pair_too_deep())
+        for (std::size_t q = 0; q < nbr_.pairs(); ++q) {
+            const std::uint32_t a = nbr_.i[q], b = nbr_.j[q];
+            const double overlap = p.radius[a] + p.radius[b] - (p.x[a] - p.x[b]).norm();
+            const double fraction = overlap / std::min(p.radius[a], p.radius[b]);
+            if (fraction > worst) {
+                worst = fraction;
+                worst_pair = q;
+            }
         }
-    }
     std::ostringstream msg;
     msg.precision(4);
     if (worst > max_overlap) {

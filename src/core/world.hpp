@@ -314,6 +314,7 @@ class World {
                             std::vector<std::uint32_t>& wall) const;
     void throw_if_blown_up() const;  // names the first particle that is not finite
     void check_health() const;       // throws SimulationError (see max_overlap)
+    bool any_pair_too_deep() const;  // a listed pair overlaps by more than max_overlap
     [[noreturn]] void too_many_touches(std::size_t particle, std::size_t touches) const;
     static constexpr std::size_t max_touches = 64;  // wall touches of one particle at once
     // Gives each of particle a's wall touches a history slot (see world.cpp).
