@@ -26,6 +26,7 @@ add_executable(sinterdem_tests
   app/charging_case_test.cpp
   app/bad_input_corpus_test.cpp
   app/blow_up_test.cpp
+  app/liggghts_physics_test.cpp
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
@@ -39,7 +40,8 @@ target_compile_definitions(sinterdem_tests PRIVATE
   SINTERDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SINTERDEM_BINARY="$<TARGET_FILE:sinterdem>"
   SINTERDEM_MAKE_GEOMETRY="$<TARGET_FILE:make_geometry>"
+  SINTERDEM_BENCH="$<TARGET_FILE:bench_settled_bed>"
   SINTERDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-add_dependencies(sinterdem_tests sinterdem make_geometry)
+add_dependencies(sinterdem_tests sinterdem make_geometry bench_settled_bed)
 include(GoogleTest)
 gtest_discover_tests(sinterdem_tests DISCOVERY_TIMEOUT 60)

@@ -75,7 +75,10 @@
 
 #include "analysis/bed_statistics.hpp"
 #include "contact/contact_law.hpp"
+#include "core/bed_height.hpp"
 #include "core/memory_policy.hpp"
+#include "core/neighbour_list.hpp"
+#include "core/particles.hpp"
 #include "core/world.hpp"
 #include "mesh/mesh_loader.hpp"
 #include "mesh/mesh_wall.hpp"
@@ -115,6 +118,8 @@ struct Options {
     bool open_tiles = false;                // one box around all tiles, not one box each
     std::vector<BedSize> sizes;             // --sizes: the beds run in each round
     bool scaling = false;                   // --scaling: threads against copies
+    bool physics = false;                   // --physics: both codes' energies and beds
+    bool rolling = true;                    // false (--no-rolling): no rolling friction in either
     double prune = World{}.prune_fraction;  // --prune
 };
 
@@ -291,7 +296,8 @@ void settle(World& w, int steps, Decomposition* d) {
         b.kinetic_energy, b.coordination, static_cast<unsigned long long>(w.rebuilds() - rebuilds));
 }
 
-Bed make_bed(const Options& o, Decomposition* d) {
+// The bench's world and bed as read, before any step.
+Bed make_world(const Options& o, Decomposition* d) {
     Bed bed{std::make_unique<World>()};
     World& w = *bed.world;
     w.decomposition = d;
@@ -300,10 +306,12 @@ Bed make_bed(const Options& o, Decomposition* d) {
     w.threads = o.threads;
     w.prune_fraction = o.prune;
     // hooke/stiffness with absolute damping, tangential history, rolling cdt.
-    w.set_particle_model(std::make_shared<const ContactLaw>(std::vector<EffectConfig>{
+    std::vector<EffectConfig> law{
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
-        {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}},
-        {"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}}}));
+        {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}}};
+    if (o.rolling)
+        law.push_back({"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}});
+    w.set_particle_model(std::make_shared<const ContactLaw>(law));
     const BedSize& b = o.bed;
     const bool generated = o.tessellate > 0 || b.tiled() || b.width < HUGE_VAL;
     TriangleMesh box = generated ? tiled_boxes(o) : load_mesh(o.bench + "/box.stl", {});
@@ -318,8 +326,14 @@ Bed make_bed(const Options& o, Decomposition* d) {
     if (w.particles.size() == 0)
         throw std::runtime_error("the bed cut " + size_name(b) + " holds no sphere");
     if (d) d->keep_owned(w);
+    return bed;
+}
+
+Bed make_bed(const Options& o, Decomposition* d) {
+    Bed bed = make_world(o, d);
+    World& w = *bed.world;
     w.run(100);  // builds lists, settles the restart transient
-    if (b.width < HUGE_VAL) settle(w, o.settle, d);
+    if (o.bed.width < HUGE_VAL) settle(w, o.settle, d);
     return bed;
 }
 
@@ -385,12 +399,16 @@ Result run_sinterdem(const Options& o, Decomposition* d) {
     return time_bed(bed, o, d, true);
 }
 
-Result run_liggghts(const Options& o, const fs::path& dir) {
+// Writes dir/in.bench, the LIGGGHTS input of the bench's case: the settled bed
+// read from data.bed in the meshed box with the bench's contact law, and
+// `tail` (its computes, thermo and runs); and the data and the box beside it.
+void write_liggghts_case(const Options& o, const fs::path& dir, const std::string& tail) {
     fs::create_directories(dir);
     const std::string data = (dir / "data.bed").string();
     std::system(("gzip -dc '" + o.bench + "/data.bed.gz' > '" + data + "'").c_str());
     fs::copy_file(o.bench + "/box.stl", dir / "box.stl", fs::copy_options::overwrite_existing);
     std::ofstream in(dir / "in.bench");
+    const char* const rolling = o.rolling ? " rolling_friction cdt" : "";
     in << "atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate "
           "single vel yes\n"
           "units si\nread_data data.bed\nneighbor 0.002 bin\nneigh_modify delay 0\nhard_particles "
@@ -403,24 +421,37 @@ Result run_liggghts(const Options& o, const fs::path& dir) {
           "fix m6 all property/global coefficientRollingFriction peratomtypepair 1 0.1\n"
           "fix m7 all property/global youngsModulus peratomtype 5e6\nfix m8 all property/global "
           "poissonsRatio peratomtype 0.3\n"
-          "pair_style gran model hooke/stiffness tangential history rolling_friction cdt "
-          "absolute_damping on\npair_coeff * *\n"
+       << "pair_style gran model hooke/stiffness tangential history" << rolling
+       << " absolute_damping on\npair_coeff * *\n"
           "timestep 2e-5\nfix gravi all gravity 9.81 vector 0 0 -1\nfix cad all mesh/surface file "
           "box.stl type 1\n"
-          "fix granwalls all wall/gran model hooke/stiffness tangential history rolling_friction "
-          "cdt mesh n_meshes 1 meshes cad absolute_damping on\n"
-          "fix integr all nve/sphere\ncompute ke all ke\nthermo_style custom step atoms "
-          "c_ke\nthermo 1000000\nrun 100\n"
-       << "run " << o.steps << "\n";
-    in.close();
+          "fix granwalls all wall/gran model hooke/stiffness tangential history"
+       << rolling
+       << " mesh n_meshes 1 meshes cad absolute_damping on\n"
+          "fix integr all nve/sphere\n"
+       << tail;
+}
+
+// Runs LIGGGHTS on dir/in.bench (under mpirun with --liggghts-ranks); its
+// output goes to dir/log.txt, whose path is returned.
+std::string run_liggghts_in(const Options& o, const fs::path& dir) {
     const std::string log = (dir / "log.txt").string();
     const std::string cmd = "cd '" + dir.string() + "' && " +
                             (o.liggghts_ranks > 1 ? "mpirun --oversubscribe -np " +
                                                         std::to_string(o.liggghts_ranks) + " "
                                                   : std::string()) +
                             "liggghts -in in.bench -log none > '" + log + "' 2>&1";
-    const auto t0 = std::chrono::steady_clock::now();
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error("liggghts failed, see " + log);
+    return log;
+}
+
+Result run_liggghts(const Options& o, const fs::path& dir) {
+    write_liggghts_case(o, dir,
+                        "compute ke all ke\nthermo_style custom step atoms c_ke\nthermo "
+                        "1000000\nrun 100\nrun " +
+                            std::to_string(o.steps) + "\n");
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string log = run_liggghts_in(o, dir);
     const double total =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // "Loop time of X on 1 procs for N steps": the last one is the timed run.
@@ -444,6 +475,195 @@ Result run_liggghts(const Options& o, const fs::path& dir) {
 
 bool have_liggghts() {
     return std::system("command -v liggghts > /dev/null 2>&1") == 0;
+}
+
+// --physics: both codes from the same restart, their kinetic energy every
+// `every` steps and the bed they end with, measured the same way.
+constexpr int physics_every = 100;  // steps between samples
+
+struct Energies {
+    double translation = 0, rotation = 0;  // J
+};
+
+Energies energies_of(const Particles& p) {
+    Energies e;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        e.translation += 0.5 * p.v[i].squaredNorm() / p.inv_mass[i];
+        e.rotation += 0.5 * p.omega[i].squaredNorm() / p.inv_inertia[i];
+    }
+    return e;
+}
+
+// The bed of a set of spheres, from their places alone: the same measure for
+// both codes.
+struct BedShape {
+    double height = 0;              // m, bed_height(): the 99th percentile of the tops
+    double coordination = 0;        // 2 C / N, C the pairs closer than R_i + R_j
+    std::size_t wall_contacts = 0;  // spheres closer to a face of the box than R
+};
+
+BedShape shape_of(const Particles& p) {
+    BedShape b;
+    if (p.size() == 0) return b;
+    b.height = bed_height(p);
+    double r_max = 0;
+    for (double r : p.radius) r_max = std::max(r_max, r);
+    // A list with no skin holds exactly the pairs with |x_i - x_j| < R_i + R_j.
+    NeighbourList touching;
+    touching.build(p, make_grid(p.x, 2 * r_max), 0.0, 1, p.size(), {});
+    b.coordination = 2.0 * static_cast<double>(touching.pairs()) / static_cast<double>(p.size());
+    const double side = -box_side;  // the box: |x|, |y| <= 0.1 m, z >= 0
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const Vec3& x = p.x[i];
+        const double r = p.radius[i];
+        b.wall_contacts += (side - x.x() < r) + (x.x() + side < r) + (side - x.y() < r) +
+                           (x.y() + side < r) + (x.z() < r);
+    }
+    return b;
+}
+
+// The spheres of the last snapshot of a LIGGGHTS custom dump of "id radius x y z".
+Particles read_liggghts_dump(const fs::path& file) {
+    std::ifstream in(file);
+    if (!in) throw std::runtime_error("no LIGGGHTS dump " + file.string());
+    Particles p;
+    bool atoms = false;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("ITEM:", 0) == 0) {
+            atoms = line.rfind("ITEM: ATOMS", 0) == 0;
+            if (atoms) p = Particles();  // a later snapshot replaces an earlier one
+            continue;
+        }
+        long id;
+        double r, x, y, z;
+        if (atoms && std::sscanf(line.c_str(), "%ld %lf %lf %lf %lf", &id, &r, &x, &y, &z) == 5)
+            p.add(Vec3(x, y, z), Vec3::Zero(), r, 2500, 0);
+    }
+    if (p.size() == 0) throw std::runtime_error("no spheres in the LIGGGHTS dump " + file.string());
+    return p;
+}
+
+// The thermo lines "step atoms ke rke" of a LIGGGHTS log, by step.
+std::vector<std::pair<long, Energies>> read_liggghts_energies(const std::string& log) {
+    std::vector<std::pair<long, Energies>> e;
+    std::ifstream in(log);
+    std::string line;
+    while (std::getline(in, line)) {
+        long step, atoms;
+        double ke, rke;
+        char rest;
+        if (std::sscanf(line.c_str(), " %ld %ld %lf %lf %c", &step, &atoms, &ke, &rke, &rest) == 4)
+            e.push_back({step, {ke, rke}});
+    }
+    return e;
+}
+
+// The largest of |a - b| over the samples, against the largest b.
+double worst_gap(const std::vector<double>& a, const std::vector<double>& b) {
+    double gap = 0, peak = 0;
+    for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+        gap = std::max(gap, std::abs(a[k] - b[k]));
+        peak = std::max(peak, b[k]);
+    }
+    return peak > 0 ? gap / peak : 0.0;
+}
+
+int run_physics(const Options& o) {
+    if (!o.bed.whole() || o.bed.tiled() || o.tessellate > 0)
+        throw std::runtime_error(
+            "--physics runs the bench's own bed: no --tiles, --below, --width "
+            "or --tessellate");
+    const int samples = (100 + o.steps) / physics_every;
+    const int total = samples * physics_every;
+    std::printf("the settled bed from its restart, %d steps, sampled every %d\n", total,
+                physics_every);
+    Bed bed = make_world(o, nullptr);
+    World& w = *bed.world;
+    std::vector<Energies> ours{energies_of(w.particles)};
+    for (int k = 0; k < samples; ++k) {
+        w.run(physics_every);
+        ours.push_back(energies_of(w.particles));
+    }
+    const BedShape our_bed = shape_of(w.particles);
+    const BedStatistics counted = bed_statistics(w);
+    std::vector<Energies> theirs;
+    BedShape their_bed;
+    const bool lig = have_liggghts();
+    if (lig) {
+        const fs::path dir = fs::temp_directory_path() / "sinterdem_bench_physics";
+        fs::remove(dir / "dump.final");
+        write_liggghts_case(o, dir,
+                            "compute ke all ke\ncompute rke all erotate/sphere\n"
+                            "thermo_style custom step atoms c_ke c_rke\nthermo " +
+                                std::to_string(physics_every) + "\ndump fin all custom " +
+                                std::to_string(total) + " dump.final id radius x y z\nrun " +
+                                std::to_string(total) + "\n");
+        for (const auto& [step, e] : read_liggghts_energies(run_liggghts_in(o, dir)))
+            if (step % physics_every == 0 &&
+                step / physics_every == static_cast<long>(theirs.size()))
+                theirs.push_back(e);
+        if (theirs.size() != ours.size())
+            throw std::runtime_error("LIGGGHTS printed " + std::to_string(theirs.size()) + " of " +
+                                     std::to_string(ours.size()) + " energies");
+        their_bed = shape_of(read_liggghts_dump(dir / "dump.final"));
+    } else {
+        std::printf("liggghts is not on the PATH: sinterdem alone\n");
+    }
+    std::printf("%6s  %-27s  %-27s\n", "", "translational energy (J)", "rotational energy (J)");
+    std::printf("%6s  %13s %13s  %13s %13s\n", "step", "sinterdem", "LIGGGHTS", "sinterdem",
+                "LIGGGHTS");
+    for (std::size_t k = 0; k < ours.size(); ++k)
+        std::printf("%6zu  %13.4g %13.4g  %13.4g %13.4g\n", k * physics_every, ours[k].translation,
+                    lig ? theirs[k].translation : NAN, ours[k].rotation,
+                    lig ? theirs[k].rotation : NAN);
+    std::printf(
+        "sinterdem: bed height %.5f m, coordination %.4f (the contact stage's count %.4f), %zu "
+        "wall contacts\n",
+        our_bed.height, our_bed.coordination, counted.coordination, our_bed.wall_contacts);
+    if (!lig) return 0;
+    std::printf("LIGGGHTS:  bed height %.5f m, coordination %.4f, %zu wall contacts\n",
+                their_bed.height, their_bed.coordination, their_bed.wall_contacts);
+    auto lane = [](const std::vector<Energies>& e, bool rotation) {
+        std::vector<double> v;
+        for (const Energies& x : e) v.push_back(rotation ? x.rotation : x.translation);
+        return v;
+    };
+    const double height_gap = std::abs(our_bed.height - their_bed.height);
+    const double coordination_gap =
+        std::abs(our_bed.coordination - their_bed.coordination) / their_bed.coordination;
+    const double ke_gap = worst_gap(lane(ours, false), lane(theirs, false));
+    const double rke_gap = worst_gap(lane(ours, true), lane(theirs, true));
+    // The tolerances. The two codes start from the same places at rest and sum
+    // the same terms in other orders, so they part by round-off only, which
+    // a bed at rest hardly amplifies: a hundredth of a sphere's diameter in
+    // height, 1% in coordination (a pair touches or not by overlaps of
+    // nanometres), 2% of the peak of each energy's curve, sample by sample
+    // (the restart's breathing of the whole bed). With rolling friction the
+    // laws differ (sinterdem's is elastic-plastic at rest, LIGGGHTS's cdt a
+    // constant torque against any rolling), and so do the energies: they are
+    // shown, not held to the tolerance.
+    struct Check {
+        const char* what;
+        double gap, tolerance;
+        bool held;
+    };
+    const bool same_law = !o.rolling;
+    bool all = true;
+    for (const Check& c : {Check{"bed height (m)", height_gap, 0.008 / 100, true},
+                           Check{"coordination (fraction)", coordination_gap, 0.01, true},
+                           Check{"translational energy (of its peak)", ke_gap, 0.02, same_law},
+                           Check{"rotational energy (of its peak)", rke_gap, 0.02, same_law}}) {
+        const bool ok = c.gap <= c.tolerance;
+        all = all && (ok || !c.held);
+        std::printf("  %-36s differ by %.3g, tolerance %.3g: %s\n", c.what, c.gap, c.tolerance,
+                    !c.held ? "not held (the rolling laws differ; --no-rolling compares them)"
+                    : ok    ? "within"
+                            : "OUTSIDE");
+    }
+    std::printf("%s within the tolerances: %s\n",
+                same_law ? "the same physics" : "the same bed (the energies with --no-rolling)",
+                all ? "yes" : "no");
+    return all ? 0 : 1;
 }
 
 }  // namespace
@@ -651,6 +871,10 @@ int main(int argc, char** argv) {
             o.cpus = next();
         else if (a == "--scaling")
             o.scaling = true;
+        else if (a == "--physics")
+            o.physics = true;
+        else if (a == "--no-rolling")
+            o.rolling = false;
         else if (a == "--prune")
             o.prune = std::atof(next().c_str());
         else {
@@ -673,6 +897,10 @@ int main(int argc, char** argv) {
     std::vector<double> ours, theirs;  // particle-steps/s of each round
     try {
         if (!o.sizes.empty()) return run_sizes(o, d);
+        if (o.physics) {
+            if (d) throw std::runtime_error("--physics runs one process: not under mpirun");
+            return run_physics(o);
+        }
         if (o.scaling) {
             if (d) throw std::runtime_error("--scaling runs one process: not under mpirun");
             std::error_code ec;

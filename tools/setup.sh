@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake git libeigen3-dev libcgal-dev libassimp-dev libembree-dev
           libtbb-dev libgtest-dev libtomlplusplus-dev libcli11-dev libbenchmark-dev
-          python3-numpy python3-matplotlib python3-vtk9 libopenmpi-dev openmpi-bin)
+          python3-numpy python3-matplotlib python3-vtk9 libopenmpi-dev openmpi-bin
+          liggghts)  # liggghts: the speed and physics comparisons (bench_settled_bed)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
