@@ -10,6 +10,13 @@
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 //                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
 //                               [--prune F] [--below H] [--width W] [--settle N]
+//                               [--physics] [--no-rolling]
+// --physics runs both codes once from the restart at rest for --steps + 100 steps,
+// prints their translational and rotational kinetic energies every 100 steps and
+// the beds they end with (height, coordination and wall contacts, measured the
+// same way from the places alone), and holds them to the tolerances stated in
+// run_physics (exit status 1 outside them). --no-rolling takes rolling friction
+// out of both laws (in any mode): the one term whose models differ.
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
