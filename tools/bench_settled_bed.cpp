@@ -63,6 +63,7 @@
 // and the figures are those of the whole bed; LIGGGHTS is then not run (it is
 // compared on one process), and the memory is that of rank 0.
 #include <sched.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -597,8 +598,9 @@ int run_physics(const Options& o) {
     BedShape their_bed;
     const bool lig = have_liggghts();
     if (lig) {
-        const fs::path dir = fs::temp_directory_path() / "sinterdem_bench_physics";
-        fs::remove(dir / "dump.final");
+        // A folder of this process's own (a test may run beside a user's bench).
+        const fs::path dir =
+            fs::temp_directory_path() / ("sinterdem_bench_physics_" + std::to_string(getpid()));
         write_liggghts_case(o, dir,
                             "compute ke all ke\ncompute rke all erotate/sphere\n"
                             "thermo_style custom step atoms c_ke c_rke\nthermo " +
@@ -613,6 +615,7 @@ int run_physics(const Options& o) {
             throw std::runtime_error("LIGGGHTS printed " + std::to_string(theirs.size()) + " of " +
                                      std::to_string(ours.size()) + " energies");
         their_bed = shape_of(read_liggghts_dump(dir / "dump.final"));
+        fs::remove_all(dir);
     } else {
         std::printf("liggghts is not on the PATH: sinterdem alone\n");
     }
