@@ -10,13 +10,15 @@
 //                               [--liggghts-ranks R] [--liggghts-only] [--cpus LIST]
 //                               [--open-tiles] [--system-malloc] [--sizes LIST] [--scaling]
 //                               [--prune F] [--below H] [--width W] [--settle N]
-//                               [--physics] [--no-rolling]
+//                               [--physics] [--no-rolling] [--cdt]
 // --physics runs both codes once from the restart at rest for --steps + 100 steps,
 // prints their translational and rotational kinetic energies every 100 steps and
 // the beds they end with (height, coordination and wall contacts, measured the
 // same way from the places alone), and holds them to the tolerances stated in
 // run_physics (exit status 1 outside them). --no-rolling takes rolling friction
-// out of both laws (in any mode): the one term whose models differ.
+// out of both laws (in any mode): the one term whose models differ. --cdt gives
+// sinterdem's rolling friction no spring at rest (at_rest = "none"), the law of
+// LIGGGHTS's cdt (in any mode).
 // --liggghts-ranks R runs LIGGGHTS under mpirun -np R (sinterdem stays on one process);
 // --liggghts-only runs LIGGGHTS alone.
 // --cpus LIST (e.g. 1 or 0,1) pins this process, its threads and LIGGGHTS to those
@@ -128,6 +130,7 @@ struct Options {
     bool scaling = false;                   // --scaling: threads against copies
     bool physics = false;                   // --physics: both codes' energies and beds
     bool rolling = true;                    // false (--no-rolling): no rolling friction in either
+    bool rolling_spring = true;             // false (--cdt): sinterdem's at_rest = "none"
     double prune = World{}.prune_fraction;  // --prune
 };
 
@@ -318,7 +321,10 @@ Bed make_world(const Options& o, Decomposition* d) {
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}}};
     if (o.rolling)
-        law.push_back({"rolling_friction", {{"coefficient", "0.1"}, {"lever", "particle_radius"}}});
+        law.push_back({"rolling_friction",
+                       {{"coefficient", "0.1"},
+                        {"lever", "particle_radius"},
+                        {"at_rest", o.rolling_spring ? "spring" : "none"}}});
     w.set_particle_model(std::make_shared<const ContactLaw>(law));
     const BedSize& b = o.bed;
     const bool generated = o.tessellate > 0 || b.tiled() || b.width < HUGE_VAL;
@@ -885,6 +891,8 @@ int main(int argc, char** argv) {
             o.physics = true;
         else if (a == "--no-rolling")
             o.rolling = false;
+        else if (a == "--cdt")
+            o.rolling_spring = false;
         else if (a == "--prune")
             o.prune = std::atof(next().c_str());
         else {

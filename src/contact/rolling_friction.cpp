@@ -20,7 +20,13 @@
 // step, |M| <= |w| / (dt (1/I_i + 1/I_j)).
 // k_r = stiffness_ratio K_n R*^2 (K_n from the normal effect) and
 // eta_r = 2 damping_ratio sqrt(I* k_r), I* = 1/(1/I_i + 1/I_j).
-// Parameters: coefficient mu_r (-), lever, stiffness_ratio (-), damping_ratio (-).
+// With at_rest = "none" there is no spring and no history: Eq. (5) against any
+// rolling however slow, limited as above so that it never reverses w (LIGGGHTS's
+// `rolling_friction cdt`, whose torque is a Coulomb dissipation where the
+// spring's dashpot takes little from slow rocking; a sphere under a steady
+// torque then creeps at about T dt / I*).
+// Parameters: coefficient mu_r (-), lever, at_rest, stiffness_ratio (-),
+// damping_ratio (-).
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -36,23 +42,28 @@ class RollingFriction : public Effect {
     explicit RollingFriction(const ParamValues& p)
         : mu_r_(p.number("coefficient")),
           contact_lever_(p.word("lever") == "contact_radius"),
+          spring_(p.word("at_rest") == "spring"),
           stiffness_ratio_(p.number("stiffness_ratio")),
           damping_ratio_(p.number("damping_ratio")) {}
 
-    int history_size() const override { return 3; }
+    int history_size() const override { return spring_ ? 3 : 0; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
         // The lever is chosen once per batch: the contact radius costs a square
         // root per contact, which the particle_radius lever does not need.
-        if (contact_lever_)
+        if (spring_ && contact_lever_)
             run<true>(b, ctx);
-        else
+        else if (spring_)
             run<false>(b, ctx);
+        else if (contact_lever_)
+            run_without_spring<true>(b, ctx);
+        else
+            run_without_spring<false>(b, ctx);
     }
 
     std::optional<ContactTime> contact_time(double m_eff, double kn) const override {
         // Rolling oscillation of a sphere on a wall: I = 2/5 m R^2 against k_r.
-        if (stiffness_ratio_ <= 0 || kn <= 0) return {};
+        if (!spring_ || stiffness_ratio_ <= 0 || kn <= 0) return {};
         std::ostringstream cause;
         cause << "rolling_friction.stiffness_ratio = " << stiffness_ratio_;
         return ContactTime{std::numbers::pi * std::sqrt(0.4 * m_eff / (stiffness_ratio_ * kn)),
@@ -131,8 +142,42 @@ class RollingFriction : public Effect {
         }
     }
 
+    // at_rest = "none": Eq. (5) against any rolling, or the torque that stops it
+    // within the step, whichever is smaller (the rolling branch of run()).
+    template <bool contact_lever>
+    void run_without_spring(ContactBatch& b, const EffectContext& ctx) const {
+        const double dt = ctx.step.dt, mu_r = mu_r_;
+        const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
+        const int n = b.size;
+#pragma GCC ivdep
+        for (int k = 0; k < n; ++k) {
+            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
+                         oz = b.omega_relative.z[k];
+            const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
+            const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
+                         wz = oz - twist * b.normal.z[k];
+            const double r = b.r_eff[k], inertia = 1.0 / b.inv_inertia_sum[k];
+            double lever = r;
+            if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
+            const double m_max =
+                mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+            const double wn2 = wx * wx + wy * wy + wz * wz;
+            const double stop_per_w = inertia * inv_dt;
+            // (With w = 0 both arms are 0.)
+            const bool stops = wn2 * (stop_per_w * stop_per_w) < m_max * m_max;
+            const double to_cap = m_max / std::sqrt(wn2 > 0 ? wn2 : 1.0);
+            const double per_w = stops ? stop_per_w : to_cap;
+            b.torque_i.x[k] -= per_w * wx;
+            b.torque_i.y[k] -= per_w * wy;
+            b.torque_i.z[k] -= per_w * wz;
+            b.torque_j.x[k] += per_w * wx;
+            b.torque_j.y[k] += per_w * wy;
+            b.torque_j.z[k] += per_w * wz;
+        }
+    }
+
     double mu_r_;
-    bool contact_lever_;
+    bool contact_lever_, spring_;
     double stiffness_ratio_, damping_ratio_;
 };
 
@@ -146,6 +191,9 @@ EffectInfo rolling_friction_info() {
             {ParamSpec::number("coefficient", dim::none, {}, "rolling friction mu_r").at_least(0),
              ParamSpec::choice("lever", {"contact_radius", "particle_radius"},
                                "b: contact radius sqrt(R* d), or effective radius R*"),
+             ParamSpec::choice("at_rest", {"spring", "none"},
+                               "below the cap: an elastic-plastic rolling spring, or none (the "
+                               "cap against any rolling, as LIGGGHTS's cdt)"),
              ParamSpec::number("stiffness_ratio", dim::none, 0.25,
                                "rolling spring k_r = ratio K_n R*^2 (static branch)")
                  .at_least(0, true),

@@ -15,11 +15,12 @@ namespace {
 
 constexpr double r = 0.004, rho = 2500, kn = 2e4, kt = 1e4, g = 9.81, mu = 0.5;
 
-World rolling_sphere(double mu_r, const char* lever, double v0) {
+World rolling_sphere(double mu_r, const char* lever, double v0, const char* at_rest = "spring") {
     World w =
         floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
                          {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
-                         {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", lever}}}}),
+                         {"rolling_friction",
+                          {{"coefficient", num(mu_r)}, {"lever", lever}, {"at_rest", at_rest}}}}),
                     2e-5);
     const double m = sphere_mass(r, rho);
     w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3(v0, 0, 0), r, rho, 0);
@@ -37,6 +38,14 @@ double run_until_stopped(World& w) {
 TEST(rolling_on_plane, stops_at_the_distance_of_a_constant_torque_particle_radius) {
     const double mu_r = 0.1, v0 = 0.3;
     World w = rolling_sphere(mu_r, "particle_radius", v0);
+    const double s = 7 * v0 * v0 / (10 * mu_r * g);
+    EXPECT_NEAR(run_until_stopped(w), s, 0.01 * s);
+}
+
+TEST(rolling_on_plane, without_the_spring_stops_at_the_same_distance) {
+    // at_rest = "none" changes nothing while the sphere rolls.
+    const double mu_r = 0.1, v0 = 0.3;
+    World w = rolling_sphere(mu_r, "particle_radius", v0, "none");
     const double s = 7 * v0 * v0 / (10 * mu_r * g);
     EXPECT_NEAR(run_until_stopped(w), s, 0.01 * s);
 }
@@ -89,6 +98,31 @@ TEST(spinning_on_plane, constant_torque_never_reverses_the_rolling_velocity) {
     }
     EXPECT_GT(w_min, -1e-12);
     EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
+}
+
+// The same spin with at_rest = "none": the same linear fall, never reversed,
+// and afterwards no rolling torque and no history (the law keeps none).
+TEST(spinning_on_plane, without_the_spring_the_torque_stops_the_spin_and_then_vanishes) {
+    const double mu_r = 0.5, w0 = 20.0, m = sphere_mass(r, rho), inertia = 0.4 * m * r * r;
+    const auto l =
+        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0"}}},
+             {"rolling_friction",
+              {{"coefficient", num(mu_r)}, {"lever", "particle_radius"}, {"at_rest", "none"}}}});
+    EXPECT_EQ(l->history_size(), 3);  // the tangential spring's only
+    World w = floor_world(l, 2e-5);
+    w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3::Zero(), r, rho, 0);
+    w.particles.omega[0] = Vec3(0, w0, 0);
+    const double t_stop = w0 * inertia / (mu_r * r * m * g);
+    double w_min = 1e9, t_zero = -1;
+    for (int s = 0; s < 40000; ++s) {
+        w.step();
+        w_min = std::min(w_min, w.particles.omega[0].y());
+        if (t_zero < 0 && w.particles.omega[0].y() <= 0) t_zero = w.time;
+    }
+    EXPECT_GT(w_min, -1e-12);
+    EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
+    EXPECT_LT(std::abs(w.particles.omega[0].y()), 1e-9);
 }
 
 // The branch of the law that the runs above rarely reach: a contact with no
