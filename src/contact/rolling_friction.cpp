@@ -71,6 +71,25 @@ class RollingFriction : public Effect {
     }
 
   private:
+    struct Rotation {
+        double x, y, z;
+    };
+    // w of contact k: omega_i - omega_j less its twist about the normal.
+    static Rotation rolling_rotation(const ContactBatch& b, int k) {
+        const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
+                     oz = b.omega_relative.z[k];
+        const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
+        return {ox - twist * b.normal.x[k], oy - twist * b.normal.y[k], oz - twist * b.normal.z[k]};
+    }
+    // Eq. (5)'s torque mu_r b |f_n| of contact k.
+    template <bool contact_lever>
+    static double cap(const ContactBatch& b, int k, double mu_r, double w_adh) {
+        const double r = b.r_eff[k];
+        double lever = r;
+        if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
+        return mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+    }
+
     template <bool contact_lever>
     void run(ContactBatch& b, const EffectContext& ctx) const {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
@@ -84,11 +103,7 @@ class RollingFriction : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
-                         oz = b.omega_relative.z[k];
-            const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
-            const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
-                         wz = oz - twist * b.normal.z[k];
+            const auto [wx, wy, wz] = rolling_rotation(b, k);
             double px = hx[k], py = hy[k], pz = hz[k];
             px += wx * dt;
             py += wy * dt;
@@ -97,10 +112,7 @@ class RollingFriction : public Effect {
             const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            double lever = r;
-            if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
-            const double m_max =
-                mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+            const double m_max = cap<contact_lever>(b, k, mu_r, w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
             // Rolling, the contact either stops within this step (it stops with no
@@ -151,16 +163,9 @@ class RollingFriction : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
-                         oz = b.omega_relative.z[k];
-            const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
-            const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
-                         wz = oz - twist * b.normal.z[k];
-            const double r = b.r_eff[k], inertia = 1.0 / b.inv_inertia_sum[k];
-            double lever = r;
-            if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
-            const double m_max =
-                mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+            const auto [wx, wy, wz] = rolling_rotation(b, k);
+            const double inertia = 1.0 / b.inv_inertia_sum[k];
+            const double m_max = cap<contact_lever>(b, k, mu_r, w_adh);
             const double wn2 = wx * wx + wy * wy + wz * wz;
             const double stop_per_w = inertia * inv_dt;
             // (With w = 0 both arms are 0.)

@@ -75,54 +75,56 @@ TEST(rolling_on_plane, sphere_at_rest_neither_creeps_nor_oscillates) {
     EXPECT_LT(w_max * r, 1e-5);
 }
 
-TEST(spinning_on_plane, constant_torque_never_reverses_the_rolling_velocity) {
-    // A sphere spinning in place on a frictionless plane feels the rolling torque
-    // alone: w falls linearly, M = mu_r R m g, and stops at t = w0 I / M. Each step
-    // removes dw = M dt / I; without the limiter the last step would overshoot by
-    // up to dw, so w must never go below zero (to round-off) and must stop within
-    // one step of the analytic time.
-    const double mu_r = 0.5, w0 = 20.0, m = sphere_mass(r, rho), inertia = 0.4 * m * r * r;
-    World w = floor_world(
-        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
-             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0"}}},
-             {"rolling_friction", {{"coefficient", num(mu_r)}, {"lever", "particle_radius"}}}}),
-        2e-5);
-    w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3::Zero(), r, rho, 0);
-    w.particles.omega[0] = Vec3(0, w0, 0);
-    const double t_stop = w0 * inertia / (mu_r * r * m * g);
-    double w_min = 1e9, t_zero = -1;
-    for (int s = 0; s < 40000; ++s) {
-        w.step();
-        w_min = std::min(w_min, w.particles.omega[0].y());
-        if (t_zero < 0 && w.particles.omega[0].y() <= 0) t_zero = w.time;
-    }
-    EXPECT_GT(w_min, -1e-12);
-    EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
-}
+// A sphere spinning in place on a frictionless plane feels the rolling torque
+// alone: w falls linearly, M = mu_r R m g, and stops at t = w0 I / M. Each step
+// removes dw = M dt / I; without the limiter the last step would overshoot by
+// up to dw, so w must never go below zero (to round-off) and must stop within
+// one step of the analytic time.
+namespace {
 
-// The same spin with at_rest = "none": the same linear fall, never reversed,
-// and afterwards no rolling torque and no history (the law keeps none).
-TEST(spinning_on_plane, without_the_spring_the_torque_stops_the_spin_and_then_vanishes) {
+struct Spin {
+    double w_min = 1e9, t_zero = -1, t_stop = 0, dt = 0, w_end = 0;
+    int history = 0;  // the law's history doubles per contact
+};
+
+Spin spin_on_plane(const char* at_rest) {
     const double mu_r = 0.5, w0 = 20.0, m = sphere_mass(r, rho), inertia = 0.4 * m * r * r;
     const auto l =
         law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
              {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0"}}},
              {"rolling_friction",
-              {{"coefficient", num(mu_r)}, {"lever", "particle_radius"}, {"at_rest", "none"}}}});
-    EXPECT_EQ(l->history_size(), 3);  // the tangential spring's only
+              {{"coefficient", num(mu_r)}, {"lever", "particle_radius"}, {"at_rest", at_rest}}}});
     World w = floor_world(l, 2e-5);
     w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3::Zero(), r, rho, 0);
     w.particles.omega[0] = Vec3(0, w0, 0);
-    const double t_stop = w0 * inertia / (mu_r * r * m * g);
-    double w_min = 1e9, t_zero = -1;
+    Spin spin{
+        .t_stop = w0 * inertia / (mu_r * r * m * g), .dt = w.dt, .history = l->history_size()};
     for (int s = 0; s < 40000; ++s) {
         w.step();
-        w_min = std::min(w_min, w.particles.omega[0].y());
-        if (t_zero < 0 && w.particles.omega[0].y() <= 0) t_zero = w.time;
+        spin.w_min = std::min(spin.w_min, w.particles.omega[0].y());
+        if (spin.t_zero < 0 && w.particles.omega[0].y() <= 0) spin.t_zero = w.time;
     }
-    EXPECT_GT(w_min, -1e-12);
-    EXPECT_NEAR(t_zero, t_stop, 1.5 * w.dt);
-    EXPECT_LT(std::abs(w.particles.omega[0].y()), 1e-9);
+    spin.w_end = w.particles.omega[0].y();
+    return spin;
+}
+
+}  // namespace
+
+TEST(spinning_on_plane, constant_torque_never_reverses_the_rolling_velocity) {
+    const Spin spin = spin_on_plane("spring");
+    EXPECT_EQ(spin.history, 6);  // the tangential and the rolling spring
+    EXPECT_GT(spin.w_min, -1e-12);
+    EXPECT_NEAR(spin.t_zero, spin.t_stop, 1.5 * spin.dt);
+}
+
+// The same spin with at_rest = "none": the same linear fall, never reversed,
+// and afterwards no rolling torque and no history (the law keeps none).
+TEST(spinning_on_plane, without_the_spring_the_torque_stops_the_spin_and_then_vanishes) {
+    const Spin spin = spin_on_plane("none");
+    EXPECT_EQ(spin.history, 3);  // the tangential spring's only
+    EXPECT_GT(spin.w_min, -1e-12);
+    EXPECT_NEAR(spin.t_zero, spin.t_stop, 1.5 * spin.dt);
+    EXPECT_LT(std::abs(spin.w_end), 1e-9);
 }
 
 // The branch of the law that the runs above rarely reach: a contact with no
