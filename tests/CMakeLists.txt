@@ -4,7 +4,7 @@ add_executable(sinterdem_tests
   core/neighbour_list_test.cpp core/key_index_test.cpp
   core/determinism_test.cpp core/memory_policy_test.cpp
   core/insertion_test.cpp core/bed_height_test.cpp core/verlet_test.cpp core/team_test.cpp
-  core/health_test.cpp
+  core/health_test.cpp core/state_test.cpp
   contact/bad_input_test.cpp
   case/case_test.cpp
   case/generated_walls_test.cpp

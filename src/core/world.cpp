@@ -1121,6 +1121,14 @@ void World::load_state(const std::string& bytes, const std::string& what) {
     State s = State::read(bytes, what, hw);
     if (s.walls.size() != walls_.size())
         throw InputError(what + ": the case has another number of walls");
+    // Each saved pair keeps the history of this world's law, h doubles (the
+    // wall slots' check above misses a law change in a case without walls).
+    const std::size_t h =
+        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    if (s.saved_values.size() != s.saved.size() * h)
+        throw InputError(what +
+                         ": its pair contact histories do not match the contact law (another "
+                         "effect, or rolling_friction.at_rest, since it was written?)");
     time = s.time;
     steps = s.steps;
     dt = s.dt;
