@@ -253,7 +253,12 @@ std::size_t read_bed(const std::string& gz, World& w, const BedSize& b) {
                     w.particles.add(Vec3(x + tile_pitch * i, y + tile_pitch * j, z), Vec3::Zero(),
                                     d / 2, rho, 0);
     }
-    pclose(f);
+    const int status = pclose(f);
+    if (per_tile == 0)
+        throw std::runtime_error(gz + ": no spheres read (" +
+                                 (status != 0 ? "gzip failed: is it on the PATH?"
+                                              : "not a LAMMPS data file with an Atoms section") +
+                                 ")");
     return per_tile;
 }
 
