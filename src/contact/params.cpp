@@ -61,6 +61,7 @@ ParamValues::ParamValues(const std::vector<ParamSpec>& specs, const ParamInput& 
                              nearest_name(key, known) + "\"?)");
     for (const auto& s : specs) {
         auto it = input.find(s.name);
+        if (it != input.end()) given_.insert(s.name);
         const std::string what = owner + "." + s.name;
         if (!s.choices.empty()) {
             const std::string w = it == input.end() ? s.choices[0] : it->second;

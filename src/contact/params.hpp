@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <variant>
 #include <vector>
@@ -68,12 +69,15 @@ class ParamValues {
     ParamValues(const std::vector<ParamSpec>& specs, const ParamInput& input,
                 const std::string& owner);
     bool has(const std::string& name) const { return numbers_.count(name) > 0; }
+    // Whether the user gave it (not its default).
+    bool given(const std::string& name) const { return given_.count(name) > 0; }
     double number(const std::string& name) const;
     const std::string& word(const std::string& name) const;
 
   private:
     std::map<std::string, double> numbers_;
     std::map<std::string, std::string> words_;
+    std::set<std::string> given_;
 };
 
 // The known name closest to `name` (edit distance), for "did you mean" hints.

@@ -30,9 +30,11 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <string>
 
 #include "contact/effect.hpp"
 #include "contact/registry.hpp"
+#include "core/error.hpp"
 
 namespace sinterdem {
 namespace {
@@ -44,7 +46,14 @@ class RollingFriction : public Effect {
           contact_lever_(p.word("lever") == "contact_radius"),
           spring_(p.word("at_rest") == "spring"),
           stiffness_ratio_(p.number("stiffness_ratio")),
-          damping_ratio_(p.number("damping_ratio")) {}
+          damping_ratio_(p.number("damping_ratio")) {
+        // The spring's parameters with no spring are a mistake, not a choice.
+        for (const char* key : {"stiffness_ratio", "damping_ratio"})
+            if (!spring_ && p.given(key))
+                throw InputError(std::string("rolling_friction.") + key +
+                                 " sets the rolling spring, which at_rest = \"none\" leaves out: "
+                                 "remove it, or set at_rest = \"spring\"");
+    }
 
     int history_size() const override { return spring_ ? 3 : 0; }
 

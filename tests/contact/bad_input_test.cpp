@@ -32,6 +32,26 @@ TEST(bad_input, negative_friction_names_the_parameter) {
     EXPECT_NE(m.find("tangential_spring.friction"), std::string::npos) << m;
 }
 
+TEST(bad_input, the_rolling_springs_parameters_without_the_spring_name_the_parameter) {
+    for (const char* key : {"stiffness_ratio", "damping_ratio"}) {
+        auto m = error_of([&] {
+            law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", "0.5"}}},
+                 {"rolling_friction",
+                  {{"coefficient", "0.1"}, {"at_rest", "none"}, {key, "0.3"}}}});
+        });
+        EXPECT_NE(m.find(std::string("rolling_friction.") + key), std::string::npos) << m;
+        EXPECT_NE(m.find("at_rest"), std::string::npos) << m;
+    }
+    // With the spring, or without the keys, the law is made.
+    EXPECT_EQ(error_of([] {
+                  law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", "0.5"}}},
+                       {"rolling_friction", {{"coefficient", "0.1"}, {"at_rest", "none"}}}});
+                  law({{"voigt_normal", {{"stiffness", "1000"}, {"restitution", "0.5"}}},
+                       {"rolling_friction", {{"coefficient", "0.1"}, {"stiffness_ratio", "0.3"}}}});
+              }),
+              "");
+}
+
 TEST(bad_input, restitution_outside_zero_one) {
     for (const char* e : {"1.5", "0", "-0.2"}) {
         auto m = error_of([&] {
