@@ -321,7 +321,9 @@ Bed make_world(const Options& o, Decomposition* d) {
     w.skin = 0.002;  // LIGGGHTS: neighbor 0.002 bin
     w.threads = o.threads;
     w.prune_fraction = o.prune;
-    // hooke/stiffness with absolute damping, tangential history, rolling cdt.
+    // hooke/stiffness with absolute damping, tangential history, and LIGGGHTS's
+    // rolling cdt: sinterdem's rolling_friction with its spring at rest, or with
+    // none (--cdt), or no rolling friction in either (--no-rolling).
     std::vector<EffectConfig> law{
         {"voigt_normal", {{"stiffness", "2000"}, {"damping", "0.5"}}},
         {"tangential_spring", {{"stiffness", "1000"}, {"damping", "0.25"}, {"friction", "0.65"}}}};
@@ -695,9 +697,10 @@ double median(std::vector<double> v) {
     return m == 0 ? 0.0 : m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
 }
 
-// The options that cut a child's bed as this one's, each length as given.
-std::string cut_options(const Options& o) {
-    std::string cut;
+// The options that give a child this one's bed and law: the cuts, each length
+// as given, and the rolling friction.
+std::string bed_options(const Options& o) {
+    std::string cut = o.rolling ? (o.rolling_spring ? "" : " --cdt") : " --no-rolling";
     char length[48];
     if (o.bed.below < HUGE_VAL) {
         std::snprintf(length, sizeof length, " --below %.17g", o.bed.below);
@@ -719,7 +722,7 @@ struct Child {
 Child start_child(const Options& o, const std::string& self, const std::string& args) {
     const std::string cmd = "'" + self + "' --bench '" + o.bench + "' --steps " +
                             std::to_string(o.steps) + " --rounds 1 --no-liggghts --prune " +
-                            std::to_string(o.prune) + cut_options(o) + " " + args;
+                            std::to_string(o.prune) + bed_options(o) + " " + args;
     FILE* f = popen(cmd.c_str(), "r");
     if (!f) throw std::runtime_error("cannot start " + cmd);
     return {f, cmd};
