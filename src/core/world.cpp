@@ -459,7 +459,7 @@ void World::prune_pairs() {
 
 void World::move_histories(const std::vector<std::uint32_t>& before) {
     if (before == active_) return;
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     pair_history_.reserve(nbr_.pairs() * h);  // see prune_pairs
     pair_touching_.reserve(nbr_.pairs());
     if (before.empty()) {  // after a rebuild: restore_pair_history fills them
@@ -522,8 +522,7 @@ void World::save_pair_history() {
     if (history_saved_) return;
     saved_.clear();
     saved_values_.clear();
-    const std::size_t h =
-        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     const std::size_t rows = active_row_.empty() ? 0 : active_row_.size() - 1;
     history_saved_ = true;
     if (h == 0 || active_.empty()) return;
@@ -565,7 +564,7 @@ void World::restore_pair_history() {
     // Into the checked pairs' places (prune_pairs has listed them, each with
     // zero history): a pair the pruned list leaves out cannot touch, and the
     // pruning would drop its history.
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     const auto& id = particles.cold.id;
     // Saved history e goes to the pair at place k (a key saved twice: the first counts).
     auto restore = [&](std::size_t k, const SavedHistory& e) {
@@ -758,7 +757,7 @@ void World::append_to_lists() {
     std::vector<std::uint32_t> old_of;
     nbr_.add_pairs(std::move(added), n, old_of);
     // The histories by the new list's pair index.
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     std::vector<double> history(old_of.size() * h, 0.0);
     std::vector<std::uint8_t> touching(old_of.size(), 0);
     for (std::size_t q = 0; q < old_of.size(); ++q) {
@@ -1082,7 +1081,7 @@ std::string World::save_state() {
 std::string World::merge_states(const std::vector<std::string>& states) const {
     require(!states.empty(), "merge_states: no state");
     const std::size_t hw = static_cast<std::size_t>(history_stride());
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     std::vector<State> parts;
     std::size_t entries = 0;
     for (std::size_t k = 0; k < states.size(); ++k) {
@@ -1123,8 +1122,7 @@ void World::load_state(const std::string& bytes, const std::string& what) {
         throw InputError(what + ": the case has another number of walls");
     // Each saved pair keeps the history of this world's law, h doubles (the
     // wall slots' check above misses a law change in a case without walls).
-    const std::size_t h =
-        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     if (s.saved_values.size() != s.saved.size() * h)
         throw InputError(what +
                          ": its pair contact histories do not match the contact law (another "

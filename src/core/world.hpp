@@ -322,6 +322,10 @@ class World {
                           const std::vector<int>& touch_wall, std::size_t hw,
                           std::array<int, max_touches>& slot_of);
     int history_stride() const;
+    // The particle law's history doubles per pair (0 before it is set).
+    std::size_t pair_history_size() const {
+        return models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    }
 
     std::vector<WallEntry> walls_;
     std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law

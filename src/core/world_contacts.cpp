@@ -66,7 +66,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     const std::size_t n = p.size();
     const int nt = team(n);
     const StepContext ctx{dt};
-    const std::size_t hp = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t hp = pair_history_size();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     if (scratch_.size() < static_cast<std::size_t>(nt))
         scratch_.resize(static_cast<std::size_t>(nt));
@@ -800,7 +800,7 @@ void World::list_crossing_pairs(int nt) {
             crossing_row_of_[crossing_slot_[m]] = static_cast<std::uint32_t>(c);
     crossing_copy_.resize(crossing_.size());
     crossing_term_.resize(listed.size());
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     crossing_history_.resize(listed.size() * h);
     crossing_touch_.resize(listed.size());
     for (std::size_t s = 0; s < listed.size(); ++s) {
@@ -813,8 +813,7 @@ void World::list_crossing_pairs(int nt) {
 }
 
 void World::return_crossing_history() {
-    const std::size_t h =
-        models_.empty() ? 0 : static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     for (std::size_t s = 0; s < crossing_pairs_.size(); ++s) {
         const std::size_t k = crossing_place_[s];
         std::copy_n(crossing_history_.begin() + static_cast<std::ptrdiff_t>(s * h), h,

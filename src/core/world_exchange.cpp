@@ -20,7 +20,7 @@ std::vector<std::string> World::pack_particles(const std::vector<std::vector<std
         by_id.emplace_back(saved_[e].high_id(), static_cast<std::uint32_t>(e));
     }
     std::sort(by_id.begin(), by_id.end());
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     const auto& p = particles;
     std::vector<std::string> out;
     for (const auto& which : lists) {
@@ -62,7 +62,7 @@ void World::append_particles(const std::string& bytes, bool as_ghosts, const std
     const Particles in = Particles::read(r);
     const std::size_t n = in.size();
     const std::size_t hw = static_cast<std::size_t>(history_stride());
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     resize_per_particle();
     if (as_ghosts && ghosts_ == 0) ghost_begin_ = p.size();
     p.append(in);
@@ -127,7 +127,7 @@ void World::forget_foreign_history() {
     KeyIndex owned(particles.size());
     for (std::size_t i = 0; i < particles.size(); ++i)
         if (!is_ghost(i)) owned.insert(id[i], 0);
-    const std::size_t h = static_cast<std::size_t>(models_[0]->history_size());
+    const std::size_t h = pair_history_size();
     std::vector<SavedHistory> kept;
     std::vector<double> values;
     for (const SavedHistory& e : saved_)
