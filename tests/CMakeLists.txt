@@ -31,6 +31,7 @@ add_executable(sinterdem_tests
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
   physics/adhesion_test.cpp
+  physics/capillary_bridge_test.cpp
   physics/energy_test.cpp
   physics/mesh_contact_test.cpp
   parallel/mpi_run_test.cpp)

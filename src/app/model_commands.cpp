@@ -35,6 +35,7 @@ Executor pool_executor(const ModelStudy& s) {
             std::error_code ec;
             fs::remove(r.dir + "/failed", ec);
             fs::remove(r.dir + "/particles.csv", ec);
+            fs::remove(r.dir + "/" + std::string(finished_marker), ec);
             write_file_atomically(r.dir + "/overrides.txt", joined);
             PoolJob j{r.dir, {"run", s.case_file, "--out", r.dir, "--force", "--quiet"}, ""};
             for (const auto& o : r.overrides) {
@@ -48,11 +49,17 @@ Executor pool_executor(const ModelStudy& s) {
         std::fflush(stdout);
         const auto ok = run_pool(jobs, s.jobs, true);
         // A failed run stays failed (kept, not retried) until its overrides change.
+        // A finished run is marked, so that its record (the marker, its
+        // overrides, its probes and log: the small files) serves a later
+        // command without the particles' files.
         int failed = 0;
         for (std::size_t k = 0; k < ok.size(); ++k)
             if (!ok[k]) {
                 write_file_atomically(jobs[k].dir + "/failed", "see run.log\n");
                 ++failed;
+            } else {
+                write_file_atomically(jobs[k].dir + "/" + std::string(finished_marker),
+                                      "the run ended with exit code 0\n");
             }
         if (failed)
             std::printf("  %d run(s) failed: kept as failed (see <out>/runs/*/run.log)\n", failed);

@@ -21,10 +21,11 @@ class Adhesion : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            b.fn_adhesion[k] += f0;
-            b.force.x[k] -= f0 * b.normal.x[k];
-            b.force.y[k] -= f0 * b.normal.y[k];
-            b.force.z[k] -= f0 * b.normal.z[k];
+            const double f = b.overlap[k] > 0 ? f0 : 0.0;  // none across a gap
+            b.fn_adhesion[k] += f;
+            b.force.x[k] -= f * b.normal.x[k];
+            b.force.y[k] -= f * b.normal.y[k];
+            b.force.z[k] -= f * b.normal.z[k];
         }
     }
 

@@ -39,6 +39,12 @@ void ContactLaw::apply(ContactBatch& batch, const StepContext& step) const {
     for (const auto& e : effects_) e.effect->apply(batch, {step, limit_force_, e.history_offset});
 }
 
+double ContactLaw::reach() const {
+    double r = 0;
+    for (const auto& e : effects_) r = std::max(r, e.effect->reach());
+    return r;
+}
+
 ContactTime ContactLaw::contact_time(double m_eff) const {
     ContactTime best{std::numeric_limits<double>::infinity(), "no spring"};
     double kn = 0;

@@ -22,6 +22,7 @@ class ContactLaw : public ContactModel {
     int history_size() const override { return history_size_; }
     void apply(ContactBatch& batch, const StepContext& step) const override;
     ContactTime contact_time(double m_eff) const override;
+    double reach() const override;
     LimitForce limit_force() const { return limit_force_; }
 
   private:

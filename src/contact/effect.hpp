@@ -89,6 +89,11 @@ class Effect {
     virtual std::optional<ContactTime> contact_time(double /*m_eff*/, double /*kn*/) const {
         return {};
     }
+    // How far beyond touching this effect acts, m (ContactModel::reach). Every
+    // effect sees the contacts across a gap (overlap d <= 0) once any effect of
+    // the law reaches: one that does not act there must add nothing for them
+    // and let its history go.
+    virtual double reach() const { return 0; }
 };
 
 struct EffectInfo {

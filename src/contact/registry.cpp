@@ -6,10 +6,8 @@ namespace sinterdem {
 
 const std::vector<EffectInfo>& effect_registry() {
     static const std::vector<EffectInfo> registry = {
-        voigt_normal_info(),
-        adhesion_info(),
-        tangential_spring_info(),
-        rolling_friction_info(),
+        voigt_normal_info(),     adhesion_info(),         tangential_spring_info(),
+        rolling_friction_info(), capillary_bridge_info(), surface_adhesion_info(),
     };
     return registry;
 }

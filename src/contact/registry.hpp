@@ -17,5 +17,7 @@ EffectInfo voigt_normal_info();
 EffectInfo adhesion_info();
 EffectInfo tangential_spring_info();
 EffectInfo rolling_friction_info();
+EffectInfo capillary_bridge_info();
+EffectInfo surface_adhesion_info();
 
 }  // namespace sinterdem

@@ -7,6 +7,12 @@
 //   contact_radius:  b = sqrt(R* d), the radius of the contact surface (default:
 //                    with the seed's mu_r = 4.0 only this gives sensible torques);
 //   particle_radius: b = R*, the effective radius (R on a wall).
+// A shape term mu_s R* (shape_coefficient, default 0) may be added to mu_r b:
+// the cap is then (mu_r b + mu_s R*) |f_n|. With the contact-radius lever
+// mu_r b grows with the overlap, so with the load and the adhesion that holds
+// it; mu_s R* is the resistance of a grain that is not round (the lever of
+// its flat facets, as the directional constant torque of Ai et al., Powder
+// Technol. 206 (2011) 269, model A), a property of its shape alone.
 //
 // Eq. (5) is a Coulomb law for rolling: a constant torque while the contact rolls,
 // and any torque up to it while the contact is at rest. A constant torque alone,
@@ -26,7 +32,7 @@
 // spring's dashpot takes little from slow rocking; a sphere under a steady
 // torque then creeps at about T dt / I*).
 // Parameters: coefficient mu_r (-), lever, at_rest, stiffness_ratio (-),
-// damping_ratio (-).
+// damping_ratio (-), shape_coefficient mu_s (-).
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -46,7 +52,8 @@ class RollingFriction : public Effect {
           contact_lever_(p.word("lever") == "contact_radius"),
           spring_(p.word("at_rest") == "spring"),
           stiffness_ratio_(p.number("stiffness_ratio")),
-          damping_ratio_(p.number("damping_ratio")) {
+          damping_ratio_(p.number("damping_ratio")),
+          mu_s_(p.number("shape_coefficient")) {
         // The spring's parameters with no spring are a mistake, not a choice.
         for (const char* key : {"stiffness_ratio", "damping_ratio"})
             if (!spring_ && p.given(key))
@@ -90,19 +97,22 @@ class RollingFriction : public Effect {
         const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
         return {ox - twist * b.normal.x[k], oy - twist * b.normal.y[k], oz - twist * b.normal.z[k]};
     }
-    // Eq. (5)'s torque mu_r b |f_n| of contact k.
+    // Eq. (5)'s torque (mu_r b + mu_s R*) |f_n| of contact k (with mu_s = 0,
+    // mu_r b |f_n| bit for bit).
     template <bool contact_lever>
-    static double cap(const ContactBatch& b, int k, double mu_r, double w_adh) {
+    static double cap(const ContactBatch& b, int k, double mu_r, double mu_s, double w_adh) {
         const double r = b.r_eff[k];
         double lever = r;
-        if constexpr (contact_lever) lever = std::sqrt(r * b.overlap[k]);
-        return mu_r * lever * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+        // (No contact surface across a gap, d <= 0: there f_n is zero too.)
+        if constexpr (contact_lever) lever = std::sqrt(r * (b.overlap[k] > 0 ? b.overlap[k] : 0.0));
+        return (mu_r * lever + mu_s * r) *
+               limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
     }
 
     template <bool contact_lever>
     void run(ContactBatch& b, const EffectContext& ctx) const {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
-        const double dt = ctx.step.dt, mu_r = mu_r_, ratio = stiffness_ratio_,
+        const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
         // Divisions and square roots set the pace of this loop: each is taken
@@ -121,7 +131,7 @@ class RollingFriction : public Effect {
             const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            const double m_max = cap<contact_lever>(b, k, mu_r, w_adh);
+            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
             // Rolling, the contact either stops within this step (it stops with no
@@ -151,9 +161,12 @@ class RollingFriction : public Effect {
             mx = rolls ? roll_x : mx;
             my = rolls ? roll_y : my;
             mz = rolls ? roll_z : mz;
-            hx[k] = rolls ? roll_hx : px;
-            hy[k] = rolls ? roll_hy : py;
-            hz[k] = rolls ? roll_hz : pz;
+            // Across a gap (d <= 0) the cap and the torque are zero, and the
+            // spring is let go.
+            const bool touching = b.overlap[k] > 0;
+            hx[k] = touching ? (rolls ? roll_hx : px) : 0.0;
+            hy[k] = touching ? (rolls ? roll_hy : py) : 0.0;
+            hz[k] = touching ? (rolls ? roll_hz : pz) : 0.0;
             b.torque_i.x[k] += mx;
             b.torque_i.y[k] += my;
             b.torque_i.z[k] += mz;
@@ -167,14 +180,14 @@ class RollingFriction : public Effect {
     // within the step, whichever is smaller (the rolling branch of run()).
     template <bool contact_lever>
     void run_without_spring(ContactBatch& b, const EffectContext& ctx) const {
-        const double dt = ctx.step.dt, mu_r = mu_r_;
+        const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             const auto [wx, wy, wz] = rolling_rotation(b, k);
             const double inertia = 1.0 / b.inv_inertia_sum[k];
-            const double m_max = cap<contact_lever>(b, k, mu_r, w_adh);
+            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh);
             const double wn2 = wx * wx + wy * wy + wz * wz;
             const double stop_per_w = inertia * inv_dt;
             // (With w = 0 both arms are 0.)
@@ -193,6 +206,7 @@ class RollingFriction : public Effect {
     double mu_r_;
     bool contact_lever_, spring_;
     double stiffness_ratio_, damping_ratio_;
+    double mu_s_;
 };
 
 }  // namespace
@@ -200,7 +214,8 @@ class RollingFriction : public Effect {
 EffectInfo rolling_friction_info() {
     return {"rolling_friction",
             EffectStage::rolling,
-            "R_r = -mu_r b |f_n| w/|w| while rolling; an elastic-plastic rolling spring at rest",
+            "R_r = -(mu_r b + mu_s R*) |f_n| w/|w| while rolling; an elastic-plastic rolling "
+            "spring at rest",
             "seed paper Eq. (5)",
             {ParamSpec::number("coefficient", dim::none, {}, "rolling friction mu_r").at_least(0),
              ParamSpec::choice("lever", {"contact_radius", "particle_radius"},
@@ -213,6 +228,9 @@ EffectInfo rolling_friction_info() {
                  .at_least(0, true),
              ParamSpec::number("damping_ratio", dim::none, 0.3,
                                "rolling dashpot as a fraction of critical (static branch)")
+                 .at_least(0),
+             ParamSpec::number("shape_coefficient", dim::none, 0.0,
+                               "mu_s: a shape term mu_s R* added to the lever mu_r b")
                  .at_least(0)},
             [](const ParamValues& p) { return std::make_unique<RollingFriction>(p); }};
 }

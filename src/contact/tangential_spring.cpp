@@ -54,9 +54,12 @@ class TangentialSpring : public Effect {
             fy *= scale;
             fz *= scale;
             const double hold_x = -fx * inv_kt, hold_y = -fy * inv_kt, hold_z = -fz * inv_kt;
-            hx[k] = slides ? hold_x : xx;
-            hy[k] = slides ? hold_y : xy;
-            hz[k] = slides ? hold_z : xz;
+            // Across a gap (d <= 0) the cap is zero, so is the force, and the
+            // spring is let go.
+            const bool touching = b.overlap[k] > 0;
+            hx[k] = touching ? (slides ? hold_x : xx) : 0.0;
+            hy[k] = touching ? (slides ? hold_y : xy) : 0.0;
+            hz[k] = touching ? (slides ? hold_z : xz) : 0.0;
             b.force.x[k] += fx;
             b.force.y[k] += fy;
             b.force.z[k] += fz;

@@ -7,7 +7,8 @@
 // t_c = pi / sqrt(K_n/m* - (eta_n/2m*)^2), when the contact ends at d = 0 (the
 // force may pull during the last part of the rebound: it is not clipped, so the
 // analytic e holds). Parameters: stiffness K_n (N/m); damping eta_n (N s/m) or
-// restitution e (-), one of the two. History: none.
+// restitution e (-), one of the two. History: none. No force across a gap
+// (d <= 0, the contacts a law with a reach also sees).
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -65,7 +66,9 @@ class VoigtNormal : public Effect {
             // m* = 1/(1/m_i + 1/m_j), taken here: no other effect needs it.
             if constexpr (from_restitution)
                 eta += eta_per_sqrt_mk * std::sqrt(1.0 / b.inv_mass_sum[k] * kn);
-            const double fn = kn * b.overlap[k] + eta * b.overlap_rate[k];
+            // Across a gap (a law with a reach, ContactModel::reach) no force.
+            const double fn_touching = kn * b.overlap[k] + eta * b.overlap_rate[k];
+            const double fn = b.overlap[k] > 0 ? fn_touching : 0.0;
             b.fn_repulsive[k] = fn;
             b.kn[k] = kn;
             b.force.x[k] += fn * b.normal.x[k];

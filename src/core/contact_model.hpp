@@ -21,6 +21,12 @@ class ContactModel {
     virtual void apply(ContactBatch& batch, const StepContext& step) const = 0;
     // The shortest contact duration for a contact of effective mass m_eff.
     virtual ContactTime contact_time(double m_eff) const = 0;
+    // How far apart (m, surface to surface) two bodies may be and still take
+    // part in the law: the range of a term that acts across a gap (a liquid
+    // bridge). 0: only touching contacts (overlap d > 0) reach the law. With a
+    // reach, the batch also holds contacts with -reach < d <= 0, and every
+    // effect must leave those alone unless it acts across the gap.
+    virtual double reach() const { return 0; }
 };
 
 }  // namespace sinterdem

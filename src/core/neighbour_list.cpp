@@ -101,7 +101,7 @@ void NeighbourList::index_pairs() {
 }
 
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
-                          std::size_t rows_end, const std::vector<double>& margin) {
+                          std::size_t rows_end, const std::vector<double>& margin, double reach) {
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
     // when they are already in cell order), so each occupied cell is a run.
@@ -206,8 +206,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             for (const auto& run : around)
                 for (std::uint32_t s = run.begin; s < run.end; ++s) {
                     const std::uint32_t b = in_cell[s];
-                    const double reach = ra + p.radius[b] + skin;
-                    const bool near = (xa - p.x[b]).squaredNorm() < reach * reach;
+                    const double within = ra + p.radius[b] + reach + skin;
+                    const bool near = (xa - p.x[b]).squaredNorm() < within * within;
                     unsigned take = static_cast<unsigned>(near) & static_cast<unsigned>(b > a);
                     if constexpr (decltype(with_margins)::value) take &= 1u ^ wide[b];
                     mine[found] = b;
@@ -227,7 +227,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             const auto c = grid.cell_of(p.x[a]);
             const Vec3 xa = p.x[a];
             const double ra = p.radius[a], ma = margin[a];
-            const double reach_max = ra + r_max + ma + m_max;
+            const double reach_max = ra + r_max + reach + ma + m_max;
             const int span = static_cast<int>(std::ceil(reach_max / grid.cell));
             const std::array<int, 3> lo = {std::max(0, c[0] - span), std::max(0, c[1] - span),
                                            std::max(0, c[2] - span)};
@@ -275,9 +275,9 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             for (const auto& run : runs)
                 for (std::uint32_t s = run.begin; s < run.end; ++s) {
                     const std::uint32_t b = in_cell[s];
-                    const double reach = ra + p.radius[b] + ma + margin[b];
+                    const double within = ra + p.radius[b] + reach + ma + margin[b];
                     const auto near =
-                        static_cast<unsigned>((xa - p.x[b]).squaredNorm() < reach * reach);
+                        static_cast<unsigned>((xa - p.x[b]).squaredNorm() < within * within);
                     mine[found] = b;
                     found += near & static_cast<unsigned>(b > self);
                     before[found_before] = b;

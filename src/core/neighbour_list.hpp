@@ -87,10 +87,12 @@ struct NeighbourList {
     // the reach of two particles of margin skin / 2; a particle with a wider one
     // ("wide", a fast particle) looks as many cells around it as its reach needs
     // and lists its pairs with all the others that are not wide, and with the
-    // wide ones after it.
+    // wide ones after it. `reach` widens every pair's test by that distance
+    // (World::contact_reach: pairs that act across a gap); the grid's cells
+    // must then be that much wider too.
     void build(const Particles& p, const CellGrid& grid, double skin, int threads,
                std::size_t rows_end = static_cast<std::size_t>(-1),
-               const std::vector<double>& margin = {});
+               const std::vector<double>& margin = {}, double reach = 0);
 
     using Pair = std::pair<std::uint32_t, std::uint32_t>;  // (i, j), i < j
     static constexpr std::uint32_t new_pair = ~std::uint32_t{0};

@@ -148,17 +148,18 @@ inline void set_slots(ContactBatch& b, int c, __mmask8 valid, const std::uint32_
     _mm512_mask_storeu_epi64(b.history_home.data() + c, valid, home);
 }
 
-// Which of the eight pairs (i[u], j[u]) touch: the pair check's comparison,
-// !(|x_i - x_j|^2 >= (R_i + R_j)^2), with the same operations (so the same
-// pairs, a NaN included), eight pairs at a time.
+// Which of the eight pairs (i[u], j[u]) touch, or come within `gap` of it
+// (World::contact_reach): the pair check's comparison,
+// !(|x_i - x_j|^2 >= (R_i + R_j + gap)^2), with the same operations (so the
+// same pairs, a NaN included), eight pairs at a time.
 inline __mmask8 touching_of_eight(const SphereArrays& s, const std::uint32_t* i,
-                                  const std::uint32_t* j) {
+                                  const std::uint32_t* j, double gap) {
     // The i side, then the j side (see fill).
     __m512d xi, yi, zi, xj, yj, zj;
     transpose(s.x, i, xi, yi, zi);
     const __m512d ri = gather(i, s.radius);
     transpose(s.x, j, xj, yj, zj);
-    const __m512d reach = add(ri, gather(j, s.radius));
+    const __m512d reach = add(add(ri, gather(j, s.radius)), _mm512_set1_pd(gap));
     return _mm512_cmp_pd_mask(separation(xi, yi, zi, xj, yj, zj).d2, mul(reach, reach),
                               _CMP_NGE_UQ);
 }

@@ -73,7 +73,13 @@ void World::set_particle_model(std::shared_ptr<const ContactModel> model) {
         models_[0] = std::move(model);
     for (auto& w : walls_)
         if (w.model_index == 0) w.model = models_[0];
+    note_reach();
     forces_valid_ = false;
+}
+
+void World::note_reach() {
+    reach_ = 0;
+    for (const auto& m : models_) reach_ = std::max(reach_, m->reach());
 }
 
 int World::add_wall(std::unique_ptr<Wall> wall, std::shared_ptr<const ContactModel> model) {
@@ -86,6 +92,7 @@ int World::add_wall(std::unique_ptr<Wall> wall, std::shared_ptr<const ContactMod
         if (it == models_.end()) models_.push_back(model);
     }
     walls_.push_back({std::move(wall), models_[static_cast<std::size_t>(index)], index});
+    note_reach();
     forces_valid_ = false;
     return static_cast<int>(walls_.size()) - 1;
 }
@@ -439,7 +446,7 @@ void World::prune_pairs() {
             const double mb = margin_of(b);
             // While each particle stays within f of its margin, this pair's
             // surfaces close by less than f (ma + mb).
-            const double reach = p.radius[a] + p.radius[b] + f * (ma + mb);
+            const double reach = p.radius[a] + p.radius[b] + reach_ + f * (ma + mb);
             if ((p.x[a] - p.x[b]).squaredNorm() < reach * reach) active_.push_back(q);
         }
     }
@@ -652,7 +659,7 @@ void World::rebuild() {
     auto& p = particles;
     double r_max = 0;
     for (double r : p.radius) r_max = std::max(r_max, r);
-    const CellGrid grid = make_grid(p.x, 2 * r_max + skin);
+    const CellGrid grid = make_grid(p.x, 2 * r_max + reach_ + skin);
     auto order = cell_order(p.x, grid);
     if (ghosts_ > 0) {
         // Owned particles first and ghosts last, each in cell order.
@@ -664,7 +671,7 @@ void World::rebuild() {
     permute_blocks(wall_entry_, 1, order);
     if (decomposition) decomposition->permuted(order);
     set_margins(0);
-    nbr_.build(p, grid, skin, threads, owned_end(), margin_);
+    nbr_.build(p, grid, skin, threads, owned_end(), margin_, reach_);
     build_wall_candidates();
     x_at_rebuild_ = p.x;
     n_at_rebuild_ = p.size();
@@ -731,7 +738,7 @@ void World::append_to_lists() {
         lo = lo.cwiseMin(x_at_rebuild_[a]);
         hi = hi.cwiseMax(x_at_rebuild_[a]);
     }
-    const Vec3 widen = Vec3::Constant(r_max + r_new + m_max + m_new);
+    const Vec3 widen = Vec3::Constant(r_max + r_new + reach_ + m_max + m_new);
     lo -= widen;
     hi += widen;
     std::vector<NeighbourList::Pair> added;
@@ -739,7 +746,7 @@ void World::append_to_lists() {
         const Vec3& xb = x_at_rebuild_[b];
         if ((xb.array() < lo.array()).any() || (xb.array() > hi.array()).any()) continue;
         for (std::size_t k = std::max(n0, b + 1); k < n; ++k) {
-            const double reach = p.radius[b] + p.radius[k] + margin_of(b) + margin_of(k);
+            const double reach = p.radius[b] + p.radius[k] + reach_ + margin_of(b) + margin_of(k);
             if ((xb - x_at_rebuild_[k]).squaredNorm() < reach * reach)
                 added.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(k)});
         }
@@ -801,12 +808,15 @@ void World::wall_candidates_of(std::size_t a, std::vector<std::uint32_t>& featur
     if (is_ghost(a)) return;
     const double own_skin = 2 * margin_of(a);
     const Vec3& x = particles.x[a];
-    const double range = particles.radius[a] + own_skin;
+    // A sphere reaches reach_ beyond its surface (contact_reach): to the
+    // walls it is that much larger.
+    const double r_reach = particles.radius[a] + reach_;
+    const double range = r_reach + own_skin;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
         // Outside the wall's box by more than the range: no candidates (an
         // infinite box's distance is zero).
         if (box_distance2(x, walls_[w].lo, walls_[w].hi) > range * range) continue;
-        walls_[w].wall->candidates(x, particles.radius[a], own_skin, feature);
+        walls_[w].wall->candidates(x, r_reach, own_skin, feature);
         wall.resize(feature.size(), static_cast<std::uint32_t>(w));
     }
 }

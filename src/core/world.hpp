@@ -152,6 +152,10 @@ class World {
 
     // The shortest contact duration for particles down to min_mass, over all laws.
     ContactTime contact_time(double min_mass) const;
+    // The largest reach of the laws (ContactModel::reach), m: pairs and wall
+    // features that close within it are listed and enter the contact batches
+    // (with overlap d > -reach), so that a term acting across a gap sees them.
+    double contact_reach() const { return reach_; }
     // Throws InputError if dt exceeds contact_time / min_steps_per_contact.
     void check_time_step(double min_mass) const;
     static constexpr double min_steps_per_contact = 10;   // dt <= t_c / 10 is accepted
@@ -190,7 +194,9 @@ class World {
     std::uint64_t drifts_ahead() const { return drifts_ahead_; }
     std::size_t checked_pairs() const { return active_.size(); }
     // Touching pairs of the last step (with ghosts: those this rank counts, so
-    // that the sum over ranks counts each pair once).
+    // that the sum over ranks counts each pair once). With a contact_reach,
+    // the pairs within it count too (a liquid bridge across a gap is a contact
+    // of the law), and so do the wall contacts.
     std::size_t particle_contacts() const;
     std::size_t wall_contacts() const { return wall_touches_; }
     const NeighbourList& neighbour_list() const { return nbr_; }
@@ -329,6 +335,8 @@ class World {
 
     std::vector<WallEntry> walls_;
     std::vector<std::shared_ptr<const ContactModel>> models_;  // [0] is the particles' law
+    double reach_ = 0;  // the largest of the laws' reaches (contact_reach)
+    void note_reach();
     NeighbourList nbr_;
     // The history of each checked pair, by its place k in active_ (not by its
     // index in the whole list): the contact stage reads the histories as one

@@ -208,6 +208,9 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // alias anything, so the compiler would otherwise load every captured
             // value and every vector's data pointer again after each one.
             const std::size_t h = hp;
+            // A pair enters the batch within this distance of touching
+            // (contact_reach: 0 unless a term acts across a gap).
+            const double gap_reach = reach_;
             // The prefetches stay within [k0, k1): past it lie a row's crossing
             // pairs or another thread's, whose lines a prefetch would pull into
             // this core (their partners' places, which the other core writes in
@@ -297,8 +300,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     // same flags and the same prefetches.
                     if constexpr (!crossing) {
                         for (; k + 8 <= to; k += 8) {
-                            const __mmask8 touch =
-                                lanes_avx512::touching_of_eight(arrays, owner + k, partner + k);
+                            const __mmask8 touch = lanes_avx512::touching_of_eight(
+                                arrays, owner + k, partner + k, gap_reach);
                             n_touching +=
                                 lanes_avx512::list_touching(touching.data() + n_touching, k, touch);
                             for (std::uint32_t u = k; u < k + 8 && u < prefetch_end; ++u)
@@ -314,7 +317,7 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                         // A crossing pair's i: its place from the copy.
                         const double* const xa =
                             crossing ? copy[row_of[k]].x.data() : xyz + 3 * std::size_t{a};
-                        const double reach = radius[a] + radius[b];
+                        const double reach = radius[a] + radius[b] + gap_reach;
                         const double* const xb = xyz + 3 * std::size_t{b};
                         const double dx = xa[0] - xb[0], dy = xa[1] - xb[1], dz = xa[2] - xb[2];
                         const bool touch = !(dx * dx + dy * dy + dz * dz >= reach * reach);
@@ -480,11 +483,14 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                 const std::size_t a = wall_particles_[m];
                 const Vec3 &xa = p.x[a], &va = p.v[a], &wa = p.omega[a];
                 const double ra = p.radius[a];
+                // The wall sees the sphere as large as its reach (contact_reach);
+                // its overlaps are then the true ones plus the reach.
+                const double ra_reach = ra + reach_;
                 touches.clear();
                 touch_wall.clear();
                 for (std::uint32_t k = wall_row_[a]; k < wall_row_[a + 1];) {
                     const std::uint32_t w = wall_cand_wall_[k], e = group_end(a, k);
-                    walls_[w].wall->touches(xa, ra, group(k, e), touches);
+                    walls_[w].wall->touches(xa, ra_reach, group(k, e), touches);
                     touch_wall.resize(touches.size(), static_cast<int>(w));
                     k = e;
                 }
@@ -500,14 +506,15 @@ void World::contact_forces(bool then_kick, bool advance_history) {
                     const int c = bt.add(static_cast<std::uint32_t>(wall_results.size()),
                                          hist + static_cast<std::size_t>(slot_of[k]) * hw);
                     wall_results.emplace_back();
-                    if (auto& d = sc.deepest; tw.overlap > d.fraction * ra)
-                        d = {tw.overlap / ra, a, touch_wall[k], xa};
-                    const double arm_i = ra - tw.overlap;
+                    const double overlap = tw.overlap - reach_;
+                    if (auto& d = sc.deepest; overlap > d.fraction * ra)
+                        d = {overlap / ra, a, touch_wall[k], xa};
+                    const double arm_i = ra - overlap;
                     Vec3 v_rel = va - arm_i * wa.cross(tw.normal);
                     if (!we.still) v_rel -= we.wall->velocity_at(tw.point);
                     const double vn = v_rel.dot(tw.normal);
                     bt.normal.set(c, tw.normal);
-                    bt.overlap[c] = tw.overlap;
+                    bt.overlap[c] = overlap;
                     bt.arm_i[c] = arm_i;
                     bt.arm_j[c] = 0;
                     bt.overlap_rate[c] = -vn;

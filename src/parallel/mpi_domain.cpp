@@ -325,7 +325,7 @@ class MpiDomain final : public Decomposition {
         const auto& p = w.particles;
         double r_max = 0;
         for (double r : p.radius) r_max = std::max(r_max, r);
-        const double reach = 2 * max(r_max) + w.skin;
+        const double reach = 2 * max(r_max) + w.contact_reach() + w.skin;
         const Box& mine =
             tree_[static_cast<std::size_t>(leaf_of_rank_[static_cast<std::size_t>(rank_)])].region;
         for (auto& list : send_) list.clear();

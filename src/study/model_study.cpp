@@ -50,9 +50,16 @@ std::pair<std::string, std::string> key_of(const ModelStudy& s, const std::strin
     throw InputError(s.file + ": no parameter or candidate named \"" + name + "\"");
 }
 
+// Whether the run in dir ended well: its marker (see finished_marker), or
+// the particles it writes last.
+bool run_finished(const std::string& dir) {
+    return fs::exists(dir + "/" + std::string(finished_marker)) ||
+           fs::exists(dir + "/particles.csv");
+}
+
 // The value of one run: the last row's column of the observable's probe.
 double run_value(const std::string& dir, const ObservableSpec& o) {
-    if (!fs::exists(dir + "/particles.csv")) return NAN;
+    if (!run_finished(dir)) return NAN;
     std::ifstream in(dir + "/probe_" + o.probe + ".csv");
     std::string header, line, last;
     if (!std::getline(in, header)) return NAN;
@@ -292,10 +299,15 @@ std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Execu
             q.overrides = run_overrides(s, s.measurements.rows[r], m, seed);
             std::string joined;
             for (const auto& o : q.overrides) joined += o + "\n";
-            q.dir = s.out + "/runs/" + hex_hash(s.case_file + "\n" + joined);
+            // The case by its path from the study's folder: the same run
+            // has the same name in any checkout.
+            const std::string case_name =
+                fs::path(s.case_file)
+                    .lexically_relative(fs::absolute(s.file).lexically_normal().parent_path())
+                    .string();
+            q.dir = s.out + "/runs/" + hex_hash(case_name + "\n" + joined);
             dirs[r].push_back(q.dir);
-            const bool done = fs::exists(q.dir + "/particles.csv") &&
-                              read_text(q.dir + "/overrides.txt") == joined;
+            const bool done = run_finished(q.dir) && read_text(q.dir + "/overrides.txt") == joined;
             const bool failed_before =
                 fs::exists(q.dir + "/failed") && read_text(q.dir + "/overrides.txt") == joined;
             if (!done && !failed_before) todo.push_back(q);

@@ -70,6 +70,9 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
 using Model = std::map<std::string, double>;
 Model working_model(const ModelStudy& s);  // the parameters at their values
 
+// The file a study writes in a run's folder once the run has ended well.
+inline constexpr const char* finished_marker = "finished";
+
 struct RunRequest {
     std::string dir;
     std::vector<std::string> overrides;  // --set values

@@ -150,7 +150,7 @@ TEST(contact_lanes, the_pair_check_by_eight_finds_the_pairs_of_the_scalar_check)
     }
     int touching = 0;
     for (std::size_t k = 0; k < i.size(); k += 8) {
-        const unsigned got = lanes_avx512::touching_of_eight(s.arrays(), &i[k], &j[k]);
+        const unsigned got = lanes_avx512::touching_of_eight(s.arrays(), &i[k], &j[k], 0.0);
         for (unsigned u = 0; u < 8; ++u) {
             const Vec3 d = s.x[i[k + u]] - s.x[j[k + u]];
             const double reach = s.radius[i[k + u]] + s.radius[j[k + u]];

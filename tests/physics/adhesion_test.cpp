@@ -82,3 +82,37 @@ TEST(adhesion, limit_force_choice_decides_whether_an_adhesive_block_sticks) {
     const double a = g * (std::sin(theta) - 0.3 * std::cos(theta));
     EXPECT_NEAR(slide.particles.v[0].x(), a * slide.time, 0.02 * a * slide.time);
 }
+
+// surface_adhesion (DMT pull-off, 2 pi w R*): one surface energy, a force that
+// grows with the size. On a plane (R* = R) the equilibrium overlap is
+// (m g + 2 pi w R) / K_n for two sizes (tolerance as above).
+TEST(surface_adhesion, equilibrium_overlap_on_a_plane_grows_with_the_radius) {
+    const double w_adh = 0.5;  // J/m^2
+    for (double radius : {0.001, 0.004}) {
+        World w =
+            floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+                             {"surface_adhesion", {{"surface_energy", num(w_adh)}}},
+                             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0.3"}}}}),
+                        2e-6);
+        const double m = sphere_mass(radius, rho), f = 2 * pi * w_adh * radius;
+        w.particles.add(Vec3(0, 0, radius - f / kn), Vec3::Zero(), radius, rho, 0);
+        w.run(radius < 0.002 ? 60000 : 200000);
+        const double d = radius - w.particles.x[0].z();
+        EXPECT_NEAR(d, (m * g + f) / kn, 1e-3 * (m * g + f) / kn) << "radius " << radius;
+    }
+}
+
+TEST(surface_adhesion, two_free_spheres_settle_at_pi_w_r_over_stiffness) {
+    // Equal spheres: R* = R/2, so F = pi w R.
+    World w;
+    w.gravity = Vec3::Zero();
+    w.dt = 2e-5;
+    const double w_adh = 0.5, f = pi * w_adh * r;
+    w.set_particle_model(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+                              {"surface_adhesion", {{"surface_energy", num(w_adh)}}}}));
+    w.particles.add(Vec3(-r + f / kn, 0, 0), Vec3::Zero(), r, rho, 0);
+    w.particles.add(Vec3(r - f / kn, 0, 0), Vec3::Zero(), r, rho, 0);
+    w.run(30000);
+    const double d = 2 * r - (w.particles.x[1] - w.particles.x[0]).norm();
+    EXPECT_NEAR(d, f / kn, 1e-3 * f / kn);
+}

@@ -181,3 +181,32 @@ TEST(rolling_friction, a_spring_over_the_cap_at_rest_rolls_at_the_cap_in_its_dir
         }
     }
 }
+
+// The shape term mu_s R* of rolling_friction: with mu_r = 0 it is the
+// particle_radius lever's torque, bit for bit; added to a particle-radius
+// mu_r, the sphere stops where mu_r + mu_s alone stops it (the analytic
+// distance, as above).
+TEST(rolling_on_plane, shape_term_is_a_particle_radius_lever) {
+    const double v0 = 0.3, mu_s = 0.1;
+    auto sphere = [&](double mu_r, const char* lever, double shape) {
+        World w =
+            floor_world(law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.5"}}},
+                             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", num(mu)}}},
+                             {"rolling_friction",
+                              {{"coefficient", num(mu_r)},
+                               {"lever", lever},
+                               {"shape_coefficient", num(shape)}}}}),
+                        2e-5);
+        const double m = sphere_mass(r, rho);
+        w.particles.add(Vec3(0, 0, r - m * g / kn), Vec3(v0, 0, 0), r, rho, 0);
+        w.particles.omega[0] = Vec3(0, v0 / r, 0);
+        return w;
+    };
+    World shape = sphere(0, "contact_radius", mu_s), lever = sphere(mu_s, "particle_radius", 0);
+    const double stop_shape = run_until_stopped(shape), stop_lever = run_until_stopped(lever);
+    EXPECT_EQ(stop_shape, stop_lever);
+    World both = sphere(0.05, "particle_radius", 0.05);
+    const double s = 7 * v0 * v0 / (10 * 0.1 * g);
+    EXPECT_NEAR(run_until_stopped(both), s, 0.01 * s);
+    EXPECT_NEAR(stop_shape, s, 0.01 * s);
+}
