@@ -128,7 +128,7 @@ def collect():
         rows.append({"diameter_mm": m.group(1), "adhesion_mN": m.group(2),
                      "seed": m.group(3) or "1", "variant": m.group(4) or "",
                      "time_s": last["time_s"], "aor_deg": last[list(last)[1]],
-                     "spread_deg": last[list(last)[2]], "heap_particles": last[list(last)[-1]],
+                     "spread_deg": last[list(last)[2]], "heap_particles": last["heap_particles"],
                      "wall_s": speed.split(",")[0] if speed else "",
                      "particle_steps_per_s": speed.split(",")[1] if speed else "",
                      "heap_formed": int(heap)})

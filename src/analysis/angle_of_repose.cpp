@@ -64,7 +64,7 @@ AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& g,
                               const AngleOfReposeOptions& o) {
     AngleOfRepose out;
     std::vector<std::size_t> heap;
-    double diameter = 0;
+    double diameter = 0, highest = g.top;
     const double height = g.max_height > 0 ? g.max_height : 2 * g.rim_radius;
     for (std::size_t i = 0; i < p.size(); ++i) {
         const Vec3 d = p.x[i] - g.axis_point;
@@ -72,8 +72,10 @@ AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& g,
             continue;
         heap.push_back(i);
         diameter += 2 * p.radius[i];
+        highest = std::max(highest, p.x[i].z() + p.radius[i]);
     }
     out.heap_particles = heap.size();
+    out.apex_deg = std::atan((highest - g.top) / g.rim_radius) / deg;
     if (heap.size() < 10) return out;
     const double bin = o.bin_width > 0 ? o.bin_width : diameter / static_cast<double>(heap.size());
     double sum = 0, sum2 = 0;

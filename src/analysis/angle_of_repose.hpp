@@ -11,6 +11,12 @@
 // toe (outside toe_fraction), and its slope is the angle in that direction. The result is the mean
 // over all directions, their spread (standard deviation) as the uncertainty, and the four sides 90
 // degrees apart that the experiment read.
+//
+// A second reading, the fixed-base one: the angle of the line from the rim to
+// the heap's top, atan(H / R) with H the highest particle top above the pipe
+// and R the rim radius (tan = 2H/D). For a cone the two agree; for a deposit
+// that is not a cone (a flat-topped cake with steep sides, a dome) the flank
+// fit reads its top and this its height.
 #include <array>
 #include <vector>
 
@@ -42,7 +48,8 @@ struct AngleOfRepose {
     std::array<double, 4> sides_deg{};  // at 0, 90, 180, 270 degrees (x, y, -x, -y)
     std::vector<double> by_direction_deg;
     std::size_t heap_particles = 0;
-    bool valid = false;  // false when too few profile points (no heap yet)
+    double apex_deg = 0;  // atan(H / R), the fixed-base reading
+    bool valid = false;   // false when too few profile points (no heap yet)
 };
 
 AngleOfRepose angle_of_repose(const Particles& p, const HeapGeometry& heap,

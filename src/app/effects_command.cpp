@@ -15,8 +15,8 @@ int effects_command() {
         std::printf("\n");
     }
     std::printf(
-        "limit_force      repulsive | net, default repulsive   normal force that caps friction and "
-        "rolling\n");
+        "limit_force      repulsive | net | share in [0, 1], default repulsive   normal force that "
+        "caps friction and rolling: F_n less that share of the adhesion (repulsive 0, net 1)\n");
     return 0;
 }
 

@@ -68,11 +68,30 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
     }
 }
 
+// limit_force: "repulsive" (the default), "net", or the share of the
+// adhesion taken off, a number in [0, 1] (see LimitForce).
+LimitForce read_limit_force(const TableReader& r) {
+    if (!r.has("limit_force")) return LimitForce::repulsive;
+    const std::string text = r.text("limit_force");
+    if (text == "repulsive") return LimitForce::repulsive;
+    if (text == "net") return LimitForce::net;
+    std::size_t used = 0;
+    double share = NAN;
+    try {
+        share = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != text.size() || !(share >= 0 && share <= 1))
+        throw InputError(r.where("limit_force") + ": \"" + text +
+                         "\": expected \"repulsive\", \"net\" or the share of the adhesion taken "
+                         "off the limit force, a number from 0 (repulsive) to 1 (net)");
+    return LimitForce{share};
+}
+
 LawSpec read_law(const TableReader& r) {
     LawSpec law;
-    law.limit_force = r.choice("limit_force", {"repulsive", "net"}) == "net"
-                          ? LimitForce::net
-                          : LimitForce::repulsive;
+    law.limit_force = read_limit_force(r);
     for (const auto& name : r.keys()) {
         if (name == "limit_force") continue;
         const EffectInfo* info = nullptr;

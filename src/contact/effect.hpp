@@ -20,18 +20,27 @@
 
 namespace sinterdem {
 
-// Which normal force caps the tangential force and scales the rolling torque.
-//  repulsive: the normal effect's spring + dashpot force, max(0, F_n).
-//  net:       that force less the adhesion, max(0, F_n - F_adh).
+// Which normal force caps the tangential force and scales the rolling torque:
+// the normal effect's spring + dashpot force less a share s of the adhesion,
+// max(0, F_n - s F_adh).
+//  repulsive (s = 0): max(0, F_n).
+//  net       (s = 1): max(0, F_n - F_adh), the compressive load alone.
 // With a constant adhesion a resting contact carries F_n = W + F_adh, so
 // "repulsive" lets adhesion raise the frictional strength (cohesive heaps stand
-// steeper) while "net" leaves friction to the external load alone.
-enum class LimitForce { repulsive, net };
+// steeper) while "net" leaves friction to the external load alone; a share in
+// between is the case key limit_force = s (a number, so that a study can
+// calibrate it).
+struct LimitForce {
+    double adhesion_share = 0;  // s, in [0, 1]
+    static const LimitForce repulsive, net;
+};
+inline constexpr LimitForce LimitForce::repulsive{0.0};
+inline constexpr LimitForce LimitForce::net{1.0};
 
 // In a batch loop: `adhesion_weight` is adhesion_weight(which), taken out of the
 // loop so that the loop has no branch.
 inline double adhesion_weight(LimitForce which) {
-    return which == LimitForce::net ? 1.0 : 0.0;
+    return which.adhesion_share;
 }
 inline double limit_normal_force(double fn_repulsive, double fn_adhesion, double adhesion_weight) {
     const double fn = fn_repulsive - adhesion_weight * fn_adhesion;

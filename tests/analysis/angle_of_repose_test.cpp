@@ -83,3 +83,25 @@ TEST(angle_of_repose, no_heap_is_not_valid) {
     p.add(Vec3(0, 0, 0.001), Vec3::Zero(), r, 2500, 0);
     EXPECT_FALSE(angle_of_repose(p, {Vec3::Zero(), top, rim}).valid);
 }
+
+// The rim-to-top reading atan(H / R): a cone reads its own angle (the lattice
+// puts the highest top up to one diameter, 2 mm, below the cone's tip: at most
+// 1.2 degrees on these cones), and a flat-topped cake 40 mm tall over the
+// whole pipe reads atan(40/50) = 38.7 degrees where the flank fit sees its flat top.
+TEST(angle_of_repose, rim_to_top_reading_of_a_cone_and_of_a_cake) {
+    const HeapGeometry g{Vec3::Zero(), top, rim};
+    for (double angle : {30.0, 48.4}) {
+        const AngleOfRepose a = angle_of_repose(cone_heap(angle, 0.0, 5), g);
+        EXPECT_NEAR(a.apex_deg, angle, 1.5) << "cone of " << angle << " deg";
+    }
+    Particles cake;
+    const double d = 2 * r;
+    for (double x = -rim; x <= rim; x += d)
+        for (double y = -rim; y <= rim; y += d)
+            for (double z = top + r; z + r <= top + 0.04 + 1e-9; z += d)
+                if (std::hypot(x, y) <= rim - r) cake.add(Vec3(x, y, z), Vec3::Zero(), r, 2500, 0);
+    const AngleOfRepose a = angle_of_repose(cake, g);
+    ASSERT_TRUE(a.valid);
+    EXPECT_LT(a.mean_deg, 5.0);
+    EXPECT_NEAR(a.apex_deg, std::atan(0.04 / rim) * 180 / std::numbers::pi, 0.5);
+}

@@ -28,7 +28,7 @@ struct SmallHeap {
 };
 
 // Runs the scaled-down case with the given adhesion, and reads the last rows of
-// probe_aor.csv (time, angle, spread, four sides, heap particles) and stats.csv
+// probe_aor.csv (time, angle, spread, four sides, heap particles, rim-to-top angle) and stats.csv
 // (time, particles, inserted, mass_out_kg, ...).
 SmallHeap run_small_heap(int adhesion_mN) {
     const fs::path dir =
@@ -49,8 +49,8 @@ SmallHeap run_small_heap(int adhesion_mN) {
     }
     const auto aor = split(last_line(read_file(dir / "probe_aor.csv")));
     const auto stats = split(last_line(read_file(dir / "stats.csv")));
-    EXPECT_EQ(aor.size(), 8u);
-    if (aor.size() == 8u) {
+    EXPECT_EQ(aor.size(), 9u);
+    if (aor.size() == 9u) {
         h.angle = std::stod(aor[1]);
         h.heap = std::stoi(aor[7]);
     }

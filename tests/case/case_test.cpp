@@ -178,3 +178,19 @@ TEST(case_file, reads_the_prune_fraction_and_names_a_bad_one) {
         EXPECT_NE(e.find("(0, 1]"), std::string::npos) << e;
     }
 }
+
+TEST(case_file, limit_force_is_a_word_or_the_share_of_the_adhesion) {
+    auto share = [](const std::vector<std::string>& sets) {
+        return parse_case(read_pour(), pour_path, sets).contact.limit_force.adhesion_share;
+    };
+    EXPECT_EQ(share({}), 0.0);  // the pour case's "repulsive"
+    EXPECT_EQ(share({"contact.limit_force=\"net\""}), 1.0);
+    EXPECT_EQ(share({"contact.limit_force=0.25"}), 0.25);
+    EXPECT_EQ(share({"contact.limit_force=1"}), 1.0);
+    for (const char* bad :
+         {"contact.limit_force=1.5", "contact.limit_force=\"netto\"", "contact.limit_force=-0.1"}) {
+        const std::string e = error_of(read_pour(), {bad});
+        EXPECT_NE(e.find("limit_force"), std::string::npos) << e;
+        EXPECT_NE(e.find("from 0 (repulsive) to 1 (net)"), std::string::npos) << e;
+    }
+}

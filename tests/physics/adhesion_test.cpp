@@ -116,3 +116,61 @@ TEST(surface_adhesion, two_free_spheres_settle_at_pi_w_r_over_stiffness) {
     const double d = 2 * r - (w.particles.x[1] - w.particles.x[0]).norm();
     EXPECT_NEAR(d, f / kn, 1e-3 * f / kn);
 }
+
+// adhesion with build_time: F = F_0 min(1, t_rest / t_build) while the contact
+// rests, from zero again once it slides. A heavy sphere (1e9 kg/m^3: a step
+// moves it by less than 1e-15 m) on a plane, its force read after each step:
+// the spring K_n d less the built-up force, to round-off (1e-9 of F_0).
+TEST(adhesion, builds_up_over_the_rest_time_and_starts_again_after_sliding) {
+    const double f0 = 0.01, t_build = 2e-4, dt = 1e-6, d = 1e-6;
+    World w = floor_world(
+        law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+             {"adhesion",
+              {{"force", num(f0)}, {"build_time", num(t_build)}, {"rest_speed", "0.01"}}},
+             {"tangential_spring", {{"stiffness", num(kt)}, {"friction", "0.3"}}}}),
+        dt);
+    w.gravity = Vec3::Zero();
+    w.particles.add(Vec3(0, 0, 2 * r), Vec3::Zero(), r, 1e9, 0);
+    w.step();  // apart: a world's first step computes its forces twice
+    auto place = [&](const Vec3& v) {
+        w.particles.x[0] = Vec3(0, 0, r - d);
+        w.particles.v[0] = v;
+        w.particles.omega[0] = Vec3::Zero();
+        w.particles.force[0] = Vec3::Zero();
+    };
+    place(Vec3::Zero());
+    for (int k = 1; k <= 300; ++k) {
+        w.step();
+        const double built = std::min(1.0, k * dt / t_build) * f0;
+        ASSERT_NEAR(w.particles.force[0].z(), kn * d - built, 1e-9 * f0) << "step " << k;
+        place(Vec3::Zero());
+    }
+    // Sliding at 2 cm/s (above the 1 cm/s of rest): no adhesion; at rest again, it builds anew.
+    place(Vec3(0.02, 0, 0));
+    w.step();
+    EXPECT_NEAR(w.particles.force[0].z(), kn * d, 1e-9 * f0);
+    place(Vec3::Zero());
+    w.step();
+    EXPECT_NEAR(w.particles.force[0].z(), kn * d - dt / t_build * f0, 1e-9 * f0);
+}
+
+TEST(adhesion, a_sphere_that_must_rest_first_is_not_caught_by_a_ceiling) {
+    // Under a ceiling, pulled away by its weight m g < F_0 = 2 m g: with the
+    // force at once it hangs; built up over 50 ms it falls before the force
+    // holds it (at first it is F_0 dt / t_build, far below m g).
+    const double m = sphere_mass(r, rho);
+    auto hangs = [&](double t_build) {
+        World w;
+        w.dt = 2e-5;
+        w.gravity = Vec3(0, 0, -g);
+        w.set_particle_model(
+            law({{"voigt_normal", {{"stiffness", num(kn)}, {"restitution", "0.3"}}},
+                 {"adhesion", {{"force", num(2 * m * g)}, {"build_time", num(t_build)}}}}));
+        w.add_wall(std::make_unique<PlaneWall>("ceiling", Vec3::Zero(), -Vec3::UnitZ()));
+        w.particles.add(Vec3(0, 0, -r + m * g / kn), Vec3::Zero(), r, rho, 0);
+        w.run(20000);
+        return w.wall_contacts() == 1;
+    };
+    EXPECT_TRUE(hangs(0));
+    EXPECT_FALSE(hangs(0.05));
+}

@@ -29,19 +29,19 @@ class AngleOfReposeProbe : public Probe {
     }
     std::string header() const override {
         return "angle_deg,spread_deg,side_x_deg,side_y_deg,side_minus_x_deg,side_minus_y_deg,heap_"
-               "particles";
+               "particles,apex_angle_deg";
     }
     std::string row(const World& w) override {
         const AngleOfRepose a = angle_of_repose(w.particles, heap_, options_);
         std::ostringstream out;
         out.precision(5);
         if (!a.valid) {
-            out << "nan,nan,nan,nan,nan,nan," << a.heap_particles;
+            out << "nan,nan,nan,nan,nan,nan," << a.heap_particles << "," << a.apex_deg;
             return out.str();
         }
         out << a.mean_deg << "," << a.spread_deg;
         for (double s : a.sides_deg) out << "," << s;
-        out << "," << a.heap_particles;
+        out << "," << a.heap_particles << "," << a.apex_deg;
         return out.str();
     }
 
@@ -54,7 +54,8 @@ class AngleOfReposeProbe : public Probe {
 
 ProbeInfo angle_of_repose_probe_info() {
     return {"angle_of_repose",
-            "angle of a heap on a pipe (axis, top, rim_radius): mean, spread and four sides",
+            "angle of a heap on a pipe (axis, top, rim_radius): mean, spread and four sides of the "
+            "flank fit, and the rim-to-top angle atan(H/R)",
             [](const TableReader& t) { return std::make_unique<AngleOfReposeProbe>(t); }};
 }
 
