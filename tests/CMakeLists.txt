@@ -23,6 +23,7 @@ add_executable(sinterdem_tests
   app/run_test.cpp
   app/resume_test.cpp
   app/aor_case_test.cpp
+  app/aor_stream_test.cpp
   app/charging_case_test.cpp
   app/bad_input_corpus_test.cpp
   app/blow_up_test.cpp

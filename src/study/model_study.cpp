@@ -113,16 +113,27 @@ double sigma_of(const Measurement& m, const RowResult& r) {
     return std::sqrt(m.uncertainty * m.uncertainty + sim);
 }
 
+// The condition the slopes are taken against: the first of the measurement
+// file's condition columns that the study maps to keys (the study file's
+// [conditions] come back in the order of their names, not as written).
+std::string first_condition(const ModelStudy& s) {
+    for (const auto& column : s.measurements.condition_columns)
+        for (const auto& c : s.conditions)
+            if (c.column == column) return column;
+    return s.conditions.empty() ? "" : s.conditions.front().column;
+}
+
 // Log-log slope of |y| against the first condition, when all y share a sign.
 double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
                     const std::vector<double>& y) {
     if (s.conditions.empty() || rows.size() < 2) return NAN;
+    const std::string column = first_condition(s);
     std::vector<double> lx, ly;
     for (std::size_t k = 0; k < rows.size(); ++k) {
         double x = 0;
         try {
-            x = std::stod(s.measurements.rows[static_cast<std::size_t>(rows[k])].conditions.at(
-                s.conditions.front().column));
+            x = std::stod(
+                s.measurements.rows[static_cast<std::size_t>(rows[k])].conditions.at(column));
         } catch (const std::exception&) {
             return NAN;
         }
@@ -464,9 +475,9 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
             text << "; next is " << d.ranked[1].name << " (" << 100 * d.ranked[1].fraction << "%)";
         text << ".";
         if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) && !s.conditions.empty())
-            text << " The residual grows as " << s.conditions.front().column << "^"
-                 << d.residual_slope << ", and " << top.name << "'s effect as "
-                 << s.conditions.front().column << "^" << top.slope << ".";
+            text << " The residual grows as " << first_condition(s) << "^" << d.residual_slope
+                 << ", and " << top.name << "'s effect as " << first_condition(s) << "^"
+                 << top.slope << ".";
     }
     for (const auto& c : d.ranked)
         if (c.zero)
