@@ -166,7 +166,9 @@ int diagnose_command(const ModelOptions& o) {
     for (const auto& c : d.ranked)
         std::printf("  %-20s %10.3g %8.1f%% %12.4g %8.2f %6d%s\n", c.name.c_str(), c.chi2_drop,
                     100 * c.fraction, c.strength, c.slope, c.runs,
-                    c.zero ? "  (changes nothing)" : "");
+                    c.zero               ? "  (changes nothing)"
+                    : !c.outside.empty() ? "  (strength outside its range)"
+                                         : "");
     std::printf("\n  %s\n", d.sentence.c_str());
     // The residual and every fingerprint, per row.
     std::ostringstream csv;

@@ -455,6 +455,15 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         }
         out.chi2_drop = best;
         out.fraction = d.chi2 > 0 ? best / d.chi2 : 0;
+        if (best > 0) {
+            Model at = base;
+            at[cand.name] = out.strength;
+            try {
+                load_case(s.case_file, run_overrides(s, s.measurements.rows.front(), at, 1));
+            } catch (const InputError& e) {
+                out.outside = e.what();
+            }
+        }
         d.ranked.push_back(out);
     }
     std::stable_sort(d.ranked.begin(), d.ranked.end(),
@@ -474,6 +483,19 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         if (d.ranked.size() > 1)
             text << "; next is " << d.ranked[1].name << " (" << 100 * d.ranked[1].fraction << "%)";
         text << ".";
+        if (!top.outside.empty()) {
+            text << " But the case refuses " << top.name << " at that strength (" << top.outside
+                 << "): its effect is not linear that far from the strength tried, so that "
+                    "strength is no estimate; try it nearer the edge of its range.";
+            for (const auto& c : d.ranked)
+                if (c.chi2_drop > 0 && c.outside.empty()) {
+                    text << " The first candidate within its range is " << c.name << " ("
+                         << 100 * c.fraction << "% at about " << c.strength;
+                    if (const auto u = key_of(s, c.name).second; !u.empty()) text << " " << u;
+                    text << ").";
+                    break;
+                }
+        }
         if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) && !s.conditions.empty())
             text << " The residual grows as " << first_condition(s) << "^" << d.residual_slope
                  << ", and " << top.name << "'s effect as " << first_condition(s) << "^"

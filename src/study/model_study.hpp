@@ -104,6 +104,10 @@ struct Diagnosis {
         double chi2_drop = 0, fraction = 0;
         double slope = NAN;  // log-log slope of its fingerprint over the first condition
         bool zero = false;   // its fingerprint is below the noise everywhere
+        // Why the case refuses `strength` (a force below zero, say): the
+        // secant from the strength tried reaches no value the key allows.
+        // Empty when the case accepts it.
+        std::string outside;
         std::vector<std::vector<double>> fingerprint;  // per strength, per row
         int runs = 0;
     };
