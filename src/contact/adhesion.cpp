@@ -48,8 +48,7 @@ class Adhesion : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const double f = b.overlap[k] > 0 ? f0 : 0.0;  // none across a gap
-            add(b, k, f);
+            add_attraction(b, k, b.overlap[k] > 0 ? f0 : 0.0);  // none across a gap
         }
     }
 
@@ -60,12 +59,8 @@ class Adhesion : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            // The contact's speed, sliding and rolling (w less its twist), squared.
-            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
-                         oz = b.omega_relative.z[k];
-            const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
-            const double wx = ox - twist * b.normal.x[k], wy = oy - twist * b.normal.y[k],
-                         wz = oz - twist * b.normal.z[k];
+            // The contact's speed, sliding and rolling, squared.
+            const auto [wx, wy, wz] = rolling_velocity(b, k);
             const double r = b.r_eff[k];
             const double vt2 = b.v_tangential.x[k] * b.v_tangential.x[k] +
                                b.v_tangential.y[k] * b.v_tangential.y[k] +
@@ -77,15 +72,8 @@ class Adhesion : public Effect {
             rest[k] = touching && at_rest ? sign * t : 0.0;
             const double built = per_time * t;
             const double f_rest = built < f0 ? built : f0;
-            add(b, k, touching && at_rest ? f_rest : 0.0);
+            add_attraction(b, k, touching && at_rest ? f_rest : 0.0);
         }
-    }
-
-    static void add(ContactBatch& b, int k, double f) {
-        b.fn_adhesion[k] += f;
-        b.force.x[k] -= f * b.normal.x[k];
-        b.force.y[k] -= f * b.normal.y[k];
-        b.force.z[k] -= f * b.normal.z[k];
     }
 
     double f0_, build_time_, rest_speed_;

@@ -59,10 +59,7 @@ class CapillaryBridge : public Effect {
             const double f = stands ? f_gap : 0.0;
             const double formed = bridge[k] != 0 ? bridge[k] : 1.0;
             bridge[k] = stands ? formed : 0.0;
-            b.fn_adhesion[k] += f;
-            b.force.x[k] -= f * b.normal.x[k];
-            b.force.y[k] -= f * b.normal.y[k];
-            b.force.z[k] -= f * b.normal.z[k];
+            add_attraction(b, k, f);
         }
     }
 

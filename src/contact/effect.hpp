@@ -47,6 +47,28 @@ inline double limit_normal_force(double fn_repulsive, double fn_adhesion, double
     return fn > 0 ? fn : 0.0;
 }
 
+// Adds an attractive normal force f to contact k of a batch: along -normal on
+// i, and to the adhesion the limit force may take off (see LimitForce). The
+// attractive effects (adhesion, surface_adhesion, capillary_bridge) all add
+// theirs this way.
+inline void add_attraction(ContactBatch& b, int k, double f) {
+    b.fn_adhesion[k] += f;
+    b.force.x[k] -= f * b.normal.x[k];
+    b.force.y[k] -= f * b.normal.y[k];
+    b.force.z[k] -= f * b.normal.z[k];
+}
+
+// The relative rolling velocity w of contact k: omega_i - omega_j less its
+// twist about the normal.
+struct RollingVelocity {
+    double x, y, z;
+};
+inline RollingVelocity rolling_velocity(const ContactBatch& b, int k) {
+    const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k], oz = b.omega_relative.z[k];
+    const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
+    return {ox - twist * b.normal.x[k], oy - twist * b.normal.y[k], oz - twist * b.normal.z[k]};
+}
+
 // Turns a history vector v (a tangential or rolling displacement) into the current
 // tangent plane of normal n, keeping its length. It is left as it is, to
 // round-off, when the normal has not turned (a resting bed). Branch-free, so

@@ -87,16 +87,6 @@ class RollingFriction : public Effect {
     }
 
   private:
-    struct Rotation {
-        double x, y, z;
-    };
-    // w of contact k: omega_i - omega_j less its twist about the normal.
-    static Rotation rolling_rotation(const ContactBatch& b, int k) {
-        const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
-                     oz = b.omega_relative.z[k];
-        const double twist = ox * b.normal.x[k] + oy * b.normal.y[k] + oz * b.normal.z[k];
-        return {ox - twist * b.normal.x[k], oy - twist * b.normal.y[k], oz - twist * b.normal.z[k]};
-    }
     // Eq. (5)'s torque (mu_r b + mu_s R*) |f_n| of contact k (with mu_s = 0,
     // mu_r b |f_n| bit for bit).
     template <bool contact_lever>
@@ -122,7 +112,7 @@ class RollingFriction : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const auto [wx, wy, wz] = rolling_rotation(b, k);
+            const auto [wx, wy, wz] = rolling_velocity(b, k);
             double px = hx[k], py = hy[k], pz = hz[k];
             px += wx * dt;
             py += wy * dt;
@@ -185,7 +175,7 @@ class RollingFriction : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const auto [wx, wy, wz] = rolling_rotation(b, k);
+            const auto [wx, wy, wz] = rolling_velocity(b, k);
             const double inertia = 1.0 / b.inv_inertia_sum[k];
             const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh);
             const double wn2 = wx * wx + wy * wy + wz * wz;

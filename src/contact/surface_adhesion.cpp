@@ -28,11 +28,7 @@ class SurfaceAdhesion : public Effect {
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
-            const double f = b.overlap[k] > 0 ? per_radius * b.r_eff[k] : 0.0;
-            b.fn_adhesion[k] += f;
-            b.force.x[k] -= f * b.normal.x[k];
-            b.force.y[k] -= f * b.normal.y[k];
-            b.force.z[k] -= f * b.normal.z[k];
+            add_attraction(b, k, b.overlap[k] > 0 ? per_radius * b.r_eff[k] : 0.0);
         }
     }
 
