@@ -304,18 +304,18 @@ std::string model_text(const ModelStudy& s, const Model& m) {
 std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Executor& run) {
     std::vector<RunRequest> todo;
     std::vector<std::vector<std::string>> dirs(s.measurements.rows.size());
+    // The case by its path from the study's folder: the same run has the same
+    // name in any checkout.
+    const std::string case_name =
+        fs::path(s.case_file)
+            .lexically_relative(fs::absolute(s.file).lexically_normal().parent_path())
+            .string();
     for (std::size_t r = 0; r < s.measurements.rows.size(); ++r)
         for (std::uint64_t seed : s.seeds) {
             RunRequest q;
             q.overrides = run_overrides(s, s.measurements.rows[r], m, seed);
             std::string joined;
             for (const auto& o : q.overrides) joined += o + "\n";
-            // The case by its path from the study's folder: the same run
-            // has the same name in any checkout.
-            const std::string case_name =
-                fs::path(s.case_file)
-                    .lexically_relative(fs::absolute(s.file).lexically_normal().parent_path())
-                    .string();
             q.dir = s.out + "/runs/" + hex_hash(case_name + "\n" + joined);
             dirs[r].push_back(q.dir);
             const bool done = run_finished(q.dir) && read_text(q.dir + "/overrides.txt") == joined;
