@@ -21,12 +21,11 @@ class Particles;
 // order the cells slice by slice across the grid's longest axis, row by row
 // across the next, and along the shortest within a row (set by make_grid):
 // sorted by key, the particles of a cell's 26 neighbours lie within about one
-// slice of it in memory. A Morton (Z-order) key, used until stop 21, keeps
-// most neighbours closer but puts some of them a large part of the domain
-// away, wherever a cell boundary falls on a high bit of the key: the bench's
-// bed of 1.1M spheres cost 1.31 to 1.43 times the 17k bed's per particle-step
-// along it, against 1.22 to 1.33 in slices, in turn
-// (tools/results/settled_bed.md, stop 21).
+// slice of it in memory. A Morton (Z-order) key keeps most neighbours closer
+// but puts some of them a large part of the domain away, wherever a cell
+// boundary falls on a high bit of the key: the bench's bed of 1.1M spheres
+// cost 1.31 to 1.43 times the 17k bed's per particle-step along it, against
+// 1.22 to 1.33 in slices, in turn (tools/results/settled_bed.md).
 struct CellGrid {
     static constexpr int max_cells_per_axis = 1 << 21;  // 21 bits of a key per axis
     Vec3 origin = Vec3::Zero();

@@ -4,8 +4,7 @@
 // to 3.2 us on this project's 2-core virtual machine, even with its worker
 // spinning; a step of a flowing case runs two or three of them. Here a pass
 // is one store that the waiting threads see and one count that the caller
-// waits on: 1.5 to 2.2 us (build/src/team_cost; tools/results/settled_bed.md,
-// stop 25).
+// waits on: 1.5 to 2.2 us (build/src/team_cost; tools/results/settled_bed.md).
 #include <memory>
 #include <type_traits>
 

@@ -89,8 +89,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
     // and the pair check also prefetches its partners' state (see
     // reach_partners) and the wall path its lines: in the bench's bed of 1.1M
     // spheres 10 to 20% faster, in its 69k bed 6 to 10%, in its 17k bed 2.5%
-    // slower (stop 30), so a case below large_bed_from particles keeps the
-    // loops without them.
+    // slower, so a case below large_bed_from particles keeps the loops
+    // without them.
     const bool far = n >= large_bed_from;
     constexpr std::size_t particles_per_block = 2048;
     // Every particle sums its pair forces in pair order, for any thread count
@@ -265,10 +265,8 @@ void World::contact_forces(bool then_kick, bool advance_history) {
             // its own, a slice's spheres ahead of the pairs' owners, where it
             // is out of cache. The farthest partner of the pairs so far moves
             // along that front in order, so the lines between it and the last
-            // one are the next to be needed. (Until stop 30 each pair
-            // prefetched its partner's state 16 pairs ahead, six prefetches a
-            // pair, most of them for lines in cache, and the fill its
-            // partner's sums.)
+            // one are the next to be needed: a prefetch per line, not one per
+            // pair (six a pair, most of them for lines already in cache).
             auto reach_partners = [&](std::uint32_t u0, std::uint32_t u1)
                 __attribute__((always_inline)) {
                 std::uint32_t farthest = 0;
