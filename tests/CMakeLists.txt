@@ -23,6 +23,7 @@ add_executable(sinterdem_tests
   io/vtk_test.cpp
   app/run_test.cpp
   app/resume_test.cpp
+  app/output_intervals_test.cpp
   app/aor_case_test.cpp
   app/aor_stream_test.cpp
   app/charging_case_test.cpp

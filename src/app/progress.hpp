@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 #include <unistd.h>
 
@@ -27,6 +28,13 @@ class Progress {
         std::fprintf(stderr,
                      "\r  t = %.4f / %.4f s   %zu particles   %.0f steps/s   %.0f s left   ", time,
                      duration_, particles, static_cast<double>(steps) / elapsed, left);
+        std::fflush(stderr);
+    }
+    // A line that must be seen (a warning): on stderr whatever the terminal,
+    // over the progress line.
+    void note(const std::string& line) {
+        if (enabled_) std::fprintf(stderr, "\r%100s\r", "");
+        std::fprintf(stderr, "%s\n", line.c_str());
         std::fflush(stderr);
     }
     void done() {

@@ -105,13 +105,12 @@ std::uint64_t fnv1a(const std::string& text) {
     return h;
 }
 
-constexpr const char* checkpoint_magic = "sinterdem checkpoint 1";
+constexpr const char* checkpoint_magic = "sinterdem checkpoint 2";
 
 void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint64_t step,
                      Simulation& sim, const std::string& stats, const VtkSeries& vtk,
                      const VtkSeries& walls, const std::vector<NamedProbe>& probes,
                      const std::vector<std::string>& probe_csv, Decomposition* d) {
-    sim.world.prepare_checkpoint();
     std::string world_state = sim.world.save_state();
     // The sinks' totals over all ranks (the insertions run alike on every rank).
     std::vector<Sink> sinks;
@@ -320,6 +319,7 @@ int run_command(const RunOptions& o) {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
     std::uint64_t particle_steps = 0;
+    bool checkpoint_due = false;
     for (std::uint64_t s = first_step; s <= total_steps; ++s) {
         try {
             w.step();
@@ -330,6 +330,10 @@ int run_command(const RunOptions& o) {
                                   replay_command(o, dir, w.dt, fs::exists(checkpoint_file)));
         }
         particle_steps += w.owned_count();
+        for (auto& ins : sim->insertions) {
+            const std::string warning = ins->take_warning();
+            if (root && !warning.empty()) progress.note("warning: " + warning);
+        }
         const bool last = s == total_steps;
         const bool stats_due = s % stats_steps == 0 || last, vtk_due = s % vtk_steps == 0 || last;
         bool probe_due = false;
@@ -357,9 +361,14 @@ int run_command(const RunOptions& o) {
                 if (last) write_particle_file(dir + "/particles.csv", w, material_names(c));
             });
         }
-        if (s % checkpoint_steps == 0 && s < total_steps)
+        // Due at each checkpoint interval, written at the first step from then
+        // whose lists are fresh (World::lists_fresh): saving then changes nothing.
+        checkpoint_due = checkpoint_due || s % checkpoint_steps == 0;
+        if (checkpoint_due && s < total_steps && w.lists_fresh()) {
             save_checkpoint(checkpoint_file, case_hash, s, *sim, stats, vtk, wall_series, probes,
                             probe_csv, d);
+            checkpoint_due = false;
+        }
         progress.update(w.time, w.owned_count(), s);
     }
     progress.done();
@@ -379,6 +388,7 @@ int run_command(const RunOptions& o) {
     std::printf(
         "  %zu particles inserted, bed height %.4f m, coordination %.2f, kinetic energy %.3g J\n",
         inserted(), end.bed_height, end.coordination, end.kinetic_energy);
+    for (const auto& ins : sim->insertions) std::printf("  %s\n", ins->report().c_str());
     std::printf(
         "  %llu neighbour rebuilds (one per %.0f steps), %llu insertions added without one\n",
         static_cast<unsigned long long>(w.rebuilds()),

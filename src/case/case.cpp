@@ -390,6 +390,7 @@ InsertionSpec read_insertion(const Case& c, const TableReader& r, std::size_t in
     s.stop_event = read_bed_event(r, "stop_when");
     s.every = r.quantity("every", dim::time, s.every);
     if (!(s.every >= 0)) throw InputError(r.where("every") + ": must be >= 0");
+    s.strict = r.flag("strict", false);
     s.seed = c.run.seed * 1000003ULL + index;
     r.finish();
     return s;
@@ -442,6 +443,11 @@ Case read_case(const toml::table& root, const std::string& file) {
     if (!(c.run.skin_max >= 0)) throw InputError(run->where("skin_max") + ": must be >= 0");
     if (c.run.skin_max > 0 && c.run.skin > 0 && c.run.skin_max < c.run.skin)
         throw InputError(run->where("skin_max") + ": must be at least run.skin");
+    const std::int64_t rebuild_every_max =
+        run->integer("rebuild_every_max", static_cast<std::int64_t>(c.run.rebuild_every_max));
+    if (rebuild_every_max < 0)
+        throw InputError(run->where("rebuild_every_max") + ": must be >= 0 steps (0: off)");
+    c.run.rebuild_every_max = static_cast<std::uint64_t>(rebuild_every_max);
     c.run.prune_fraction = run->quantity("prune_fraction", dim::none, c.run.prune_fraction);
     if (!(c.run.prune_fraction > 0 && c.run.prune_fraction <= 1))
         throw InputError(run->where("prune_fraction") +
@@ -769,6 +775,7 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     w.skin_lookahead = c.run.skin_lookahead;
     w.skin_max = c.run.skin_max;
     w.prune_fraction = c.run.prune_fraction;
+    w.rebuild_every_max = c.run.rebuild_every_max;
     w.dt = c.run.dt ? *c.run.dt
                     : w.contact_time(sim->smallest_mass).seconds / World::auto_steps_per_contact;
     try {

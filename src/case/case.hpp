@@ -59,6 +59,7 @@ struct RunSpec {
     double skin_lookahead = 0;     // s; margins by speed (World::skin_lookahead), 0: off
     double skin_max = 0;           // m; 0: 4 skin
     double prune_fraction = 0.25;  // of each margin: the pruned pair list (World::prune_fraction)
+    std::uint64_t rebuild_every_max = 2000;  // steps (World::rebuild_every_max), 0: off
     Vec3 gravity = Vec3(0, 0, -9.81);
     double max_overlap = 0.5;  // blow-up guard: fraction of the smaller radius
     double max_speed = 100;    // blow-up guard, m/s

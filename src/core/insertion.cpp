@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <unordered_map>
 
@@ -129,7 +130,7 @@ void Insertion::operator()(World& world) {
     const double total = by_count ? static_cast<double>(spec_.count) : spec_.mass;
     const double due =
         spec_.rate > 0 ? std::min(total, spec_.rate * elapsed + (by_count ? 1.0 : 0.0)) : total;
-    auto done = [&] { return (by_count ? static_cast<double>(inserted_) : inserted_mass_) >= due; };
+    auto done = [&] { return delivered() >= due; };
     if (done()) return;
 
     // A hash grid of the spheres that could touch the region, and of the new
@@ -196,7 +197,74 @@ void Insertion::operator()(World& world) {
         if (!placed) break;  // the region is full for now
         ++inserted_;
         inserted_mass_ += sphere_mass(r);
+        if (first_time_ < 0) first_time_ = world.time;
+        last_time_ = world.time;
     }
+    note_delivery(due, !done() && !finished(), world.time);
+}
+
+double Insertion::delivered() const {
+    return spec_.count > 0 ? static_cast<double>(inserted_) : inserted_mass_;
+}
+
+namespace {
+std::string number(const char* format, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
+}
+}  // namespace
+
+void Insertion::note_delivery(double due, bool full, double now) {
+    ++events_;
+    full_events_ += full;
+    const double short_by = due - delivered();
+    if (short_by > worst_behind_) {
+        worst_behind_ = short_by;
+        worst_due_ = due;
+    }
+    // One event's share may wait for the next event; more is a feed behind its rate.
+    const bool by_count = spec_.count > 0;
+    const double share = std::max(spec_.rate * spec_.every, by_count ? 1.0 : 0.0);
+    if (!full || spec_.rate <= 0 || behind_since_ >= 0 || short_by <= share) return;
+    behind_since_ = now;
+    const char* unit = by_count ? " spheres" : " kg";
+    std::string msg =
+        "insertion " + spec_.name + " fell behind its rate at t = " + number("%.4g", now) +
+        " s: " + number("%.6g", delivered()) + " of " + number("%.6g", due) + unit + " due (" +
+        number("%.1f", 100 * delivered() / due) + "%); its region " + spec_.origin +
+        " is full at " + number("%.4g", spec_.rate) + (by_count ? " spheres/s" : " kg/s") +
+        " (a larger region or a faster insertion velocity lets it deliver more)";
+    if (spec_.strict) throw SimulationError(msg + " (strict = true)");
+    warning_ = msg;
+}
+
+std::string Insertion::report() const {
+    const bool by_count = spec_.count > 0;
+    std::string line = "insertion " + spec_.name + ": " + std::to_string(inserted_) + " spheres, " +
+                       number("%.4g", inserted_mass_) + " kg";
+    if (first_time_ < 0) return line + " (none placed)";
+    line += " from t = " + number("%.4g", first_time_) + " to " + number("%.4g", last_time_) + " s";
+    if (stopped_) line += " (stopped by its event)";
+    if (spec_.rate <= 0) {
+        if (full_events_ > 0)
+            line += "; asked all at once, its region held them over " + std::to_string(events_) +
+                    " events";
+        return line;
+    }
+    const double span = last_time_ - start_ + spec_.every;
+    const double rate = delivered() / std::max(span, spec_.every);
+    const char* unit = by_count ? " spheres/s" : " kg/s";
+    line += ": " + number("%.4g", rate) + unit + " on average against " +
+            number("%.4g", spec_.rate) + unit + " asked";
+    if (behind_since_ >= 0)
+        line += "; BEHIND from t = " + number("%.4g", behind_since_) + " s, at worst " +
+                number("%.1f", 100 * worst_behind_ / worst_due_) +
+                "% of what was due missing; its region was full at " +
+                std::to_string(full_events_) + " of " + std::to_string(events_) + " events";
+    else
+        line += "; on time";
+    return line;
 }
 
 std::string Insertion::save_state() const {
@@ -208,6 +276,9 @@ std::string Insertion::save_state() const {
     w.pod(start_);
     w.pod(static_cast<std::uint8_t>(on_hold_));
     w.pod(static_cast<std::uint8_t>(stopped_));
+    for (double v : {first_time_, last_time_, behind_since_, worst_behind_, worst_due_}) w.pod(v);
+    w.pod(events_);
+    w.pod(full_events_);
     return w.bytes();
 }
 
@@ -220,6 +291,10 @@ void Insertion::load_state(const std::string& bytes) {
     start_ = r.pod<double>();
     on_hold_ = r.pod<std::uint8_t>() != 0;
     stopped_ = r.pod<std::uint8_t>() != 0;
+    for (double* v : {&first_time_, &last_time_, &behind_since_, &worst_behind_, &worst_due_})
+        *v = r.pod<double>();
+    events_ = r.pod<std::uint64_t>();
+    full_events_ = r.pod<std::uint64_t>();
     if (!r.done()) r.fail("unexpected bytes");
 }
 

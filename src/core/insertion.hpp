@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <optional>
+#include <utility>
 
 #include "core/bed_height.hpp"
 #include "core/random.hpp"
@@ -58,6 +59,9 @@ struct InsertionSpec {
                            // so the neighbour lists are not rebuilt at every step
     std::uint64_t seed = 1;
     std::uint16_t material = 0;
+    // A feed that falls behind its rate stops the run (SimulationError) rather
+    // than warning and going on with less.
+    bool strict = false;
 };
 
 class Insertion {
@@ -72,6 +76,18 @@ class Insertion {
     std::string save_state() const;
     void load_state(const std::string& bytes);
 
+    // What was delivered against what was asked. A feed with a rate falls
+    // behind when, after an event that found its region full, more than one
+    // event's share of what was due is still missing: the first time, a
+    // warning is left for take_warning() (or, with spec.strict, the event
+    // throws SimulationError). All at once, a region too small for the whole
+    // spreads the insertion over the events until it is in.
+    bool fell_behind() const { return behind_since_ >= 0; }
+    std::string take_warning() { return std::exchange(warning_, {}); }
+    // One line for the run summary: spheres and mass delivered, from when to
+    // when, the mean rate against the rate asked, how far behind at worst.
+    std::string report() const;
+
   private:
     double draw_radius();
     double sphere_mass(double r) const;
@@ -85,6 +101,15 @@ class Insertion {
     double start_ = 0;        // s: spec.start, or when the start event came
     bool on_hold_ = false;    // waiting for the start event
     bool stopped_ = false;    // the stop event came
+    // Delivery against what was asked (see report()), in the feed's unit
+    // (spheres or kg).
+    double first_time_ = -1, last_time_ = -1;  // s: the first and the last sphere placed
+    double behind_since_ = -1;                 // s; < 0: never behind
+    double worst_behind_ = 0, worst_due_ = 0;  // the largest shortfall, and what was due then
+    std::uint64_t events_ = 0, full_events_ = 0;
+    std::string warning_;
+    double delivered() const;  // spheres or kg
+    void note_delivery(double due, bool full, double now);
 };
 
 }  // namespace sinterdem

@@ -193,10 +193,12 @@ void World::advance(bool may_drift_ahead) {
     timed(Stage::move_walls, &World::move_walls);
     // Taken by the last contact stage, or now. (A wall's motion reads no particle.)
     if (!std::exchange(drifted_ahead_, false)) timed(Stage::kick_drift, &World::kick_drift);
+    lists_fresh_ = false;  // the particles moved: fresh again only if neighbours rebuilds
     timed(Stage::neighbours, &World::neighbours);
     drift_ahead_ = may_drift_ahead && can_drift_ahead();
     timed(Stage::contacts, &World::contacts_and_kick);
     drifted_ahead_ = std::exchange(drift_ahead_, false);
+    if (drifted_ahead_) lists_fresh_ = false;
     time += dt;
     ++steps;
     // The deepest wall contact is known from the contact stage; the pair scan
@@ -377,7 +379,8 @@ void World::neighbours() {
             wall_moved = std::max(wall_moved, w.wall->moved_since_rebuild());
         // Each rank checks its own particles; the decision is then taken by all.
         if (std::isinf(max_drift_)) throw_if_blown_up();
-        need = max_drift_ + wall_moved > 0.5 * skin;
+        need = max_drift_ + wall_moved > 0.5 * skin ||
+               (rebuild_every_max > 0 && (steps + 1) % rebuild_every_max == 0);
     }
     // The pruned list is redone when a particle has moved prune_fraction of its
     // margin since the last prune (with ranks, any particle: a ghost moves
@@ -638,6 +641,7 @@ void World::remove_particles(const std::vector<char>& flag) {
     remove_blocks(wall_entry_, 1, flag);  // the pool is compacted at the next rebuild
     remove_blocks(wall_force_, 1, flag);
     forces_valid_ = false;
+    lists_fresh_ = false;
 }
 
 void World::rebuild() {
@@ -669,6 +673,7 @@ void World::rebuild() {
     }
     p.permute(order);
     permute_blocks(wall_entry_, 1, order);
+    if (margins_to_load_.size() == order.size()) permute_blocks(margins_to_load_, 1, order);
     if (decomposition) decomposition->permuted(order);
     set_margins(0);
     nbr_.build(p, grid, skin, threads, owned_end(), margin_, reach_);
@@ -679,6 +684,7 @@ void World::rebuild() {
     restore_pair_history();
     for (auto& w : walls_) w.wall->mark_rebuilt();
     ++rebuilds_;
+    lists_fresh_ = true;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rebuild_seconds_ += seconds;
@@ -695,8 +701,12 @@ void World::set_margins(std::size_t from) {
     const double base = 0.5 * skin, cap = 0.5 * largest_skin();
     margin_.resize(p.size());
     inv_margin2_.resize(p.size());
+    // A loaded state's margins are those its lists were built with (from the
+    // speeds of that step's half kick, not the state's own).
+    const bool loaded = margins_to_load_.size() == p.size();
     for (std::size_t a = from; a < p.size(); ++a) {
-        const double m = std::clamp(p.v[a].norm() * skin_lookahead, base, cap);
+        const double m =
+            loaded ? margins_to_load_[a] : std::clamp(p.v[a].norm() * skin_lookahead, base, cap);
         margin_[a] = m;
         // The drift is measured against skin / 2 (see max_drift_): a margin of
         // skin / 2 gives the same test as without margins.
@@ -719,6 +729,7 @@ bool World::can_append() const {
 // (a new index is larger than any listed one); the old pairs keep their history.
 void World::append_to_lists() {
     const auto t0 = std::chrono::steady_clock::now();
+    lists_fresh_ = false;
     return_crossing_history();
     auto& p = particles;
     const std::size_t n0 = n_at_rebuild_, n = p.size();
@@ -992,11 +1003,6 @@ void World::wall_slots_of(const std::vector<std::uint32_t>& which, std::vector<s
     }
 }
 
-void World::prepare_checkpoint() {
-    if (!forces_valid_) return;  // nothing has run yet: the first step builds everything
-    rebuild();
-}
-
 // A world's state as a checkpoint keeps it: particles, pair history by particle
 // ids, wall slots per particle, the walls' own states.
 struct World::State {
@@ -1009,9 +1015,10 @@ struct World::State {
     std::vector<std::uint64_t> wall_key;
     std::vector<Vec3> wall_normal;
     std::vector<double> wall_history;
+    std::vector<double> margin;  // by particle, with margins by speed (else empty)
     std::vector<std::string> walls;
 
-    static constexpr const char* magic = "sinterdem world state 1";
+    static constexpr const char* magic = "sinterdem world state 2";
 
     std::string bytes() const {
         ByteWriter w;
@@ -1027,6 +1034,7 @@ struct World::State {
         w.vec(wall_key);
         w.vec(wall_normal);
         w.vec(wall_history);
+        w.vec(margin);
         w.pod(static_cast<std::uint64_t>(walls.size()));
         for (const auto& s : walls) w.str(s);
         return w.bytes();
@@ -1052,6 +1060,12 @@ struct World::State {
         if (s.wall_key.size() != n * wall_slots || s.wall_normal.size() != n * wall_slots ||
             s.wall_history.size() != n * wall_slots * hw)
             r.fail("wall contact history does not match the particles or the contact law");
+        s.margin = r.vec<double>();
+        if (!s.margin.empty() && s.margin.size() != n)
+            r.fail("the particles' margins do not match the particles");
+        for (double m : s.margin)
+            if (!(m > 0 && std::isfinite(m)))
+                r.fail("a particle's margin is not a positive number");
         const auto n_walls = r.pod<std::uint64_t>();
         if (n_walls > bytes.size()) r.fail("a length is larger than the file");
         for (std::uint64_t k = 0; k < n_walls; ++k) s.walls.push_back(r.str());
@@ -1062,8 +1076,8 @@ struct World::State {
 
 std::string World::save_state() {
     // A decomposed world saves the particles this rank owns (they come first
-    // after a rebuild, which prepare_checkpoint made) and the pair histories
-    // that involve one of them; merge_states joins the ranks' states.
+    // after a rebuild: see lists_fresh) and the pair histories that involve
+    // one of them; merge_states joins the ranks' states.
     State s;
     s.time = time;
     s.steps = steps;
@@ -1084,6 +1098,8 @@ std::string World::save_state() {
     resize_per_particle();
     // Wall slots per particle (the format does not depend on the pool).
     wall_slots_of(own, s.wall_key, s.wall_normal, s.wall_history);
+    if (margin_.size() == particles.size())
+        s.margin.assign(margin_.begin(), margin_.begin() + static_cast<std::ptrdiff_t>(n));
     for (const auto& wall : walls_) s.walls.push_back(wall.wall->save_state());
     return s.bytes();
 }
@@ -1113,6 +1129,7 @@ std::string World::merge_states(const std::vector<std::string>& states) const {
         append(out.wall_key, s.wall_key);
         append(out.wall_normal, s.wall_normal);
         append(out.wall_history, s.wall_history);
+        append(out.margin, s.margin);
         // A pair across two ranks was saved by both (the same history up to
         // rounding): the first is kept.
         for (const SavedHistory& e : s.saved) {
@@ -1158,7 +1175,10 @@ void World::load_state(const std::string& bytes, const std::string& what) {
     // Every rank loaded the whole state: each keeps its own particles.
     if (decomposition) decomposition->keep_owned(*this);
     if (s.forces) {
-        rebuild();  // the same lists as the saving run built in prepare_checkpoint()
+        // Saved while lists_fresh(): the same order and lists as the saving run's last rebuild.
+        margins_to_load_ = std::move(s.margin);
+        rebuild();
+        margins_to_load_.clear();
         forces_valid_ = true;
     } else {
         forces_valid_ = false;

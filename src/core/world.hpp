@@ -81,6 +81,10 @@ class World {
     // every listed pair. Any value gives the same contacts and the same bits;
     // only the time changes.
     double prune_fraction = 0.25;
+    // The lists are also rebuilt at every step number that is a multiple of
+    // this (0: only when the drift asks), so that a bed at rest reaches a
+    // state a checkpoint may keep (lists_fresh) within that many steps.
+    std::uint64_t rebuild_every_max = 2000;
     int threads = 1;
     // Below this many particles per thread a pass runs on one thread (a team of
     // threads costs microseconds, a small case's whole step). Results never depend on it.
@@ -171,10 +175,14 @@ class World {
     // t + dt/2); a later step() goes on from there as the run would have.
     void run(std::uint64_t n);
 
-    // Checkpoints. prepare_checkpoint() rebuilds the neighbour lists now, so that a
-    // run resumed from the state saved right after it continues bit for bit as the
-    // uninterrupted run does (both then sum forces in the same order).
-    void prepare_checkpoint();
+    // Checkpoints. A state saved while lists_fresh() (the last step rebuilt the
+    // lists at the particles' current places, and nothing has moved since) is
+    // loaded into the same lists, with the margins they were built with, so
+    // the resumed run continues bit for bit as the uninterrupted one; and since
+    // saving changes nothing, a run's bits do not depend on when it saves.
+    // A state saved at another moment loads into a valid world that sums its
+    // forces in another order from then on.
+    bool lists_fresh() const { return lists_fresh_ && particles.size() == n_at_rebuild_; }
     std::string save_state();
     // Throws InputError naming `what` if the bytes are not a state of this world
     // (other particle count in the walls, truncated file).
@@ -492,8 +500,11 @@ class World {
     // With margins by speed, each particle's (see skin_lookahead) and 1/margin^2;
     // empty without.
     std::vector<double> margin_, inv_margin2_;
-    // The margins of the particles from `from` on (the others keep theirs).
+    // The margins of the particles from `from` on (the others keep theirs):
+    // from their speeds, or those of margins_to_load_ when a loaded state left them.
     void set_margins(std::size_t from);
+    std::vector<double> margins_to_load_;
+    bool lists_fresh_ = false;  // see lists_fresh()
     // How far particle a may drift before the next rebuild: its margin, or skin / 2.
     double margin_of(std::size_t a) const { return margin_.empty() ? 0.5 * skin : margin_[a]; }
     // m, the largest move since the rebuild (kick_drift); with margins, the

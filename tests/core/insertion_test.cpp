@@ -72,6 +72,77 @@ TEST(insertion, mass_rate_feeds_at_the_rate_and_records_birth_times) {
     EXPECT_DOUBLE_EQ(w.particles.cold.birth_time.back(), 0.5);
 }
 
+// A feed into a region that cannot hold what its rate asks for: the spheres
+// stay where they are born (no gravity is stepped here), so a box that holds a
+// few hundred 3 mm spheres is full after a few events of 2 kg/s.
+namespace {
+InsertionSpec feed_into_a_small_box(double rate) {
+    InsertionSpec s;
+    s.name = "feed";
+    s.origin = "case.toml:12: insertions[0].region";
+    s.region = InsertionRegion::make_box(Vec3::Zero(), Vec3(0.03, 0.03, 0.03));
+    s.sizes = {{0.0015, 0.0015, 1}};
+    s.mass = 10;
+    s.rate = rate;  // kg/s
+    s.every = 0.01;
+    return s;
+}
+}  // namespace
+
+TEST(insertion, a_feed_that_falls_behind_says_so_when_it_does) {
+    World w = empty_world();
+    Insertion ins(feed_into_a_small_box(2.0));
+    double behind_at = -1;
+    for (int k = 0; k <= 50 && behind_at < 0; ++k) {
+        w.time = 0.01 * k;
+        ins(w);
+        const std::string warning = ins.take_warning();
+        if (warning.empty()) continue;
+        behind_at = w.time;
+        EXPECT_NE(warning.find("insertion feed fell behind"), std::string::npos) << warning;
+        EXPECT_NE(warning.find("case.toml:12"), std::string::npos) << warning;
+    }
+    ASSERT_GT(behind_at, 0);
+    EXPECT_TRUE(ins.fell_behind());
+    EXPECT_TRUE(ins.take_warning().empty());  // said once
+    // What it had then is less than was due by more than one event's 20 g.
+    EXPECT_LT(ins.inserted_mass(), 2.0 * behind_at - 0.02);
+    EXPECT_NE(ins.report().find("BEHIND from t = "), std::string::npos) << ins.report();
+    // The 27 cm^3 box holds about a third of its volume in spheres, 25 g.
+    EXPECT_LT(ins.inserted_mass(), 2500 * 27e-6 * 0.45);
+}
+
+TEST(insertion, a_strict_feed_that_falls_behind_stops_the_run) {
+    World w = empty_world();
+    InsertionSpec s = feed_into_a_small_box(2.0);
+    s.strict = true;
+    Insertion ins(s);
+    bool stopped = false;
+    for (int k = 0; k <= 50 && !stopped; ++k) {
+        w.time = 0.01 * k;
+        try {
+            ins(w);
+        } catch (const SimulationError& e) {
+            stopped = true;
+            EXPECT_NE(std::string(e.what()).find("strict = true"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_TRUE(stopped);
+}
+
+TEST(insertion, a_feed_the_region_can_hold_is_on_time) {
+    World w = empty_world();
+    Insertion ins(feed_into_a_small_box(0.1));  // 1 g per event: the box fills after 0.25 s
+    for (int k = 0; k <= 10; ++k) {
+        w.time = 0.01 * k;
+        ins(w);
+        EXPECT_TRUE(ins.take_warning().empty());
+    }
+    EXPECT_FALSE(ins.fell_behind());
+    EXPECT_NE(ins.report().find("on time"), std::string::npos) << ins.report();
+    EXPECT_NEAR(ins.inserted_mass(), 0.1 * 0.1, sphere_mass(0.0015, 2500));
+}
+
 TEST(insertion, sieve_classes_by_mass_fraction) {
     World w = empty_world();
     InsertionSpec s;
