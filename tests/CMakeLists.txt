@@ -24,6 +24,7 @@ add_executable(sinterdem_tests
   app/run_test.cpp
   app/resume_test.cpp
   app/output_intervals_test.cpp
+  app/checkpoint_trust_test.cpp
   app/aor_case_test.cpp
   app/aor_stream_test.cpp
   app/charging_case_test.cpp

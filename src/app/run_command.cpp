@@ -17,6 +17,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "analysis/bed_statistics.hpp"
 #include "analysis/probe.hpp"
@@ -98,10 +99,12 @@ WallSurfaces wall_surfaces(const World& w) {
     return s;
 }
 
-// FNV-1a of the resolved case: a checkpoint is only resumed by the case that wrote it.
-std::uint64_t fnv1a(const std::string& text) {
-    std::uint64_t h = 1469598103934665603ULL;
-    for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
+// FNV-1a (64 bits) of bytes: of the resolved case, so that a checkpoint is
+// only resumed by the case that wrote it, and of the checkpoint itself, the
+// checksum at its end.
+std::uint64_t fnv1a(std::string_view bytes) {
+    std::uint64_t h = 14695981039346656037ULL;
+    for (unsigned char ch : bytes) h = (h ^ ch) * 1099511628211ULL;
     return h;
 }
 
@@ -143,7 +146,10 @@ void save_checkpoint(const std::string& path, std::uint64_t case_hash, std::uint
         b.str(probe_csv[k]);
         b.str(probes[k].probe->save_state());
     }
-    write_file_atomically(path, b.bytes());
+    std::string bytes = b.bytes();
+    ByteWriter sum;
+    sum.pod(fnv1a(bytes));
+    write_file_atomically(path, bytes + sum.bytes());
 }
 
 std::string read_file(const std::string& path) {
@@ -156,20 +162,34 @@ std::string read_file(const std::string& path) {
 std::uint64_t load_checkpoint(const std::string& path, const std::string& bytes,
                               std::uint64_t case_hash, Simulation& sim, std::string& stats,
                               VtkSeries& vtk, VtkSeries& walls, std::vector<NamedProbe>& probes,
-                              std::vector<std::string>& probe_csv) {
-    ByteReader r(bytes, path);
+                              std::vector<std::string>& probe_csv, std::uint64_t total_steps) {
     // The magic first, as written by ByteWriter::str: any other file is refused whole.
     ByteWriter magic;
     magic.str(checkpoint_magic);
     if (!bytes.starts_with(magic.bytes()))
-        r.fail("not a sinterdem checkpoint (or of another version)");
+        ByteReader(bytes, path).fail("not a sinterdem checkpoint (or of another version)");
+    // Then the checksum over everything before it: a damaged file is refused
+    // before any of it is read.
+    constexpr std::size_t sum_size = sizeof(std::uint64_t);
+    const std::string body = bytes.substr(0, bytes.size() - std::min(bytes.size(), sum_size));
+    const std::string sum = bytes.substr(body.size());
+    ByteReader tail(sum, path);
+    if (bytes.size() < magic.bytes().size() + sum_size || tail.pod<std::uint64_t>() != fnv1a(body))
+        tail.fail("its checksum does not match its content: the file is damaged");
+    ByteReader r(body, path);
     r.str();
     if (r.pod<std::uint64_t>() != case_hash)
         r.fail(
             "written by another case: resume with the same case file and --set values (see "
             "case.resolved.toml)");
     const auto step = r.pod<std::uint64_t>();
+    if (step > total_steps)
+        r.fail("it was written at step " + std::to_string(step) + ", past the end of this run (" +
+               std::to_string(total_steps) + " steps of run.duration)");
     sim.world.load_state(r.str(), path);
+    if (sim.world.steps != step)
+        r.fail("its step " + std::to_string(step) + " is not its world's (" +
+               std::to_string(sim.world.steps) + ")");
     if (r.pod<std::uint64_t>() != sim.insertions.size()) r.fail("another number of insertions");
     for (auto& ins : sim.insertions) ins->load_state(r.str());
     if (r.pod<std::uint64_t>() != sim.sinks.size()) r.fail("another number of sinks");
@@ -297,7 +317,7 @@ int run_command(const RunOptions& o) {
         on_root(d, [&] { bytes = read_file(checkpoint_file); });
         if (d) bytes = d->broadcast(bytes);
         first_step = load_checkpoint(checkpoint_file, bytes, case_hash, *sim, stats, vtk,
-                                     wall_series, probes, probe_csv) +
+                                     wall_series, probes, probe_csv, total_steps) +
                      1;
         if (root)
             std::printf("  resumed from %s at step %llu, t = %.6g s\n", checkpoint_file.c_str(),

@@ -100,6 +100,21 @@ Particles Particles::read(ByteReader& r) {
                              p.radius.size(), p.inv_mass.size(), p.inv_inertia.size(),
                              p.cold.id.size(), p.cold.material.size(), p.cold.birth_time.size()})
         if (size != n) r.fail("particle arrays of different lengths");
+    // Every value a step reads: finite, and the sizes and masses positive.
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::string which =
+            "particle " + std::to_string(i) + " (id " + std::to_string(p.cold.id[i]) + "): ";
+        if (!(p.x[i].allFinite() && p.v[i].allFinite() && p.omega[i].allFinite() &&
+              p.force[i].allFinite() && p.torque[i].allFinite()))
+            r.fail(which + "a position, velocity, force or torque that is not a finite number");
+        if (!(p.radius[i] > 0 && std::isfinite(p.radius[i])))
+            r.fail(which + "its radius is not a positive number");
+        if (!(p.inv_mass[i] > 0 && std::isfinite(p.inv_mass[i]) && p.inv_inertia[i] > 0 &&
+              std::isfinite(p.inv_inertia[i])))
+            r.fail(which + "its mass or moment of inertia is not a positive number");
+        if (!std::isfinite(p.cold.birth_time[i]))
+            r.fail(which + "its birth time is not a finite number");
+    }
     return p;
 }
 

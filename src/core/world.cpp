@@ -1142,6 +1142,39 @@ std::string World::merge_states(const std::vector<std::string>& states) const {
     return out.bytes();
 }
 
+// What a state must agree with before it is loaded: this world's time step,
+// a time that is its steps' (within the rounding of a sum of steps), finite
+// histories and normals. (The particles are checked as they are read.)
+void World::check_loaded(const State& s, const std::string& what) const {
+    char text[160];
+    if (s.dt != dt) {
+        std::snprintf(text, sizeof text, ": its time step is %.17g s, the case's %.17g s", s.dt,
+                      dt);
+        throw InputError(what + text);
+    }
+    const double expected = static_cast<double>(s.steps) * dt;
+    if (!(std::isfinite(s.time) && s.time >= 0 &&
+          std::abs(s.time - expected) <= 1e-6 * expected + 0.5 * dt)) {
+        std::snprintf(text, sizeof text, ": its time %.17g s is not that of its %llu steps of %g s",
+                      s.time, static_cast<unsigned long long>(s.steps), dt);
+        throw InputError(what + text);
+    }
+    auto finite = [](const auto& values) {
+        for (const auto& v : values)
+            if (!std::isfinite(static_cast<double>(v))) return false;
+        return true;
+    };
+    for (const Vec3& n : s.wall_normal)
+        if (!n.allFinite()) throw InputError(what + ": a wall contact normal is not finite");
+    if (!finite(s.saved_values) || !finite(s.wall_history))
+        throw InputError(what + ": a contact history value is not a finite number");
+    const std::size_t h = pair_history_size();
+    for (const SavedHistory& e : s.saved)
+        if (e.low_id() >= e.high_id() || e.offset % std::max<std::size_t>(h, 1) != 0 ||
+            e.offset + h > s.saved_values.size())
+            throw InputError(what + ": a pair contact history does not match its pair or values");
+}
+
 void World::load_state(const std::string& bytes, const std::string& what) {
     const std::size_t hw = static_cast<std::size_t>(history_stride());
     State s = State::read(bytes, what, hw);
@@ -1154,6 +1187,7 @@ void World::load_state(const std::string& bytes, const std::string& what) {
         throw InputError(what +
                          ": its pair contact histories do not match the contact law (another "
                          "effect, or rolling_friction.at_rest, since it was written?)");
+    check_loaded(s, what);
     time = s.time;
     steps = s.steps;
     dt = s.dt;

@@ -239,6 +239,7 @@ class World {
         Vec3 lo = Vec3::Constant(-HUGE_VAL), hi = Vec3::Constant(HUGE_VAL);
     };
     struct State;
+    void check_loaded(const State& s, const std::string& what) const;
     struct SavedHistory {
         std::uint64_t key;  // low id << 32 | high id (key_of)
         bool low_is_i;

@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <assimp/Importer.hpp>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
+#include <sstream>
 #include <unordered_map>
 
 #include "core/error.hpp"
@@ -52,12 +55,70 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
         for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
             const aiFace& face = mesh->mFaces[f];
             if (face.mNumIndices != 3) continue;  // points and lines left by triangulation
+            // Whatever the format and its reader, no index is used unchecked (a
+            // negative one arrives as a large unsigned).
+            for (unsigned c = 0; c < 3; ++c)
+                if (face.mIndices[c] >= mesh->mNumVertices)
+                    throw InputError(out.source + ": face " + std::to_string(f) +
+                                     " names vertex index " +
+                                     std::to_string(static_cast<std::int32_t>(face.mIndices[c])) +
+                                     ", past the " + std::to_string(mesh->mNumVertices) +
+                                     " vertices of its mesh");
             out.triangles.push_back(
                 {base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
         }
     }
     for (unsigned c = 0; c < node->mNumChildren; ++c)
         collect(scene, node->mChildren[c], m, out, transform);
+}
+
+// assimp's OFF reader copies the vertices a face names without checking the
+// index (it reads past its array): the faces of an OFF file are checked here,
+// line by line, before assimp reads it.
+void check_off_indices(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    std::size_t line_no = 0;
+    std::vector<std::string> head;  // the tokens after the OFF keyword, then the counts
+    auto next_line = [&](std::istringstream& fields) {
+        while (std::getline(in, line)) {
+            ++line_no;
+            const auto hash = line.find('#');
+            if (hash != std::string::npos) line.erase(hash);
+            if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            fields = std::istringstream(line);
+            return true;
+        }
+        return false;
+    };
+    std::istringstream fields;
+    if (!next_line(fields)) return;
+    std::string keyword;
+    fields >> keyword;
+    if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF")
+        return;  // assimp decides
+    long long vertices = -1, faces = -1;
+    if (!(fields >> vertices)) {
+        if (!next_line(fields)) return;
+        fields >> vertices;
+    }
+    fields >> faces;
+    if (vertices < 0 || faces < 0) return;  // assimp refuses what has no counts
+    for (long long v = 0; v < vertices; ++v)
+        if (!next_line(fields)) return;
+    for (long long f = 0; f < faces && next_line(fields); ++f) {
+        long long corners = 0;
+        fields >> corners;
+        for (long long c = 0; c < corners; ++c) {
+            long long index = 0;
+            if (!(fields >> index)) break;
+            if (index < 0 || index >= vertices)
+                throw InputError(path + ":" + std::to_string(line_no) + ": face " +
+                                 std::to_string(f) + " names vertex index " +
+                                 std::to_string(index) + ", past the " + std::to_string(vertices) +
+                                 " vertices of the file");
+        }
+    }
 }
 
 }  // namespace
@@ -145,12 +206,22 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
 TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
                        LoadReport* report) {
     if (!std::filesystem::exists(path)) throw InputError(path + ": mesh file not found");
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char ch) { return std::tolower(ch); });
+    if (ext == ".off") check_off_indices(path);
     Assimp::Importer importer;
     // No vertex joining here: welding with a tolerance is done below.
-    const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
-    if (!scene || !scene->mRootNode)
-        throw InputError(path + ": cannot read the mesh (" +
-                         std::string(importer.GetErrorString()) + ")");
+    // The validation runs first, before triangulation reads any index.
+    const aiScene* scene =
+        importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate);
+    if (!scene || !scene->mRootNode) {
+        const std::string why = importer.GetErrorString();
+        throw InputError(path + ": cannot read the mesh (" + why + ")" +
+                         (why.find("mIndices") != std::string::npos
+                              ? ": a face names a vertex index past the vertices of its mesh"
+                              : ""));
+    }
     TriangleMesh mesh;
     mesh.source = path;
     collect(scene, scene->mRootNode, aiMatrix4x4(), mesh, transform);

@@ -144,6 +144,35 @@ TEST(mesh_loading, bad_files_name_the_file) {
     EXPECT_NE(m.find("nan.obj"), std::string::npos) << m;
 }
 
+// A face whose vertex index is past the vertex count (or negative, in binary
+// PLY) is refused naming the file, for every format that can hold one.
+TEST(mesh_loading, a_face_index_past_the_vertices_is_refused) {
+    const std::string three = "0 0 0\n1 0 0\n0 1 0\n";
+    std::ofstream(temp("past.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                       "property float y\nproperty float z\nelement face 1\n"
+                                       "property list uchar int vertex_indices\nend_header\n"
+                                    << three << "3 0 1 7\n";
+    std::ofstream(temp("past.off")) << "OFF\n3 1 0\n" << three << "3 0 1 3\n";
+    std::ofstream(temp("past.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
+    {
+        std::ofstream ply(temp("negative.ply"), std::ios::binary);
+        ply << "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+               "property float y\nproperty float z\nelement face 1\n"
+               "property list uchar int vertex_indices\nend_header\n";
+        const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        ply.write(reinterpret_cast<const char*>(v), sizeof v);
+        const unsigned char n = 3;
+        const std::int32_t f[3] = {0, 1, -5};
+        ply.write(reinterpret_cast<const char*>(&n), 1);
+        ply.write(reinterpret_cast<const char*>(f), sizeof f);
+    }
+    for (const char* name : {"past.ply", "past.off", "past.obj", "negative.ply"}) {
+        const std::string m = error_of(temp(name).string());
+        EXPECT_NE(m.find(name), std::string::npos) << name << ": " << m;
+        EXPECT_NE(m.find("index"), std::string::npos) << name << ": " << m;
+    }
+}
+
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
     const fs::path chute =
         fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
