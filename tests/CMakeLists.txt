@@ -25,6 +25,7 @@ add_executable(sinterdem_tests
   app/resume_test.cpp
   app/output_intervals_test.cpp
   app/checkpoint_trust_test.cpp
+  app/input_guard_test.cpp
   app/aor_case_test.cpp
   app/aor_stream_test.cpp
   app/charging_case_test.cpp

@@ -38,24 +38,46 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Whether a file of this name in an output folder is one a run writes (and
+// --force clears).
+bool written_by_a_run(const std::string& name) {
+    return name == "case.resolved.toml" || name == "stats.csv" || name == "checkpoint.bin" ||
+           name == "particles.csv" || name.ends_with(".pvd") ||
+           (name.starts_with("probe_") && name.ends_with(".csv")) ||
+           (name.ends_with(".vtp") && (name.starts_with("particles_") || name.starts_with("walls_")));
+}
+
+// No input of the run may be a file the run writes or clears: the case, its
+// [initial] particles (such as the particles.csv an earlier run left there),
+// its meshes.
+void refuse_inputs_in(const std::string& folder, const Case& c) {
+    std::error_code ec;
+    const fs::path out = fs::weakly_canonical(folder, ec);
+    std::vector<std::pair<std::string, std::string>> inputs = {{c.file, "the case file"}};
+    if (c.initial) inputs.push_back({c.initial->file, "the [initial] particle file"});
+    for (const auto& w : c.walls)
+        if (!w.file.empty()) inputs.push_back({w.file, "the mesh of wall " + w.name});
+    for (const auto& [file, what] : inputs) {
+        const fs::path p = fs::weakly_canonical(file, ec);
+        if (p.parent_path() == out && written_by_a_run(p.filename().string()))
+            throw InputError(file + ": " + what +
+                             " is in the output folder, where this run writes a file of that "
+                             "name; copy it elsewhere, or give another --out");
+    }
+}
+
 void prepare_folder(const std::string& folder, bool force) {
     std::error_code ec;
+    if (fs::exists(folder, ec) && !fs::is_directory(folder, ec))
+        throw InputError(folder + ": the output folder is a file; give a folder with --out");
     if (fs::exists(folder, ec) && !fs::is_empty(folder, ec) && !force)
         throw InputError(
             folder +
             ": the output folder is not empty; use --force to overwrite it, or --out elsewhere");
     if (force) {
         // Clear what an earlier run wrote, so frames of two runs never mix.
-        for (const auto& entry : fs::directory_iterator(folder, ec)) {
-            const std::string name = entry.path().filename().string();
-            const bool ours = name == "case.resolved.toml" || name == "stats.csv" ||
-                              name == "checkpoint.bin" || name == "particles.csv" ||
-                              name.ends_with(".pvd") ||
-                              (name.starts_with("probe_") && name.ends_with(".csv")) ||
-                              (name.ends_with(".vtp") &&
-                               (name.starts_with("particles_") || name.starts_with("walls_")));
-            if (ours) fs::remove(entry.path(), ec);
-        }
+        for (const auto& entry : fs::directory_iterator(folder, ec))
+            if (written_by_a_run(entry.path().filename().string())) fs::remove(entry.path(), ec);
     }
     fs::create_directories(folder, ec);
     if (ec) throw InputError(folder + ": cannot create the output folder (" + ec.message() + ")");
@@ -261,6 +283,7 @@ int run_command(const RunOptions& o) {
     const std::string& dir = c.output.folder;
     const std::string checkpoint_file = dir + "/checkpoint.bin";
     on_root(d, [&] {
+        refuse_inputs_in(dir, c);
         if (!o.resume) {
             prepare_folder(c.output.folder, o.force);
             write_file_atomically(dir + "/case.resolved.toml", "# " + c.file +

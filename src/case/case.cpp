@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -16,6 +17,7 @@
 #include "core/bed_height.hpp"
 #include "core/error.hpp"
 #include "core/plane_wall.hpp"
+#include "io/input_file.hpp"
 #include "mesh/bar_section.hpp"
 #include "mesh/mesh_intersection.hpp"
 #include "mesh/mesh_wall.hpp"
@@ -27,6 +29,10 @@ namespace {
 
 // Applies "a.b[0].c=value" to the parsed document.
 void apply_override(toml::table& root, const std::string& assignment, const std::string& file) {
+    // A value on one line: what follows a line break would be lost without a word.
+    require(assignment.find_first_of("\n\r") == std::string::npos,
+            "--set " + assignment.substr(0, assignment.find_first_of("\n\r")) +
+                "...: the value holds a line break (give one key=value per --set)");
     const auto eq = assignment.find('=');
     require(eq != std::string::npos && eq > 0,
             "--set " + assignment + ": expected key=value, e.g. --set run.duration=\"0.2 s\"");
@@ -468,8 +474,14 @@ Case read_case(const toml::table& root, const std::string& file) {
     c.contact = read_law(*contact);
 
     std::size_t k = 0;
-    for (const auto& w : top.tables("walls"))
+    for (const auto& w : top.tables("walls")) {
         c.walls.push_back(read_wall(w, k++, file, up_from_gravity(c.run.gravity)));
+        for (std::size_t other = 0; other + 1 < c.walls.size(); ++other)
+            if (c.walls[other].name == c.walls.back().name)
+                throw InputError(w.where("name") + ": a second wall named \"" +
+                                 c.walls.back().name + "\" (wall " + std::to_string(other) +
+                                 " has that name; probes, gauges and --set name walls by it)");
+    }
 
     if (auto d = top.table("domain")) {
         SinkSpec s;
@@ -567,6 +579,7 @@ Case parse_case(const std::string& text, const std::string& name,
 }
 
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+    check_input_file(path, "the case file", std::uintmax_t{64} << 20);
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot open the case file");
     std::stringstream text;
@@ -782,6 +795,17 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
         w.check_time_step(sim->smallest_mass);
     } catch (const InputError& e) {
         throw InputError(c.run.dt_origin + ": " + e.what());
+    }
+    // A step count must fit the counters that run it (and a run of more steps
+    // than this would not end on any machine).
+    constexpr double max_steps = 1e12;
+    if (!(c.run.duration / w.dt <= max_steps)) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      ": run.duration (%g s) / run.dt (%g s) is %.3g steps, more than the %.0e a "
+                      "run may take",
+                      c.run.duration, w.dt, c.run.duration / w.dt, max_steps);
+        throw InputError(c.run.dt_origin + text);
     }
     return sim;
 }

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/world.hpp"
 #include "io/atomic_file.hpp"
+#include "io/input_file.hpp"
 
 namespace sinterdem {
 namespace {
@@ -69,6 +70,7 @@ Columns read_header(const std::string& line, const std::string& where) {
 
 std::vector<FileParticle> read_particle_file(const std::string& path, double scale,
                                              const std::vector<std::string>& materials) {
+    check_input_file(path, "the particle file", std::uintmax_t{16} << 30);
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot open the particle file");
     std::vector<FileParticle> out;

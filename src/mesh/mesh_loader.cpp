@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 
 namespace sinterdem {
 
@@ -206,6 +207,7 @@ void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
 TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
                        LoadReport* report) {
     if (!std::filesystem::exists(path)) throw InputError(path + ": mesh file not found");
+    check_input_file(path, "the mesh file", std::uintmax_t{4} << 30);
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
