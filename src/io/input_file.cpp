@@ -10,7 +10,7 @@ void check_input_file(const std::string& path, const std::string& what, std::uin
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status s = fs::status(path, ec);  // through symbolic links
-    if (ec || !fs::exists(s)) throw InputError(path + ": " + what + " not found");
+    if (ec || !fs::exists(s)) throw InputError(path + ": cannot open " + what + " (not found)");
     if (fs::is_directory(s)) throw InputError(path + ": " + what + " is a folder, not a file");
     if (!fs::is_regular_file(s))
         throw InputError(path + ": " + what +
