@@ -2,6 +2,10 @@
 // one-line reason on stderr and a non-zero code (2 bad input, 3 the run failed,
 // 4 an I/O error).
 #include <CLI/CLI.hpp>
+#include <filesystem>
+#include <ios>
+#include <new>
+#include <string>
 
 #include <csignal>
 #include <cstdio>
@@ -15,8 +19,38 @@
 namespace {
 // Under mpirun a rank that fails alone would leave the others waiting in the
 // next message: the error ends them all.
+// The message as the terminal should show it: control characters and bytes
+// that are not UTF-8 (from a binary file given as text) as \xNN.
+std::string printable(const char* what) {
+    std::string out;
+    const auto* p = reinterpret_cast<const unsigned char*>(what);
+    auto escape = [&](unsigned char ch) {
+        char text[8];
+        std::snprintf(text, sizeof text, "\\x%02X", ch);
+        out += text;
+    };
+    while (*p) {
+        const unsigned char ch = *p;
+        const int length = ch < 0x80           ? 1
+                           : (ch >> 5) == 0x6  ? 2
+                           : (ch >> 4) == 0xE  ? 3
+                           : (ch >> 3) == 0x1E ? 4
+                                               : 0;
+        bool valid = length > 0;
+        for (int k = 1; k < length && valid; ++k) valid = (p[k] >> 6) == 0x2;
+        if (!valid || (length == 1 && (ch < 0x20 || ch == 0x7F))) {
+            escape(ch);
+            ++p;
+            continue;
+        }
+        out.append(reinterpret_cast<const char*>(p), static_cast<std::size_t>(length));
+        p += length;
+    }
+    return out;
+}
+
 int failed(int code, const char* what) {
-    std::fprintf(stderr, "sinterdem: %s\n", what);
+    std::fprintf(stderr, "sinterdem: %s\n", printable(what).c_str());
     if (sinterdem::MpiSession::active()) sinterdem::MpiSession::abort(code);
     return code;
 }
@@ -85,7 +119,8 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // --help is 0; anything else the command line got wrong is bad input.
+        return app.exit(e) == 0 ? 0 : 2;
     }
     try {
         if (*run_cmd) return run_command(run);
@@ -99,8 +134,16 @@ int main(int argc, char** argv) {
         return failed(2, e.what());
     } catch (const SimulationError& e) {
         return failed(3, e.what());
-    } catch (const std::exception& e) {
+    } catch (const IoError& e) {
         return failed(4, e.what());
+    } catch (const std::bad_alloc&) {
+        return failed(3, "out of memory: the case needs more than this machine has");
+    } catch (const std::filesystem::filesystem_error& e) {
+        return failed(4, e.what());
+    } catch (const std::ios_base::failure& e) {
+        return failed(4, e.what());
+    } catch (const std::exception& e) {
+        return failed(3, (std::string("internal error (please report it): ") + e.what()).c_str());
     }
     return 0;
 }

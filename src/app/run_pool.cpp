@@ -1,5 +1,7 @@
 #include "app/run_pool.hpp"
 
+#include "core/error.hpp"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -32,7 +34,7 @@ pid_t start(const PoolJob& job) {
     // /proc/self/exe, not its target: the same binary even if a rebuild replaced the file.
     const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error(job.dir + ": cannot start sinterdem run");
+    if (rc != 0) throw IoError(job.dir + ": cannot start sinterdem run");
     return pid;
 }
 

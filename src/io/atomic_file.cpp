@@ -1,5 +1,7 @@
 #include "io/atomic_file.hpp"
 
+#include "core/error.hpp"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -14,7 +16,7 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
     auto fail = [&](const char* what) {
         const std::string reason = std::strerror(errno);
         std::remove(tmp.c_str());
-        throw std::runtime_error(path + ": cannot " + what + " (" + reason + ")");
+        throw IoError(path + ": cannot " + what + " (" + reason + ")");
     };
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) fail("create the file");

@@ -7,7 +7,7 @@
 
 namespace sinterdem {
 
-// Throws std::runtime_error naming the path when the file cannot be written.
+// Throws IoError naming the path when the file cannot be written.
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
 }  // namespace sinterdem

@@ -29,7 +29,7 @@ class VtkSeries {
   public:
     // Frames go to <folder>/<stem>_<n>.vtp and the collection to <folder>/<stem>.pvd.
     VtkSeries(std::string folder, std::string stem);
-    void write(const Particles& p, double time);  // throws std::runtime_error on I/O failure
+    void write(const Particles& p, double time);  // throws IoError on I/O failure
     // A frame of an already made .vtp text (e.g. walls_vtp()).
     void write_bytes(const std::string& vtp, double time);
     std::size_t frames() const { return frames_.size(); }

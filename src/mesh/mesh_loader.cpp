@@ -8,8 +8,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <set>
@@ -122,6 +124,27 @@ void check_off_indices(const std::string& path) {
     }
 }
 
+// assimp reads an ASCII STL cut short as the triangles it got to: one without
+// its closing "endsolid" is refused. (A binary STL, which may also start with
+// "solid", is told by its size: 84 bytes and 50 per triangle.)
+void check_stl_complete(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (bytes.size() >= 84) {
+        std::uint32_t n = 0;
+        std::memcpy(&n, bytes.data() + 80, sizeof n);
+        if (bytes.size() == 84 + 50 * static_cast<std::uint64_t>(n)) return;  // binary
+    }
+    const auto first = bytes.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || bytes.compare(first, 5, "solid") != 0)
+        return;  // assimp decides
+    const auto last = bytes.find_last_not_of(" \t\r\n\0");
+    const std::string tail = bytes.substr(last > 300 ? last - 300 : 0);
+    if (tail.find("endsolid") == std::string::npos)
+        throw InputError(path +
+                         ": an ASCII STL without its closing \"endsolid\": the file is cut short");
+}
+
 }  // namespace
 
 void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
@@ -212,6 +235,7 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
     if (ext == ".off") check_off_indices(path);
+    if (ext == ".stl") check_stl_complete(path);
     Assimp::Importer importer;
     // No vertex joining here: welding with a tolerance is done below.
     // The validation runs first, before triangulation reads any index.

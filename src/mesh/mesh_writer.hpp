@@ -7,7 +7,7 @@
 namespace sinterdem {
 
 enum class MeshFormat { stl_ascii, stl_binary, obj, ply };
-// Throws std::runtime_error naming the path on failure.
+// Throws IoError naming the path on failure.
 void write_mesh(const TriangleMesh& mesh, const std::string& path, MeshFormat format);
 
 }  // namespace sinterdem

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "core/error.hpp"
 #include "mesh/closest_point.hpp"
@@ -171,6 +172,22 @@ TEST(mesh_loading, a_face_index_past_the_vertices_is_refused) {
         EXPECT_NE(m.find(name), std::string::npos) << name << ": " << m;
         EXPECT_NE(m.find("index"), std::string::npos) << name << ": " << m;
     }
+}
+
+// An ASCII STL cut short (a copy interrupted, a disk full) was read as the
+// triangles before the cut; a binary one of any header still loads.
+TEST(mesh_loading, a_truncated_ascii_stl_is_refused) {
+    const TriangleMesh m = rectangle_mesh(0, 0.25, 0, 0.125, 0.5, 6, 4, 0.3, 3);
+    write_mesh(m, temp("whole.stl").string(), MeshFormat::stl_ascii);
+    write_mesh(m, temp("binary.stl").string(), MeshFormat::stl_binary);
+    std::ifstream in(temp("whole.stl"));
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(temp("cut.stl")) << text.substr(0, text.size() * 2 / 3);
+    EXPECT_EQ(load_mesh(temp("whole.stl").string(), {}).triangles.size(), m.triangles.size());
+    EXPECT_EQ(load_mesh(temp("binary.stl").string(), {}).triangles.size(), m.triangles.size());
+    const std::string e = error_of(temp("cut.stl").string());
+    EXPECT_NE(e.find("cut.stl: an ASCII STL without its closing \"endsolid\""), std::string::npos)
+        << e;
 }
 
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
