@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <tuple>
 
@@ -481,6 +482,16 @@ Case read_case(const toml::table& root, const std::string& file) {
                 throw InputError(w.where("name") + ": a second wall named \"" +
                                  c.walls.back().name + "\" (wall " + std::to_string(other) +
                                  " has that name; probes, gauges and --set name walls by it)");
+        const WallSpec& last = c.walls.back();
+        for (std::size_t other = 0; other + 1 < c.walls.size(); ++other) {
+            const WallSpec& o = c.walls[other];
+            if (last.type == "mesh" && o.type == "mesh" && last.enabled && o.enabled &&
+                o.file == last.file && o.transform.scale == last.transform.scale &&
+                o.transform.rotation_deg == last.transform.rotation_deg &&
+                o.transform.translation == last.transform.translation)
+                throw InputError(w.where("file") + ": wall " + last.name + " is the mesh of wall " +
+                                 o.name + " at the same place: each contact would count twice");
+        }
     }
 
     if (auto d = top.table("domain")) {
@@ -681,6 +692,42 @@ void check_bars(const Case& c, const World& w) {
     }
 }
 
+// " (triangles 3, 8, 12, ...)": where to look for the issues of one kind.
+std::string first_triangles(const std::vector<MeshIssue>& issues, MeshIssue::Kind kind) {
+    std::ostringstream out;
+    int shown = 0;
+    for (const auto& i : issues) {
+        if (i.kind != kind) continue;
+        if (shown == 3) return out.str() + ", ...)";
+        out << (shown++ == 0 ? " (triangles " : ", ") << i.triangle;
+    }
+    return shown ? out.str() + ")" : "";
+}
+
+// A warning when a mesh lies wholly outside the [domain], or is a hundred times
+// its size: wrong units, most often.
+std::optional<std::string> far_from_domain(const TriangleMesh& mesh, const Case& c) {
+    if (c.sinks.empty() || c.sinks[0].shape != SinkSpec::outside_box || mesh.vertices.empty())
+        return std::nullopt;
+    Vec3 lo = mesh.vertices[0], hi = lo;
+    for (const Vec3& v : mesh.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+    }
+    const Vec3 dlo = c.sinks[0].lo, dhi = c.sinks[0].hi;
+    const bool outside = (hi.array() < dlo.array()).any() || (lo.array() > dhi.array()).any();
+    const bool huge = (hi - lo).norm() > 100 * (dhi - dlo).norm();
+    if (!outside && !huge) return std::nullopt;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "warning: the mesh spans (%.4g, %.4g, %.4g) to (%.4g, %.4g, %.4g) m, %s the "
+                  "[domain] (%.4g, %.4g, %.4g) to (%.4g, %.4g, %.4g) m: are its units right?",
+                  lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(),
+                  outside ? "wholly outside" : "a hundred times the size of", dlo.x(), dlo.y(),
+                  dlo.z(), dhi.x(), dhi.y(), dhi.z());
+    return std::string(text);
+}
+
 }  // namespace
 
 std::unique_ptr<Simulation> build_simulation(const Case& c) {
@@ -710,8 +757,10 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
              << " vertices welded";
         for (int kind = 0; kind <= MeshIssue::self_intersection; ++kind)
             if (auto n = count(report.issues, static_cast<MeshIssue::Kind>(kind)))
-                line << ", " << n << " " << to_string(static_cast<MeshIssue::Kind>(kind));
+                line << ", " << n << " " << to_string(static_cast<MeshIssue::Kind>(kind))
+                     << first_triangles(report.issues, static_cast<MeshIssue::Kind>(kind));
         sim->mesh_reports.push_back(line.str());
+        if (auto far = far_from_domain(mesh, c)) sim->mesh_reports.push_back(p.name + ": " + *far);
         const int index = w.add_wall(std::make_unique<MeshWall>(p.name, std::move(mesh), p.search,
                                                                 p.motion, p.merge_angle_deg),
                                      law);

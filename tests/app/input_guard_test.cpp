@@ -104,3 +104,22 @@ TEST(input_guard, an_input_in_the_output_folder_is_never_overwritten) {
     EXPECT_EQ(o.code, 0) << o.log;
     fs::remove_all(dir);
 }
+
+// A mesh in metres where millimetres were meant lies far outside the domain:
+// the run says so, with both boxes (and runs: it may be meant).
+TEST(input_guard, a_mesh_far_outside_the_domain_is_named) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "units.toml")
+        << read_file(base_case()) << "\n[[walls]]\nname = \"cube\"\ntype = \"mesh\"\nfile = \""
+        << SINTERDEM_SOURCE_DIR << "/tests/bad_inputs/meshes/cube.stl\"\nunits = \"m\"\n"
+        << "translate = [0, 0, \"5 m\"]\n";
+    const Outcome o = run((dir / "units.toml").string() + " --out " + (dir / "a").string());
+    EXPECT_EQ(o.code, 0) << o.log;
+    EXPECT_NE(
+        o.log.find("cube: warning: the mesh spans (0, 0, 5) to (20, 20, 25) m, wholly outside "
+                   "the [domain]"),
+        std::string::npos)
+        << o.log;
+    fs::remove_all(dir);
+}
