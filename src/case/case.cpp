@@ -843,7 +843,19 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     try {
         w.check_time_step(sim->smallest_mass);
     } catch (const InputError& e) {
-        throw InputError(c.run.dt_origin + ": " + e.what());
+        // The lightest sphere sets the shortest contact: if its mass is not
+        // what was meant, the density or a size is what to fix, not the step.
+        std::string densities;
+        for (const auto& m : c.materials) {
+            char d[64];
+            std::snprintf(d, sizeof d, "%.4g kg/m^3", m.density);
+            densities += (densities.empty() ? "" : ", ") + m.name + " " + d;
+        }
+        char mass[64];
+        std::snprintf(mass, sizeof mass, "%.3g kg", sim->smallest_mass);
+        throw InputError(c.run.dt_origin + ": " + e.what() + " (the lightest sphere weighs " +
+                         mass + "; densities: " + densities +
+                         ": if that is not meant, check the density and the sizes)");
     }
     // A step count must fit the counters that run it (and a run of more steps
     // than this would not end on any machine).
