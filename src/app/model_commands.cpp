@@ -47,20 +47,21 @@ Executor pool_executor(const ModelStudy& s) {
         }
         std::printf("  %zu runs to do (%d at once)\n", jobs.size(), s.jobs);
         std::fflush(stdout);
-        const auto ok = run_pool(jobs, s.jobs, true);
         // A failed run stays failed (kept, not retried) until its overrides change.
-        // A finished run is marked, so that its record (the marker, its
-        // overrides, its probes and log: the small files) serves a later
-        // command without the particles' files.
+        // A finished run is marked the moment it ends, so that its record (the
+        // marker, its overrides, its probes and log: the small files) serves a
+        // later command without the particles' files, even if this one is
+        // stopped before the others end.
         int failed = 0;
-        for (std::size_t k = 0; k < ok.size(); ++k)
-            if (!ok[k]) {
+        run_pool(jobs, s.jobs, true, [&](std::size_t k, bool ok) {
+            if (!ok) {
                 write_file_atomically(jobs[k].dir + "/failed", "see run.log\n");
                 ++failed;
             } else {
                 write_file_atomically(jobs[k].dir + "/" + std::string(finished_marker),
                                       "the run ended with exit code 0\n");
             }
+        });
         if (failed)
             std::printf("  %d run(s) failed: kept as failed (see <out>/runs/*/run.log)\n", failed);
     };

@@ -40,7 +40,8 @@ pid_t start(const PoolJob& job) {
 
 }  // namespace
 
-std::vector<bool> run_pool(const std::vector<PoolJob>& jobs, int at_once, bool quiet) {
+std::vector<bool> run_pool(const std::vector<PoolJob>& jobs, int at_once, bool quiet,
+                           const std::function<void(std::size_t job, bool ok)>& finished) {
     std::vector<bool> ok(jobs.size(), false);
     std::map<pid_t, std::size_t> running;
     std::size_t next = 0, done = 0;
@@ -59,6 +60,7 @@ std::vector<bool> run_pool(const std::vector<PoolJob>& jobs, int at_once, bool q
         running.erase(it);
         ++done;
         ok[k] = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (finished) finished(k, ok[k]);
         if (!quiet) {
             const double t =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
