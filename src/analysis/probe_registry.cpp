@@ -39,6 +39,10 @@ std::vector<NamedProbe> make_probes(const Case& c) {
             if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
                 throw InputError(t.where("name") +
                                  ": use letters, digits, _ and - only (it names a file)");
+        for (const auto& other : out)
+            if (other.name == p.name)
+                throw InputError(t.where("name") + ": a second probe named \"" + p.name +
+                                 "\" (both would write probe_" + p.name + ".csv)");
         p.every = t.quantity("every", dim::time, 0.0);
         if (!(p.every >= 0)) throw InputError(t.where("every") + ": must be >= 0");
         p.probe = make_probe(t.word("type"), t);

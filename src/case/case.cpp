@@ -466,6 +466,10 @@ Case read_case(const toml::table& root, const std::string& file) {
         MaterialSpec spec{m.word("name"), m.quantity("density", dim::density)};
         if (!(spec.density > 0)) throw InputError(m.where("density") + ": must be positive");
         m.finish();
+        for (const auto& other : c.materials)
+            if (other.name == spec.name)
+                throw InputError(m.where("name") + ": a second material named \"" + spec.name +
+                                 "\" (insertions and particle files name materials by it)");
         c.materials.push_back(spec);
     }
     if (c.materials.empty()) throw InputError(file + ": the case needs at least one [[materials]]");
@@ -783,7 +787,12 @@ std::unique_ptr<Simulation> build_simulation(const Case& c) {
     for (auto spec : c.insertions) {
         for (auto* e : {&spec.start_event, &spec.stop_event})
             if (*e) resolve_gauge(**e, up, w, c);
-        auto ins = std::make_shared<Insertion>(spec);
+        std::shared_ptr<Insertion> ins;
+        try {
+            ins = std::make_shared<Insertion>(spec);
+        } catch (const InputError& e) {
+            throw InputError(spec.origin + ": " + e.what());  // the file and the line
+        }
         sim->smallest_mass = std::min(sim->smallest_mass, ins->smallest_mass());
         for (const auto& s : spec.sizes) r_min = std::min(r_min, s.radius_min);
         sim->insertions.push_back(ins);

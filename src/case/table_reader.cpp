@@ -99,8 +99,12 @@ Vec3 TableReader::vector(const std::string& key, const Dimension& d) const {
     const toml::node* n = get(key);
     if (!n) fail(key, "is missing (three values in " + to_string(d) + ")");
     const toml::array* a = n->as_array();
-    if (!a || a->size() != 3)
-        fail(key, "must be an array of three values, e.g. [0, 0, \"-9.81 m/s^2\"]");
+    if (!a || a->size() != 3) {
+        const std::string unit = to_string(d);
+        fail(key, "must be an array of three values (x, y, z" +
+                      (unit == "1" || unit.empty() ? std::string(")") : ") in " + unit) +
+                      (a ? ", got " + std::to_string(a->size()) : std::string(", got one value")));
+    }
     Vec3 v;
     for (std::size_t k = 0; k < 3; ++k) {
         auto t = scalar_text(*a->get(k));

@@ -12,6 +12,14 @@
 
 namespace sinterdem {
 
+namespace {
+std::string number(const char* format, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
+}
+}  // namespace
+
 InsertionRegion InsertionRegion::make_box(const Vec3& lo, const Vec3& hi) {
     InsertionRegion r;
     r.shape = box;
@@ -80,7 +88,7 @@ Insertion::Insertion(InsertionSpec spec)
                                                         : Vec3(g.base + Vec3(0, 0, 0.5 * g.height)),
                         s.radius_max),
                 "insertion " + n + ": the region is smaller than a particle of diameter " +
-                    std::to_string(2 * s.radius_max) + " m");
+                    number("%g", 1000 * 2 * s.radius_max) + " mm");
         // Mass fractions become number fractions: n_k ~ f_k / <r^3>_k, r uniform in the class.
         const double a = s.radius_min, b = s.radius_max;
         const double r3 = b > a ? (std::pow(b, 4) - std::pow(a, 4)) / (4 * (b - a)) : a * a * a;
@@ -206,14 +214,6 @@ void Insertion::operator()(World& world) {
 double Insertion::delivered() const {
     return spec_.count > 0 ? static_cast<double>(inserted_) : inserted_mass_;
 }
-
-namespace {
-std::string number(const char* format, double value) {
-    char text[64];
-    std::snprintf(text, sizeof text, format, value);
-    return text;
-}
-}  // namespace
 
 void Insertion::note_delivery(double due, bool full, double now) {
     ++events_;

@@ -98,6 +98,7 @@ TEST(bad_input_corpus, every_bad_input_gives_one_line_naming_the_file_and_loses_
         const bool names_file =
             msg.find(file.filename().string()) != std::string::npos ||
             msg.find(".stl") != std::string::npos || msg.find(".csv:") != std::string::npos ||
+            msg.find((corpus / "meshes").string()) != std::string::npos ||
             msg.find("--set") != std::string::npos || msg.find(out.string()) != std::string::npos;
         EXPECT_TRUE(names_file) << name << ": " << msg;
         if (!limited && !h.count("out")) {
