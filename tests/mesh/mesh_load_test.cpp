@@ -190,6 +190,17 @@ TEST(mesh_loading, a_truncated_ascii_stl_is_refused) {
         << e;
 }
 
+// A PLY file cut within its header kept assimp's reader from ever returning
+// (found by fuzz/mesh_structure_fuzz).
+TEST(mesh_loading, a_ply_header_cut_short_is_refused) {
+    std::ofstream(temp("header_cut.ply"))
+        << "ply\nformat ascii 1.0\nelement vertex 9\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 5\nproperty list uchar int vertex_i";
+    const std::string e = error_of(temp("header_cut.ply").string());
+    EXPECT_NE(e.find("header_cut.ply: a PLY header without its end_header line"), std::string::npos)
+        << e;
+}
+
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
     const fs::path chute =
         fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
