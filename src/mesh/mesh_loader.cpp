@@ -252,16 +252,23 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
     if (ext == ".ply") check_ply_header(path);
     Assimp::Importer importer;
     // No vertex joining here: welding with a tolerance is done below.
-    // The validation runs first, before triangulation reads any index.
-    const aiScene* scene =
-        importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate);
-    if (!scene || !scene->mRootNode) {
+    // Validated first, then checked for faces without corners (assimp's
+    // triangulation aborts the process on one), then triangulated.
+    const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+    auto refuse_unread = [&] {
         const std::string why = importer.GetErrorString();
         throw InputError(path + ": cannot read the mesh (" + why + ")" +
                          (why.find("mIndices") != std::string::npos
                               ? ": a face names a vertex index past the vertices of its mesh"
                               : ""));
-    }
+    };
+    if (!scene || !scene->mRootNode) refuse_unread();
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+        for (unsigned f = 0; f < scene->mMeshes[m]->mNumFaces; ++f)
+            if (scene->mMeshes[m]->mFaces[f].mNumIndices == 0)
+                throw InputError(path + ": face " + std::to_string(f) + " has no corners");
+    scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
+    if (!scene || !scene->mRootNode) refuse_unread();
     TriangleMesh mesh;
     mesh.source = path;
     collect(scene, scene->mRootNode, aiMatrix4x4(), mesh, transform);

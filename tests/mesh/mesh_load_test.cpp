@@ -201,6 +201,17 @@ TEST(mesh_loading, a_ply_header_cut_short_is_refused) {
         << e;
 }
 
+// A PLY face with no corners made assimp's triangulation abort the process
+// (an assertion; found by fuzz/mesh_structure_fuzz).
+TEST(mesh_loading, a_face_without_corners_is_refused) {
+    std::ofstream(temp("no_corners.ply"))
+        << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+           "end_header\n0 0 0\n1 0 0\n0 1 0\n0\n";
+    const std::string e = error_of(temp("no_corners.ply").string());
+    EXPECT_NE(e.find("no_corners.ply: face 0 has no corners"), std::string::npos) << e;
+}
+
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
     const fs::path chute =
         fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
