@@ -700,10 +700,12 @@ void check_bars(const Case& c, const World& w) {
 std::string first_triangles(const std::vector<MeshIssue>& issues, MeshIssue::Kind kind) {
     std::ostringstream out;
     int shown = 0;
+    std::uint32_t last = 0;
     for (const auto& i : issues) {
-        if (i.kind != kind) continue;
+        if (i.kind != kind || (shown > 0 && i.triangle == last)) continue;
         if (shown == 3) return out.str() + ", ...)";
         out << (shown++ == 0 ? " (triangles " : ", ") << i.triangle;
+        last = i.triangle;
     }
     return shown ? out.str() + ")" : "";
 }

@@ -278,6 +278,11 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
             if (!mesh.corner(t, k).allFinite())
                 throw InputError(path + ": triangle " + std::to_string(t) +
                                  " has a coordinate that is not a finite number");
+    // A vertex no triangle uses is welded all the same (found by fuzzing).
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+        if (!mesh.vertices[v].allFinite())
+            throw InputError(path + ": vertex " + std::to_string(v) +
+                             " has a coordinate that is not a finite number");
     LoadReport local;
     LoadReport& r = report ? *report : local;
     r.file_triangles = mesh.triangles.size();
