@@ -20,7 +20,7 @@ target_link_libraries(sinterdem_io PUBLIC sinterdem_core)
 # Meshes: assimp loads, Embree and CGAL search and check; CGAL stays in two .cpp
 # files (its headers are slow to compile).
 add_library(sinterdem_mesh
-  mesh/triangle_mesh.cpp mesh/closest_point.cpp mesh/mesh_loader.cpp mesh/mesh_check.cpp
+  mesh/triangle_mesh.cpp mesh/closest_point.cpp mesh/mesh_loader.cpp mesh/ply_check.cpp mesh/mesh_check.cpp
   mesh/brute_force_search.cpp mesh/embree_search.cpp mesh/cgal_search.cpp
   mesh/rigid_motion.cpp mesh/mesh_wall.cpp mesh/flat_regions.cpp mesh/shapes.cpp mesh/mesh_writer.cpp mesh/triangle_box.cpp mesh/inside_mesh.cpp mesh/bar_section.cpp mesh/mesh_intersection.cpp)
 target_link_libraries(sinterdem_mesh PUBLIC sinterdem_core sinterdem_io PRIVATE assimp::assimp embree CGAL::CGAL)

@@ -20,6 +20,7 @@
 
 #include "core/error.hpp"
 #include "io/input_file.hpp"
+#include "mesh/ply_check.hpp"
 
 namespace sinterdem {
 
@@ -145,19 +146,6 @@ void check_stl_complete(const std::string& path) {
                          ": an ASCII STL without its closing \"endsolid\": the file is cut short");
 }
 
-// assimp's PLY reader never returns on a header cut short (no end_header
-// line): a PLY file is refused unless its header ends.
-void check_ply_header(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::string head(1 << 16, '\0');
-    in.read(head.data(), static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<std::size_t>(in.gcount()));
-    if (!head.starts_with("ply")) return;  // assimp decides
-    if (head.find("\nend_header") == std::string::npos)
-        throw InputError(path +
-                         ": a PLY header without its end_header line: the file is cut short");
-}
-
 }  // namespace
 
 void clean_mesh(TriangleMesh& mesh, double tolerance, LoadReport& report) {
@@ -249,7 +237,7 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& transform,
                    [](unsigned char ch) { return std::tolower(ch); });
     if (ext == ".off") check_off_indices(path);
     if (ext == ".stl") check_stl_complete(path);
-    if (ext == ".ply") check_ply_header(path);
+    if (ext == ".ply") check_ply_file(path);
     Assimp::Importer importer;
     // No vertex joining here: welding with a tolerance is done below.
     // Validated first, then checked for faces without corners (assimp's

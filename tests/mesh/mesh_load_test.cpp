@@ -212,6 +212,35 @@ TEST(mesh_loading, a_face_without_corners_is_refused) {
     EXPECT_NE(e.find("no_corners.ply: face 0 has no corners"), std::string::npos) << e;
 }
 
+// A PLY body cut short: assimp's reader took all 24 GB of this machine on a
+// 241-byte ASCII file of this kind (found by fuzz/mesh_structure_fuzz). ASCII
+// and binary, each cut within its records, are refused; whole, they load.
+TEST(mesh_loading, a_ply_body_cut_short_is_refused) {
+    const TriangleMesh m = rectangle_mesh(0, 0.25, 0, 0.125, 0.5, 6, 4, 0.3, 3);
+    write_mesh(m, temp("whole.ply").string(), MeshFormat::ply);
+    EXPECT_EQ(load_mesh(temp("whole.ply").string(), {}).triangles.size(), m.triangles.size());
+    std::ifstream in(temp("whole.ply"), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(temp("cut_body.ply"), std::ios::binary) << text.substr(0, text.size() * 3 / 4);
+    std::string e = error_of(temp("cut_body.ply").string());
+    EXPECT_NE(e.find("cut_body.ply: the file ends"), std::string::npos) << e;
+    {
+        std::ofstream ply(temp("cut_binary.ply"), std::ios::binary);
+        ply << "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+               "property float y\nproperty float z\nelement face 1\n"
+               "property list uchar int vertex_indices\nend_header\n";
+        const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        ply.write(reinterpret_cast<const char*>(v), sizeof v);
+        const unsigned char n = 3;
+        ply.write(reinterpret_cast<const char*>(&n), 1);
+        const std::int32_t f[2] = {0, 1};  // the third corner is missing
+        ply.write(reinterpret_cast<const char*>(f), sizeof f);
+    }
+    e = error_of(temp("cut_binary.ply").string());
+    EXPECT_NE(e.find("cut_binary.ply: the file ends within element face 0"), std::string::npos)
+        << e;
+}
+
 TEST(mesh_loading, cad_triangle_soup_chute_is_welded) {
     const fs::path chute =
         fs::path(SINTERDEM_SOURCE_DIR) / ".." / "shared" / "meshes" / "simple_chute.stl";
