@@ -96,13 +96,35 @@ void check_ply_file(const std::string& path) {
         fail("its header declares " + std::to_string(records) + " records in " +
              std::to_string(bytes.size()) + " bytes");
     if (format == "ascii") {
-        unsigned long long lines = 0;
+        // Token by token, as a reader takes them: a list's count must be a
+        // whole number no larger than the tokens left.
         std::istringstream rest(bytes.substr(body));
-        for (std::string line; std::getline(rest, line);)
-            if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
-        if (lines < records)
-            fail("the file ends after " + std::to_string(lines) + " of the " +
-                 std::to_string(records) + " records its header declares: it is cut short");
+        std::vector<std::string> tokens((std::istream_iterator<std::string>(rest)),
+                                        std::istream_iterator<std::string>());
+        std::size_t at = 0;
+        for (const Element& e : elements)
+            for (unsigned long long r = 0; r < e.count; ++r)
+                for (const Property& p : e.properties) {
+                    unsigned long long need = 1;
+                    if (p.list) {
+                        if (at >= tokens.size())
+                            need = ~0ull;
+                        else {
+                            const std::string& t = tokens[at++];
+                            if (t.empty() ||
+                                t.find_first_not_of("0123456789") != std::string::npos ||
+                                t.size() > 18)
+                                fail("element " + e.name + " " + std::to_string(r) +
+                                     ": a list count \"" + t + "\" that is not a whole number");
+                            need = std::stoull(t);
+                        }
+                    }
+                    if (need > tokens.size() - at)
+                        fail("the file ends within element " + e.name + " " + std::to_string(r) +
+                             " of the " + std::to_string(e.count) +
+                             " its header declares: it is cut short");
+                    at += static_cast<std::size_t>(need);
+                }
         return;
     }
     const bool big = format == "binary_big_endian";
