@@ -123,3 +123,24 @@ TEST(input_guard, a_mesh_far_outside_the_domain_is_named) {
         << o.log;
     fs::remove_all(dir);
 }
+
+// The exit codes are the documented four: the command line's own errors are
+// bad input (2, not the CLI library's 106 or 109), and a message shows control
+// bytes from the input as \xNN instead of sending them to the terminal.
+TEST(input_guard, command_line_errors_exit_2_and_control_bytes_are_escaped) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    Outcome o = run(base_case() + " --no-such-option");
+    EXPECT_EQ(o.code, 2) << o.log;
+    o = run(base_case() + " --threads");  // an option this command does not have
+    EXPECT_EQ(o.code, 2) << o.log;
+    std::string text = read_file(base_case());
+    text.replace(text.find("type = \"plane\""), 14, "type = \"pl\\u0007ane\\u001b[31m\"");
+    std::ofstream(dir / "bell.toml") << text;
+    o = run((dir / "bell.toml").string() + " --out " + (dir / "a").string());
+    EXPECT_EQ(o.code, 2) << o.log;
+    EXPECT_NE(o.log.find("pl\\x07ane\\x1B[31m"), std::string::npos) << o.log;
+    EXPECT_EQ(o.log.find('\a'), std::string::npos);
+    EXPECT_EQ(o.log.find('\x1b'), std::string::npos);
+    fs::remove_all(dir);
+}
