@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 #include "core/error.hpp"
 #include "mesh/closest_point.hpp"
@@ -30,6 +32,28 @@ std::string error_of(const std::string& path, const MeshTransform& t = {}) {
         return e.what();
     }
     return "";
+}
+
+// A PLY header of `vertices` float vertices and `faces` faces (a uchar count
+// and int corners), ASCII or binary little-endian.
+std::string ply_header(bool binary, int vertices, int faces) {
+    return std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
+           " 1.0\nelement vertex " + std::to_string(vertices) +
+           "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+           std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+}
+
+// A binary PLY of the unit triangle whose one face has the corners `corners`
+// (with the count 3 written before them, whatever their number).
+void write_binary_triangle(const fs::path& path, const std::vector<std::int32_t>& corners) {
+    std::ofstream ply(path, std::ios::binary);
+    ply << ply_header(true, 3, 1);
+    const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    ply.write(reinterpret_cast<const char*>(v), sizeof v);
+    const unsigned char n = 3;
+    ply.write(reinterpret_cast<const char*>(&n), 1);
+    ply.write(reinterpret_cast<const char*>(corners.data()),
+              static_cast<std::streamsize>(corners.size() * sizeof(std::int32_t)));
 }
 
 }  // namespace
@@ -149,24 +173,10 @@ TEST(mesh_loading, bad_files_name_the_file) {
 // PLY) is refused naming the file, for every format that can hold one.
 TEST(mesh_loading, a_face_index_past_the_vertices_is_refused) {
     const std::string three = "0 0 0\n1 0 0\n0 1 0\n";
-    std::ofstream(temp("past.ply")) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                       "property float y\nproperty float z\nelement face 1\n"
-                                       "property list uchar int vertex_indices\nend_header\n"
-                                    << three << "3 0 1 7\n";
+    std::ofstream(temp("past.ply")) << ply_header(false, 3, 1) << three << "3 0 1 7\n";
     std::ofstream(temp("past.off")) << "OFF\n3 1 0\n" << three << "3 0 1 3\n";
     std::ofstream(temp("past.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
-    {
-        std::ofstream ply(temp("negative.ply"), std::ios::binary);
-        ply << "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
-               "property float y\nproperty float z\nelement face 1\n"
-               "property list uchar int vertex_indices\nend_header\n";
-        const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-        ply.write(reinterpret_cast<const char*>(v), sizeof v);
-        const unsigned char n = 3;
-        const std::int32_t f[3] = {0, 1, -5};
-        ply.write(reinterpret_cast<const char*>(&n), 1);
-        ply.write(reinterpret_cast<const char*>(f), sizeof f);
-    }
+    write_binary_triangle(temp("negative.ply"), {0, 1, -5});
     for (const char* name : {"past.ply", "past.off", "past.obj", "negative.ply"}) {
         const std::string m = error_of(temp(name).string());
         EXPECT_NE(m.find(name), std::string::npos) << name << ": " << m;
@@ -194,8 +204,7 @@ TEST(mesh_loading, a_truncated_ascii_stl_is_refused) {
 // (found by fuzz/mesh_structure_fuzz).
 TEST(mesh_loading, a_ply_header_cut_short_is_refused) {
     std::ofstream(temp("header_cut.ply"))
-        << "ply\nformat ascii 1.0\nelement vertex 9\nproperty float x\nproperty float y\n"
-           "property float z\nelement face 5\nproperty list uchar int vertex_i";
+        << ply_header(false, 9, 5).substr(0, ply_header(false, 9, 5).find("vertex_indices") + 8);
     const std::string e = error_of(temp("header_cut.ply").string());
     EXPECT_NE(e.find("header_cut.ply: a PLY header without its end_header line"), std::string::npos)
         << e;
@@ -204,10 +213,7 @@ TEST(mesh_loading, a_ply_header_cut_short_is_refused) {
 // A PLY face with no corners made assimp's triangulation abort the process
 // (an assertion; found by fuzz/mesh_structure_fuzz).
 TEST(mesh_loading, a_face_without_corners_is_refused) {
-    std::ofstream(temp("no_corners.ply"))
-        << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-           "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-           "end_header\n0 0 0\n1 0 0\n0 1 0\n0\n";
+    std::ofstream(temp("no_corners.ply")) << ply_header(false, 3, 1) << "0 0 0\n1 0 0\n0 1 0\n0\n";
     const std::string e = error_of(temp("no_corners.ply").string());
     EXPECT_NE(e.find("no_corners.ply: face 0 has no corners"), std::string::npos) << e;
 }
@@ -224,18 +230,7 @@ TEST(mesh_loading, a_ply_body_cut_short_is_refused) {
     std::ofstream(temp("cut_body.ply"), std::ios::binary) << text.substr(0, text.size() * 3 / 4);
     std::string e = error_of(temp("cut_body.ply").string());
     EXPECT_NE(e.find("cut_body.ply: the file ends"), std::string::npos) << e;
-    {
-        std::ofstream ply(temp("cut_binary.ply"), std::ios::binary);
-        ply << "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
-               "property float y\nproperty float z\nelement face 1\n"
-               "property list uchar int vertex_indices\nend_header\n";
-        const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-        ply.write(reinterpret_cast<const char*>(v), sizeof v);
-        const unsigned char n = 3;
-        ply.write(reinterpret_cast<const char*>(&n), 1);
-        const std::int32_t f[2] = {0, 1};  // the third corner is missing
-        ply.write(reinterpret_cast<const char*>(f), sizeof f);
-    }
+    write_binary_triangle(temp("cut_binary.ply"), {0, 1});  // the third corner is missing
     e = error_of(temp("cut_binary.ply").string());
     EXPECT_NE(e.find("cut_binary.ply: the file ends within element face 0"), std::string::npos)
         << e;
