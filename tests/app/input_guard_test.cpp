@@ -19,7 +19,12 @@ using sinterdem::testing::read_file;
 
 namespace {
 
-const fs::path dir = fs::temp_directory_path() / "sinterdem_input_guard";
+// A folder of each test's own: ctest runs the tests of this file at once.
+fs::path test_dir() {
+    return fs::temp_directory_path() /
+           ("sinterdem_input_guard_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+}
 
 struct Outcome {
     int code;
@@ -27,7 +32,7 @@ struct Outcome {
 };
 
 Outcome run(const std::string& args) {
-    const std::string log = (dir / "log.txt").string();
+    const std::string log = (test_dir() / "log.txt").string();
     const int rc = std::system(
         (std::string(SINTERDEM_BINARY) + " run " + args + " > " + log + " 2>&1").c_str());
     return {WEXITSTATUS(rc), read_file(log)};
@@ -40,6 +45,7 @@ std::string base_case() {
 }  // namespace
 
 TEST(input_guard, devices_folders_and_pipes_are_not_read) {
+    const fs::path dir = test_dir();
     fs::remove_all(dir);
     fs::create_directories(dir);
     Outcome o = run("/dev/zero --out " + (dir / "a").string());
@@ -63,6 +69,7 @@ TEST(input_guard, devices_folders_and_pipes_are_not_read) {
 }
 
 TEST(input_guard, a_set_value_with_a_line_break_and_a_file_as_the_output_folder) {
+    const fs::path dir = test_dir();
     fs::remove_all(dir);
     fs::create_directories(dir);
     Outcome o = run(base_case() + " --out " + (dir / "a").string() +
@@ -78,6 +85,7 @@ TEST(input_guard, a_set_value_with_a_line_break_and_a_file_as_the_output_folder)
 }
 
 TEST(input_guard, an_input_in_the_output_folder_is_never_overwritten) {
+    const fs::path dir = test_dir();
     fs::remove_all(dir);
     fs::create_directories(dir);
     const fs::path first = dir / "first";
@@ -108,6 +116,7 @@ TEST(input_guard, an_input_in_the_output_folder_is_never_overwritten) {
 // A mesh in metres where millimetres were meant lies far outside the domain:
 // the run says so, with both boxes (and runs: it may be meant).
 TEST(input_guard, a_mesh_far_outside_the_domain_is_named) {
+    const fs::path dir = test_dir();
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir / "units.toml")
@@ -128,6 +137,7 @@ TEST(input_guard, a_mesh_far_outside_the_domain_is_named) {
 // bad input (2, not the CLI library's 106 or 109), and a message shows control
 // bytes from the input as \xNN instead of sending them to the terminal.
 TEST(input_guard, command_line_errors_exit_2_and_control_bytes_are_escaped) {
+    const fs::path dir = test_dir();
     fs::remove_all(dir);
     fs::create_directories(dir);
     Outcome o = run(base_case() + " --no-such-option");
