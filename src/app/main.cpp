@@ -17,8 +17,6 @@
 #include "parallel/mpi_domain.hpp"
 
 namespace {
-// Under mpirun a rank that fails alone would leave the others waiting in the
-// next message: the error ends them all.
 // The message as the terminal should show it: control characters and bytes
 // that are not UTF-8 (from a binary file given as text) as \xNN.
 std::string printable(const char* what) {
@@ -49,6 +47,8 @@ std::string printable(const char* what) {
     return out;
 }
 
+// Under mpirun a rank that fails alone would leave the others waiting in the
+// next message: the error ends them all.
 int failed(int code, const char* what) {
     std::fprintf(stderr, "sinterdem: %s\n", printable(what).c_str());
     if (sinterdem::MpiSession::active()) sinterdem::MpiSession::abort(code);

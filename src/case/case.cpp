@@ -481,14 +481,13 @@ Case read_case(const toml::table& root, const std::string& file) {
     std::size_t k = 0;
     for (const auto& w : top.tables("walls")) {
         c.walls.push_back(read_wall(w, k++, file, up_from_gravity(c.run.gravity)));
-        for (std::size_t other = 0; other + 1 < c.walls.size(); ++other)
-            if (c.walls[other].name == c.walls.back().name)
-                throw InputError(w.where("name") + ": a second wall named \"" +
-                                 c.walls.back().name + "\" (wall " + std::to_string(other) +
-                                 " has that name; probes, gauges and --set name walls by it)");
         const WallSpec& last = c.walls.back();
         for (std::size_t other = 0; other + 1 < c.walls.size(); ++other) {
             const WallSpec& o = c.walls[other];
+            if (o.name == last.name)
+                throw InputError(w.where("name") + ": a second wall named \"" + last.name +
+                                 "\" (wall " + std::to_string(other) +
+                                 " has that name; probes, gauges and --set name walls by it)");
             if (last.type == "mesh" && o.type == "mesh" && last.enabled && o.enabled &&
                 o.file == last.file && o.transform.scale == last.transform.scale &&
                 o.transform.rotation_deg == last.transform.rotation_deg &&

@@ -83,7 +83,6 @@ void check_off_indices(const std::string& path) {
     std::ifstream in(path);
     std::string line;
     std::size_t line_no = 0;
-    std::vector<std::string> head;  // the tokens after the OFF keyword, then the counts
     auto next_line = [&](std::istringstream& fields) {
         while (std::getline(in, line)) {
             ++line_no;

@@ -89,30 +89,20 @@ TEST(checkpoint_trust, damaged_checkpoints_are_refused_by_field) {
         b[b.size() / 2] ^= 0x10;
         damages.push_back({"a byte changed", b, "checksum does not match"});
     }
-    {
+    // The checkpoint with one field set to `value` and its checksum sealed again.
+    auto sealed = [&](std::size_t at, auto value) {
         std::string b = good;
-        put<std::uint64_t>(b, step_at, 1000000000);
+        put(b, at, value);
         reseal(b);
-        damages.push_back({"a step past the end", b, "past the end of this run"});
-    }
-    {
-        std::string b = good;
-        put<double>(b, time_at, std::nan(""));
-        reseal(b);
-        damages.push_back({"a time that is not a number", b, "its time"});
-    }
-    {
-        std::string b = good;
-        put<double>(b, dt_at, 10 * get<double>(good, dt_at));
-        reseal(b);
-        damages.push_back({"another time step", b, "its time step is"});
-    }
-    {
-        std::string b = good;
-        put<double>(b, radius_at, std::nan(""));
-        reseal(b);
-        damages.push_back({"a radius that is not a number", b, "radius is not a positive number"});
-    }
+        return b;
+    };
+    damages.push_back({"a step past the end", sealed(step_at, std::uint64_t{1000000000}),
+                       "past the end of this run"});
+    damages.push_back({"a time that is not a number", sealed(time_at, std::nan("")), "its time"});
+    damages.push_back(
+        {"another time step", sealed(dt_at, 10 * get<double>(good, dt_at)), "its time step is"});
+    damages.push_back({"a radius that is not a number", sealed(radius_at, std::nan("")),
+                       "radius is not a positive number"});
     for (const Damage& d : damages) {
         std::ofstream(dir / "checkpoint.bin", std::ios::binary) << d.bytes;
         const int rc = std::system((bin + " run " + small + " --resume --out " + dir.string() +
