@@ -36,7 +36,8 @@ target_link_libraries(sinterdem_analysis PUBLIC sinterdem_case PRIVATE tomlplusp
 
 # study/ compares runs of a case with measurements and with each other.
 add_library(sinterdem_study study/ergun.cpp study/porosity_map.cpp study/bar_study.cpp
-  study/measurements.cpp study/model_study.cpp study/surrogate_calibration.cpp)
+  study/measurements.cpp study/model_study.cpp study/surrogate_calibration.cpp
+  study/chi_squared.cpp study/diagnose.cpp)
 target_link_libraries(sinterdem_study PUBLIC sinterdem_analysis PRIVATE tomlplusplus::tomlplusplus)
 target_compile_options(sinterdem_study PRIVATE ${SINTERDEM_DENSE_EIGEN_OPTIONS})
 # The commit the ledger records: the tree's HEAD at every build (not only when

@@ -14,6 +14,7 @@ add_executable(sinterdem_tests
   study/ergun_test.cpp
   study/porosity_map_test.cpp
   study/diagnose_test.cpp
+  study/chi_squared_test.cpp
   app/bar_study_test.cpp
   app/model_study_test.cpp
   mesh/mesh_load_test.cpp

@@ -26,6 +26,9 @@ struct ModelOptions {
     std::vector<std::string> with;   // calibrate: candidates added as parameters
     int iterations = 8;              // calibrate: iterations at most
     std::string method = "lm";       // calibrate: "lm" or "surrogate"
+    std::string measurements;        // replaces the study's measurements file
+    std::string against;             // diagnose: the reference measurements
+    std::string out;                 // replaces the study's out folder
 };
 
 struct SynthOptions {
@@ -33,6 +36,7 @@ struct SynthOptions {
     std::vector<std::string> hidden;  // key=value overrides: the effect the model lacks
     double noise = 0;
     std::uint64_t seed = 1;
+    std::vector<std::uint64_t> seeds;  // the truth's runs (default: the study's + 1000)
 };
 
 int run_command(const RunOptions& options);

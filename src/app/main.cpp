@@ -95,6 +95,13 @@ int main(int argc, char** argv) {
         c->add_option("study", model.study_file, "the model study file (TOML)")->required();
     for (auto* c : {compare_cmd, diagnose_cmd})
         c->add_option("--model", model.model, "name=value: a parameter or a candidate switched on");
+    for (auto* c : {compare_cmd, diagnose_cmd, calibrate_cmd}) {
+        c->add_option("--measurements", model.measurements,
+                      "a measurements file in place of the study's");
+        c->add_option("--out", model.out, "the output folder in place of the study's out");
+    }
+    diagnose_cmd->add_option("--against", model.against,
+                             "reference measurements: diagnose the change from them to these");
     calibrate_cmd->add_option("--with", model.with,
                               "a candidate effect to add and fit (name, or name=start)");
     calibrate_cmd->add_option("--iterations", model.iterations, "at most this many (default 8)");
@@ -107,10 +114,12 @@ int main(int argc, char** argv) {
     auto* synth_cmd =
         app.add_subcommand("synth", "make synthetic measurements with a hidden effect");
     synth_cmd->add_option("study", synth.study_file, "the model study file (TOML)")->required();
-    synth_cmd->add_option("--hidden", synth.hidden, "key=value: the effect the model lacks")
-        ->required();
+    synth_cmd->add_option("--hidden", synth.hidden,
+                          "key=value: the effect the model lacks (none: a negative control)");
     synth_cmd->add_option("--noise", synth.noise, "standard deviation of the added noise");
     synth_cmd->add_option("--seed", synth.seed, "seed of the noise");
+    synth_cmd->add_option("--seeds", synth.seeds,
+                          "the truth's run seeds (default: the study's plus 1000)");
     synth_cmd->add_option("--out", synth.out, "the measurements file to write")->required();
 
     auto* effects_cmd =

@@ -7,6 +7,7 @@
 // reused), prints its table, writes it as CSV under <out>, draws it with
 // tools/plot_model_study.py when /usr/bin/python3 can, and compare and
 // calibrate append a row to <out>/ledger.csv.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -65,6 +66,13 @@ Executor pool_executor(const ModelStudy& s) {
         if (failed)
             std::printf("  %d run(s) failed: kept as failed (see <out>/runs/*/run.log)\n", failed);
     };
+}
+
+// The study file with the command line's --measurements, --against and --out.
+ModelStudy study_for(const ModelOptions& o) {
+    ModelStudy s = read_model_study(o.study_file, o.measurements, o.against);
+    if (!o.out.empty()) s.out = o.out;
+    return s;
 }
 
 Model model_with(const ModelStudy& s, const std::vector<std::string>& assignments) {
@@ -135,6 +143,7 @@ std::pair<double, int> report_comparison(const ModelStudy& s, const Model& m, co
     }
     std::printf("  chi2/dof = %.3g / %d = %.3g; %d of %d rows fail (|z| > 2)\n", c.chi2, c.rows,
                 c.rows ? c.chi2 / c.rows : NAN, failing, c.rows);
+    std::printf("  the model is %s\n", compare_verdict(c).c_str());
     fs::create_directories(s.out);
     write_file_atomically(s.out + "/" + name + ".csv", csv.str());
     std::printf("  wrote %s/%s.csv\n", s.out.c_str(), name.c_str());
@@ -144,7 +153,7 @@ std::pair<double, int> report_comparison(const ModelStudy& s, const Model& m, co
 }  // namespace
 
 int compare_command(const ModelOptions& o) {
-    const ModelStudy s = read_model_study(o.study_file);
+    const ModelStudy s = study_for(o);
     const Model m = model_with(s, o.model);
     std::printf("sinterdem compare %s: %zu measurements, %zu seeds\n", o.study_file.c_str(),
                 s.measurements.rows.size(), s.seeds.size());
@@ -156,20 +165,27 @@ int compare_command(const ModelOptions& o) {
 }
 
 int diagnose_command(const ModelOptions& o) {
-    const ModelStudy s = read_model_study(o.study_file);
+    const ModelStudy s = study_for(o);
     const Model m = model_with(s, o.model);
     std::printf("sinterdem diagnose %s: %zu candidates, %zu measurements, %zu seeds\n",
                 o.study_file.c_str(), s.candidates.size(), s.measurements.rows.size(),
                 s.seeds.size());
     const Diagnosis d = diagnose(s, m, pool_executor(s));
-    std::printf("\n  %-20s %10s %9s %12s %8s %6s\n", "candidate", "chi2 drop", "explains",
-                "strength", "slope", "runs");
+    if (d.against)
+        std::printf("  against %s: the residual is the change from it\n", s.reference.file.c_str());
+    std::printf("\n  %-20s %10s %9s %9s %12s %8s %9s %6s\n", "candidate", "chi2 drop", "explains",
+                "p", "strength", "slope", "angle", "runs");
     for (const auto& c : d.ranked)
-        std::printf("  %-20s %10.3g %8.1f%% %12.4g %8.2f %6d%s\n", c.name.c_str(), c.chi2_drop,
-                    100 * c.fraction, c.strength, c.slope, c.runs,
+        std::printf("  %-20s %10.3g %8.1f%% %9.2g %12.4g %8.2f %9.1f %6d%s%s\n", c.name.c_str(),
+                    c.chi2_drop, 100 * c.fraction, c.p_value, c.strength, c.slope,
+                    c.angle_to_first_deg, c.runs, c.significant ? "  significant" : "",
                     c.zero               ? "  (changes nothing)"
-                    : !c.outside.empty() ? "  (strength outside its range)"
+                    : !c.outside.empty() ? "  (at the edge of its range)"
                                          : "");
+    std::printf(
+        "  (p: the drop's significance for the one parameter it adds, times the %zu "
+        "candidates; angle: between its fingerprint and the first's, degrees)\n",
+        d.ranked.size());
     std::printf("\n  %s\n", d.sentence.c_str());
     // The residual and every fingerprint, per row.
     std::ostringstream csv;
@@ -193,20 +209,26 @@ int diagnose_command(const ModelOptions& o) {
         csv << "\n";
     }
     std::ostringstream ranking;
-    ranking << "candidate,chi2_drop,fraction,strength,slope,zero,runs\n";
+    ranking << "candidate,chi2_drop,fraction,p_value,significant,strength,secant_strength,slope,"
+               "angle_to_first_deg,zero,runs\n";
     for (const auto& k : d.ranked)
-        ranking << k.name << "," << k.chi2_drop << "," << k.fraction << "," << k.strength << ","
-                << k.slope << "," << k.zero << "," << k.runs << "\n";
+        ranking << k.name << "," << k.chi2_drop << "," << k.fraction << "," << k.p_value << ","
+                << k.significant << "," << k.strength << "," << k.secant_strength << "," << k.slope
+                << "," << k.angle_to_first_deg << "," << k.zero << "," << k.runs << "\n";
     write_file_atomically(s.out + "/diagnose.csv", csv.str());
     write_file_atomically(s.out + "/diagnose_ranking.csv", ranking.str());
-    write_file_atomically(s.out + "/diagnose.txt", d.sentence + "\n");
+    static const char* verdicts[] = {"nothing_missing", "missing", "look_alike",
+                                     "outside_candidates"};
+    std::ostringstream verdict;
+    verdict << "verdict: " << verdicts[static_cast<int>(d.verdict)] << "\n" << d.sentence << "\n";
+    write_file_atomically(s.out + "/diagnose.txt", verdict.str());
     std::printf("  wrote %s/diagnose.csv, diagnose_ranking.csv, diagnose.txt\n", s.out.c_str());
     plot(s, "diagnose");
     return 0;
 }
 
 int calibrate_command(const ModelOptions& o) {
-    const ModelStudy s = read_model_study(o.study_file);
+    const ModelStudy s = study_for(o);
     std::printf("sinterdem calibrate %s: %zu measurements, %zu seeds\n", o.study_file.c_str(),
                 s.measurements.rows.size(), s.seeds.size());
     const auto print = [](const std::string& line) {
@@ -249,6 +271,16 @@ int synth_command(const SynthOptions& o) {
     ModelStudy s = read_model_study(o.study_file);
     if (!(o.noise >= 0)) throw InputError("--noise must be >= 0");
     for (const auto& h : o.hidden) s.set.push_back(h);
+    // The truth's own realisations: seeds the model's runs never use, so that
+    // the model's seed-to-seed scatter does not cancel against the data's.
+    std::vector<std::uint64_t> truth = o.seeds;
+    if (truth.empty())
+        for (std::uint64_t seed : s.seeds) truth.push_back(seed + 1000);
+    for (std::uint64_t seed : truth)
+        if (std::find(s.seeds.begin(), s.seeds.end(), seed) != s.seeds.end())
+            throw InputError("synth --seeds: seed " + std::to_string(seed) +
+                             " is one of the model's (the study's seeds); the truth needs its own");
+    s.seeds = truth;
     const auto y = evaluate(s, working_model(s), pool_executor(s));
     std::mt19937_64 rng(o.seed);
     std::normal_distribution<double> gauss(0.0, 1.0);
@@ -265,6 +297,8 @@ int synth_command(const SynthOptions& o) {
     }
     std::string hidden;
     for (const auto& h : o.hidden) hidden += " --hidden " + h;
+    hidden += " --seeds";
+    for (std::uint64_t seed : truth) hidden.append(" ").append(std::to_string(seed));
     write_file_atomically(
         o.out, measurements_csv(t, "Synthetic measurements: sinterdem synth " + o.study_file +
                                        hidden + " --noise " + std::to_string(o.noise) + " --seed " +

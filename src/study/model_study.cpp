@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "io/atomic_file.hpp"
+#include "study/chi_squared.hpp"
 #include "study/study_file.hpp"
 
 #include "commit_stamp.hpp"  // generated at every build: SINTERDEM_COMMIT
@@ -41,7 +42,8 @@ std::string quantity_text(double v, const std::string& unit) {
     return q;
 }
 
-// key and unit of a model entry, a parameter's or a candidate's.
+}  // namespace
+
 std::pair<std::string, std::string> key_of(const ModelStudy& s, const std::string& name) {
     for (const auto& p : s.parameters)
         if (p.name == name) return {p.key, p.unit};
@@ -49,6 +51,8 @@ std::pair<std::string, std::string> key_of(const ModelStudy& s, const std::strin
         if (c.name == name) return {c.key, c.unit};
     throw InputError(s.file + ": no parameter or candidate named \"" + name + "\"");
 }
+
+namespace {
 
 // Whether the run in dir ended well: its marker (see finished_marker), or
 // the particles it writes last.
@@ -80,6 +84,8 @@ double run_value(const std::string& dir, const ObservableSpec& o) {
         }
     return NAN;
 }
+
+}  // namespace
 
 std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& row, const Model& m,
                                        std::uint64_t seed) {
@@ -113,21 +119,10 @@ double sigma_of(const Measurement& m, const RowResult& r) {
     return std::sqrt(m.uncertainty * m.uncertainty + sim);
 }
 
-// The condition the slopes are taken against: the first of the measurement
-// file's condition columns that the study maps to keys (the study file's
-// [conditions] come back in the order of their names, not as written).
-std::string first_condition(const ModelStudy& s) {
-    for (const auto& column : s.measurements.condition_columns)
-        for (const auto& c : s.conditions)
-            if (c.column == column) return column;
-    return s.conditions.empty() ? "" : s.conditions.front().column;
-}
-
-// Log-log slope of |y| against the first condition, when all y share a sign.
 double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
                     const std::vector<double>& y) {
-    if (s.conditions.empty() || rows.size() < 2) return NAN;
-    const std::string column = first_condition(s);
+    if (s.slope_condition.empty() || rows.size() < 2) return NAN;
+    const std::string& column = s.slope_condition;
     std::vector<double> lx, ly;
     for (std::size_t k = 0; k < rows.size(); ++k) {
         double x = 0;
@@ -150,8 +145,6 @@ double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
     return sxx > 0 ? sxy / sxx : NAN;
 }
 
-// The value a key has in the template (with the study's set), in `unit`; 0
-// when the template does not have it (an effect that is off).
 double template_value(const Case& c, const std::string& key, const std::string& unit) {
     const toml::node* node = c.document.get();
     std::stringstream path(key);
@@ -174,9 +167,8 @@ double template_value(const Case& c, const std::string& key, const std::string& 
     return 0;
 }
 
-}  // namespace
-
-ModelStudy read_model_study(const std::string& path, const std::string& measurements) {
+ModelStudy read_model_study(const std::string& path, const std::string& measurements,
+                            const std::string& against) {
     const toml::table root = parse_study_file(path);
     ModelStudy s;
     s.file = path;
@@ -209,10 +201,19 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
         for (const auto& column : conditions->keys()) {
             const auto c = conditions->table(column);
             if (!c) throw InputError(conditions->where(column) + ": a table { keys, unit }");
-            ConditionSpec spec{column, c->words("keys"), c->word("unit", "")};
+            ConditionSpec spec{column, c->words("keys"), c->word("unit", ""), {}};
             if (spec.keys.empty())
                 throw InputError(c->where("keys") + ": condition " + column +
                                  " needs the case keys it sets");
+            if (const auto* r = root["conditions"][column]["range"].as_array()) {
+                for (const auto& n : *r)
+                    if (auto v = n.value<double>()) spec.range.push_back(*v);
+                if (spec.range.size() != 2 || r->size() != 2 || !(spec.range[0] < spec.range[1]))
+                    throw InputError(c->where("range") +
+                                     ": range = [min, max], two numbers "
+                                     "with min < max");
+            }
+            c->mark("range");
             c->finish();
             s.conditions.push_back(spec);
         }
@@ -249,9 +250,12 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
         c.finish();
         s.candidates.push_back(spec);
     }
-    top.finish();
-
+    const std::string reference =
+        against.empty() ? (root["against"] ? path_beside(path, top.word("against")) : "") : against;
+    top.mark("against");
+    const std::string slope = top.word("slope_condition", "");
     s.measurements = read_measurements(mfile);
+    if (!reference.empty()) s.reference = read_measurements(reference);
     for (const auto& col : s.measurements.condition_columns)
         if (std::none_of(s.conditions.begin(), s.conditions.end(),
                          [&](const ConditionSpec& c) { return c.column == col; }))
@@ -272,6 +276,16 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
                              (known.empty() ? std::string("none") : known.front()) +
                              (known.size() > 1 ? ", ..." : "") + ")");
     }
+    // The condition of the scaling sentence: named, or the first of the
+    // measurement file's condition columns that the study maps to keys.
+    s.slope_condition = slope;
+    if (!slope.empty() && std::none_of(s.conditions.begin(), s.conditions.end(),
+                                       [&](const ConditionSpec& c) { return c.column == slope; }))
+        throw InputError(top.where("slope_condition") + ": \"" + slope +
+                         "\" is not one of the study's [conditions]");
+    if (slope.empty() && !s.measurements.condition_columns.empty())
+        s.slope_condition = s.measurements.condition_columns.front();
+    top.finish();
     // The template with every row's conditions must be a valid case.
     for (const auto& row : s.measurements.rows) {
         try {
@@ -356,9 +370,16 @@ std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Execu
     return out;
 }
 
+int runs_per_model(const ModelStudy& s) {
+    std::set<std::map<std::string, std::string>> distinct;
+    for (const auto& row : s.measurements.rows) distinct.insert(row.conditions);
+    return static_cast<int>(distinct.size() * s.seeds.size());
+}
+
 Comparison compare(const ModelStudy& s, const std::vector<RowResult>& model) {
     Comparison c;
     c.model = model;
+    c.scatter_known = true;
     for (std::size_t r = 0; r < model.size(); ++r) {
         const Measurement& m = s.measurements.rows[r];
         const double res = m.value - model[r].mean;
@@ -371,142 +392,24 @@ Comparison compare(const ModelStudy& s, const std::vector<RowResult>& model) {
         if (c.fitted.back()) {
             c.chi2 += z * z;
             ++c.rows;
+            c.scatter_known = c.scatter_known && model[r].runs > 1;
         }
     }
+    if (c.rows > 0) c.p_value = chi2_survival(c.chi2, c.rows);
     return c;
 }
 
-Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) {
-    if (s.candidates.empty()) throw InputError(s.file + ": no [[candidates]] to diagnose");
-    const auto y0 = evaluate(s, base, run);
-    const Comparison c0 = compare(s, y0);
-    std::vector<int> rows;
-    for (std::size_t r = 0; r < y0.size(); ++r)
-        if (c0.fitted[r]) rows.push_back(static_cast<int>(r));
-    const auto n = static_cast<Eigen::Index>(rows.size());
-    if (n == 0) throw InputError(s.file + ": no measurement row has a model value to diagnose");
-    Eigen::VectorXd z(n), sigma(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-        const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
-        z[k] = c0.z[r];
-        sigma[k] = sigma_of(s.measurements.rows[r], y0[r]);
-    }
-    // The calibrated parameters may absorb part of the residual: project their
-    // directions (forward differences) out of the residual and the fingerprints.
-    Eigen::MatrixXd jp(n, static_cast<Eigen::Index>(s.parameters.size()));
-    for (std::size_t p = 0; p < s.parameters.size(); ++p) {
-        Model m = base;
-        const auto& spec = s.parameters[p];
-        const double h = m[spec.name] + spec.step <= spec.max ? spec.step : -spec.step;
-        m[spec.name] += h;
-        const auto y = evaluate(s, m, run);
-        for (Eigen::Index k = 0; k < n; ++k) {
-            const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
-            jp(k, static_cast<Eigen::Index>(p)) = (y[r].mean - y0[r].mean) / h / sigma[k];
-        }
-    }
-    auto project = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-        if (jp.cols() == 0) return v;
-        return v - jp * (jp.transpose() * jp).ldlt().solve(jp.transpose() * v);
-    };
-    const Eigen::VectorXd r_perp = project(z);
-    Diagnosis d;
-    d.chi2 = c0.chi2;
-    {
-        std::vector<double> res;
-        for (int r : rows) res.push_back(c0.residual[static_cast<std::size_t>(r)]);
-        d.residual_slope = loglog_slope(s, rows, res);
-    }
-    const Case template_case = load_case(s.case_file, s.set);
-    for (const auto& cand : s.candidates) {
-        Diagnosis::Candidate out;
-        out.name = cand.name;
-        out.zero = true;
-        const double off = template_value(template_case, cand.key, cand.unit);
-        double best = 0;
-        for (double strength : cand.strengths) {
-            Model m = base;
-            m[cand.name] = strength;
-            const auto y = evaluate(s, m, run);
-            out.runs += static_cast<int>(s.measurements.rows.size() * s.seeds.size());
-            std::vector<double> fp(y.size(), NAN), raw;
-            Eigen::VectorXd f(n);
-            for (Eigen::Index k = 0; k < n; ++k) {
-                const auto r = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
-                fp[r] = y[r].mean - y0[r].mean;
-                raw.push_back(fp[r]);
-                f[k] = std::isfinite(fp[r]) ? fp[r] / sigma[k] : 0.0;
-            }
-            out.fingerprint.push_back(fp);
-            // Below one standard uncertainty everywhere: this strength changes nothing.
-            if (f.cwiseAbs().maxCoeff() < 1) continue;
-            out.zero = false;
-            const Eigen::VectorXd f_perp = project(f);
-            const double ff = f_perp.squaredNorm();
-            if (!(ff > 0)) continue;
-            const double a = std::max(0.0, f_perp.dot(r_perp) / ff);  // an effect adds, not removes
-            const double drop = a * f_perp.dot(r_perp) * 2 - a * a * ff;
-            if (drop > best) {
-                best = drop;
-                // Along the secant from the template's value to this strength.
-                out.strength = off + a * (strength - off);
-                out.slope = loglog_slope(s, rows, raw);
-            }
-        }
-        out.chi2_drop = best;
-        out.fraction = d.chi2 > 0 ? best / d.chi2 : 0;
-        if (best > 0) {
-            Model at = base;
-            at[cand.name] = out.strength;
-            try {
-                load_case(s.case_file, run_overrides(s, s.measurements.rows.front(), at, 1));
-            } catch (const InputError& e) {
-                out.outside = e.what();
-            }
-        }
-        d.ranked.push_back(out);
-    }
-    std::stable_sort(d.ranked.begin(), d.ranked.end(),
-                     [](const auto& a, const auto& b) { return a.chi2_drop > b.chi2_drop; });
-    std::ostringstream text;
-    text.precision(3);
-    const auto& top = d.ranked.front();
-    if (top.chi2_drop <= 0) {
-        text << "No candidate explains the residual (chi2 = " << d.chi2 << " over " << n
-             << " rows): the missing effect is none of those tried.";
-    } else {
-        text << top.name << " is most likely missing: switched on at about " << top.strength;
-        const auto unit = key_of(s, top.name).second;
-        if (!unit.empty()) text << " " << unit;
-        text << " it explains " << 100 * top.fraction << "% of the misfit (chi2 " << d.chi2
-             << " -> " << d.chi2 - top.chi2_drop << " over " << n << " rows)";
-        if (d.ranked.size() > 1)
-            text << "; next is " << d.ranked[1].name << " (" << 100 * d.ranked[1].fraction << "%)";
-        text << ".";
-        if (!top.outside.empty()) {
-            text << " But the case refuses " << top.name << " at that strength (" << top.outside
-                 << "): its effect is not linear that far from the strength tried, so that "
-                    "strength is no estimate; try it nearer the edge of its range.";
-            for (const auto& c : d.ranked)
-                if (c.chi2_drop > 0 && c.outside.empty()) {
-                    text << " The first candidate within its range is " << c.name << " ("
-                         << 100 * c.fraction << "% at about " << c.strength;
-                    if (const auto u = key_of(s, c.name).second; !u.empty()) text << " " << u;
-                    text << ").";
-                    break;
-                }
-        }
-        if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) && !s.conditions.empty())
-            text << " The residual grows as " << first_condition(s) << "^" << d.residual_slope
-                 << ", and " << top.name << "'s effect as " << first_condition(s) << "^"
-                 << top.slope << ".";
-    }
-    for (const auto& c : d.ranked)
-        if (c.zero)
-            text << " " << c.name << " changes nothing measurable here (its fingerprint is below "
-                 << "the uncertainty at every row): try larger strengths, or drop it.";
-    d.sentence = text.str();
-    return d;
+std::string compare_verdict(const Comparison& c) {
+    if (c.rows == 0) return "no row has a model value: nothing to judge";
+    char text[256];
+    std::snprintf(text, sizeof text, "%s with the noise (chi2 = %.3g over %d rows, p = %.2g)",
+                  c.p_value >= 0.05 ? "consistent" : "not consistent", c.chi2, c.rows, c.p_value);
+    std::string out = text;
+    if (!c.scatter_known)
+        out +=
+            "; the model's own scatter is unknown (one seed) and counted as zero, so this "
+            "judges strictly: run two seeds or more";
+    return out;
 }
 
 std::vector<ParameterSpec> calibration_parameters(const ModelStudy& s,
@@ -571,7 +474,7 @@ Calibration calibrate(const ModelStudy& s, const std::vector<std::string>& with,
     };
     auto residuals = [&](const Eigen::VectorXd& t, Comparison& c) {
         c = compare(s, evaluate(s, model_at(t), run));
-        out.runs += static_cast<int>(s.measurements.rows.size() * s.seeds.size());
+        out.runs += runs_per_model(s);
         std::vector<double> z;
         for (std::size_t r = 0; r < c.z.size(); ++r)
             if (c.fitted[r]) z.push_back(c.z[r]);

@@ -8,7 +8,10 @@
 //   out = "study"   seeds = [1, 2]   jobs = 2   threads = 1
 //   set = ["run.duration=\"2 s\""]    overrides of the template for every run
 //   hold_out = [7]                     measurement lines kept out of the fit
-//   [conditions.diameter_mm]  keys = ["insertions.0.sizes.0.diameter"], unit = "mm"
+//   against = "reference.csv"          diagnose the change from these measurements
+//   slope_condition = "diameter_mm"    the condition the scaling sentence uses
+//   [conditions.diameter_mm]  keys = ["insertions.0.sizes.0.diameter"], unit = "mm",
+//                             range = [2, 16] (where a new measurement may be proposed)
 //   [observables.runout_m]    probe = "runout", column = "x_m", scale = 1
 //   [[parameters]]  name, key, unit, value, min, max, step (calibrated)
 //   [[candidates]]  name, key, unit, strengths = [..] (diagnosed; off: the key
@@ -26,11 +29,16 @@
 #include "study/measurements.hpp"
 
 namespace sinterdem {
+struct Case;
+}
+
+namespace sinterdem {
 
 struct ConditionSpec {
     std::string column;
     std::vector<std::string> keys;
-    std::string unit;  // appended to the value ("4" -> "4 mm"); empty: as written
+    std::string unit;           // appended to the value ("4" -> "4 mm"); empty: as written
+    std::vector<double> range;  // empty, or {min, max}: where diagnose may propose a row
 };
 
 struct ObservableSpec {
@@ -59,11 +67,14 @@ struct ModelStudy {
     std::vector<ObservableSpec> observables;
     std::vector<ParameterSpec> parameters;
     std::vector<CandidateSpec> candidates;
+    std::string slope_condition;  // the condition column of the scaling sentence
+    MeasurementTable reference;   // `against`: diagnose the change from it (empty: none)
 };
 
 // Throws InputError with the file, line and key; `measurements` replaces the
-// study's file when not empty.
-ModelStudy read_model_study(const std::string& path, const std::string& measurements = "");
+// study's file and `against` its reference when not empty.
+ModelStudy read_model_study(const std::string& path, const std::string& measurements = "",
+                            const std::string& against = "");
 
 // A model: parameter values and the strengths of effects switched on, by name
 // (a parameter's or a candidate's); what is not named is as the template has it.
@@ -93,26 +104,50 @@ struct Comparison {
     std::vector<double> residual, z;  // measured - model; z with both uncertainties
     std::vector<bool> fitted;         // false for held-out and failed rows
     double chi2 = 0;
-    int rows = 0;  // rows in chi2
+    int rows = 0;          // rows in chi2
+    double p_value = NAN;  // P(chi2 this large from the noise alone), `rows` dof
+    // The model's replicate scatter is estimated (two seeds or more at every
+    // fitted row); with one seed it is unknown and counted as zero.
+    bool scatter_known = false;
 };
 Comparison compare(const ModelStudy& s, const std::vector<RowResult>& model);
+// "consistent with the noise (chi2 = 3.1 over 4 rows, p = 0.54)" or "not
+// consistent ...", with a word when the model's scatter is unknown.
+std::string compare_verdict(const Comparison& c);
+
+// Runs one evaluation of a model costs: the rows' distinct conditions times
+// the seeds (rows that share their conditions share their runs).
+int runs_per_model(const ModelStudy& s);
 
 struct Diagnosis {
+    enum class Verdict { nothing_missing, missing, look_alike, outside_candidates };
     struct Candidate {
         std::string name;
-        double strength = 0;  // that explains most, along its fingerprint
+        double strength = 0;  // that explains most, along its fingerprint, within the key's range
         double chi2_drop = 0, fraction = 0;
+        // The drop's significance for the one parameter it adds: the
+        // likelihood-ratio statistic against chi-squared with 1 dof, times the
+        // number of candidates (Bonferroni: the best of several is taken).
+        double p_value = NAN;
+        bool significant = false;
+        double angle_to_first_deg = NAN;  // between its fingerprint and the first's (sigma units)
         double slope = NAN;  // log-log slope of its fingerprint over the first condition
         bool zero = false;   // its fingerprint is below the noise everywhere
-        // Why the case refuses `strength` (a force below zero, say): the
-        // secant from the strength tried reaches no value the key allows.
-        // Empty when the case accepts it.
+        // Why the case refuses the strength the secant asks for (a force below
+        // zero, say); `strength` is then the edge of the key's range, and the
+        // drop and fraction are those at that edge. Empty when accepted.
         std::string outside;
+        double secant_strength = NAN;                  // what the secant asked for
         std::vector<std::vector<double>> fingerprint;  // per strength, per row
         int runs = 0;
     };
     std::vector<Candidate> ranked;  // most explaining first
     double chi2 = 0, residual_slope = NAN;
+    int rows = 0;
+    double p_value = NAN;  // of chi2 over `rows`, from the noise alone
+    bool against = false;  // the residual is the change from the reference
+    Verdict verdict = Verdict::outside_candidates;
+    std::string proposal;  // for look-alikes: the measurement that tells them apart
     std::string sentence;
 };
 Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run);
@@ -151,6 +186,22 @@ Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::stri
 std::vector<ParameterSpec> calibration_parameters(const ModelStudy& s,
                                                   const std::vector<std::string>& with);
 void add_held_out_error(const ModelStudy& s, const Comparison& final, Calibration& out);
+
+// What the study's commands share.
+// Key and unit of a model entry (a parameter's or a candidate's); throws for an unknown name.
+std::pair<std::string, std::string> key_of(const ModelStudy& s, const std::string& name);
+// The --set values of one run: the study's set, the row's conditions, the model, the seed.
+std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& row, const Model& m,
+                                       std::uint64_t seed);
+const ObservableSpec& observable(const ModelStudy& s, const Measurement& row);
+// A row's standard uncertainty: the measurement's and the model mean's (sd / sqrt(runs)).
+double sigma_of(const Measurement& m, const RowResult& r);
+// Log-log slope of |y| over `rows` against the slope condition, when all y share a sign.
+double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
+                    const std::vector<double>& y);
+// The value a key has in the template (with the study's set), in `unit`; 0
+// when the template does not have it (an effect that is off).
+double template_value(const Case& c, const std::string& key, const std::string& unit);
 
 // Appends a row to out/ledger.csv: time, command, model, chi2/dof, rows, commit.
 void append_ledger(const ModelStudy& s, const std::string& command, const Model& m, double chi2,

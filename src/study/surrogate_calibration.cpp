@@ -144,7 +144,7 @@ Calibration calibrate_surrogate(const ModelStudy& s, const std::vector<std::stri
         Model m = working_model(s);
         const Eigen::VectorXd t = theta_of(u);
         for (Eigen::Index i = 0; i < np; ++i) m[ps[static_cast<std::size_t>(i)].name] = t[i];
-        out.runs += static_cast<int>(s.measurements.rows.size() * s.seeds.size());
+        out.runs += runs_per_model(s);
         return compare(s, evaluate(s, m, run));
     };
 

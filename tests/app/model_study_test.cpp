@@ -10,7 +10,10 @@
 //    at 4 mm (adhesion presses a light sphere relatively harder), so only the
 //    right one fits every size;
 //  - calibrate with it added must recover the hidden strength within three of
-//    its reported standard errors and 10%, and bring chi2/dof to about 1 (below
+//    its reported standard errors, with a standard error under 25% of it (the
+//    truth runs on seeds of its own, 1001 and 1002, so the model's seed-to-seed
+//    scatter, 1-4 mm of runout, does not cancel against the data's: the hidden
+//    adhesion comes back as 0.89 +- 0.13 mN for 0.7), and bring chi2/dof to about 1 (below
 //    2.5: with 4 degrees of freedom chi2/dof exceeds 2.5 with probability 4%;
 //    the noise is seeded, so the test does not flicker), and predict the row
 //    held out of the fit within three standard uncertainties.
@@ -106,7 +109,7 @@ void hidden_effect_is_found_and_recovered(const std::string& name, const std::st
     ASSERT_EQ(cells[0], candidate) << fit;
     const double value = std::stod(cells[1]), sigma = std::stod(cells[2]);
     EXPECT_NEAR(value, strength, 3 * sigma) << fit;
-    EXPECT_NEAR(value, strength, 0.1 * strength) << fit;
+    EXPECT_LT(sigma, 0.25 * strength) << fit;
     const double after = std::stod(fit.substr(fit.find("# chi2_dof_after,") + 17));
     EXPECT_LT(after, 2.5) << fit;
     // Line 7 (the 8 mm row) was held out of the fit: the fitted model predicts
@@ -120,7 +123,8 @@ void hidden_effect_is_found_and_recovered(const std::string& name, const std::st
     const auto scells =
         split(sfit.substr(sfit.find('\n') + 1, sfit.find('\n', sfit.find('\n') + 1)));
     ASSERT_EQ(scells[0], candidate) << sfit;
-    EXPECT_NEAR(std::stod(scells[1]), strength, 0.1 * strength) << sfit << r.out;
+    EXPECT_NEAR(std::stod(scells[1]), strength, 3 * std::stod(scells[2])) << sfit << r.out;
+    EXPECT_LT(std::stod(scells[2]), 0.25 * strength) << sfit;
     EXPECT_LT(std::stod(sfit.substr(sfit.find("# chi2_dof_after,") + 17)), 2.5) << sfit;
     // The ledger holds the compare and the calibrate, the error falling.
     const std::string ledger = read_file(dir / "study/ledger.csv");
@@ -148,6 +152,37 @@ TEST(model_study, hidden_adhesion_is_diagnosed_and_calibrated) {
 TEST(model_study, hidden_rolling_resistance_is_diagnosed_and_calibrated) {
     hidden_effect_is_found_and_recovered("rolling", "contact.rolling_friction.coefficient=0.08",
                                          "rolling_resistance", 0.08);
+}
+
+// The negative control: measurements made by the working model itself (its
+// own seeds, disjoint from the model's, and 3 mm of noise) must be judged
+// consistent with the noise by compare, and diagnose must say nothing is
+// missing, with no candidate's drop significant.
+TEST(model_study, data_from_the_working_model_itself_say_nothing_is_missing) {
+    const fs::path dir = make_study("control");
+    auto r = sinterdem_cmd(dir, "synth rows.toml --noise 0.003 --seed 5 --out measured.csv");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(read_file(dir / "measured.csv").find("--seeds 1001 1002"), std::string::npos);
+    r = sinterdem_cmd(dir, "compare study.toml");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("the model is consistent with the noise"), std::string::npos) << r.out;
+    r = sinterdem_cmd(dir, "diagnose study.toml");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(read_file(dir / "study/diagnose.txt").find("verdict: nothing_missing"),
+              std::string::npos)
+        << r.out;
+    const auto ranking = read_file(dir / "study/diagnose_ranking.csv");
+    for (std::size_t at = ranking.find('\n') + 1; at < ranking.size();
+         at = ranking.find('\n', at) + 1) {
+        const auto cells = split(ranking.substr(at, ranking.find('\n', at) - at));
+        ASSERT_GE(cells.size(), 5u) << ranking;
+        EXPECT_EQ(cells[4], "0") << cells[0] << " is called significant:\n" << ranking;
+    }
+    // The truth may not share the model's seeds.
+    r = sinterdem_cmd(dir, "synth rows.toml --seeds 2 --out other.csv");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("seed 2 is one of the model's"), std::string::npos) << r.out;
+    fs::remove_all(dir);
 }
 
 TEST(model_study, bad_studies_are_refused_with_the_file_and_line) {

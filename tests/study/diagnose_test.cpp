@@ -1,16 +1,21 @@
 // diagnose against a model whose answer is known in closed form: the runs are
-// not simulated but written by a stand-in executor, the angle a linear function
-// of the adhesion force (alike at every size) and of the friction (in
-// proportion to the size), so that the study layer, which sees only the probe
-// files, is tested alone, in milliseconds. When the measurements need the
-// adhesion below zero, which the case refuses (a force >= 0), diagnose must
-// say so of the candidate it ranks first and name the first candidate whose
-// strength the case accepts, if any.
+// not simulated but written by a stand-in executor, so that the study layer,
+// which sees only the probe files, is tested alone, in milliseconds. The
+// stand-in's angle is a linear function of the adhesion force (alike at every
+// size) and of the friction (in proportion to the size); its retained mass
+// grows with the adhesion only:
+//   angle = 30 + 0.5 F (mN) + 10 (mu - 0.65) d / 6 mm,   mass = 100 + 10 F (mN)
+// The template (cases/pour/pour.toml) has F = 2 mN and mu = 0.65: angle 31 and
+// mass 120 at every size. Each test writes measurements with a known answer
+// and checks the verdict: nothing missing, one effect, two look-alikes (with
+// the measurement that separates them), something outside the candidates,
+// the change against a reference, and strengths kept within the keys' ranges.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "../test_folder.hpp"
@@ -33,7 +38,6 @@ double set_value(const std::vector<std::string>& overrides, const std::string& k
     return fallback;
 }
 
-// angle = 30 + 0.5 F (mN) + 10 (mu - 0.65) d / 6 mm: what the stand-in runs answer.
 void stand_in_runs(const std::vector<RunRequest>& runs) {
     for (const auto& r : runs) {
         fs::create_directories(r.dir);
@@ -45,61 +49,160 @@ void stand_in_runs(const std::vector<RunRequest>& runs) {
         const double d = set_value(r.overrides, "insertions.0.sizes.0.diameter", 6);
         std::ofstream probe(r.dir + "/probe_aor.csv");
         probe.precision(17);
-        probe << "time_s,angle_deg\n1," << 30 + 0.5 * f + 10 * (mu - 0.65) * d / 6 << "\n";
+        probe << "time_s,angle_deg,mass_g\n1," << 30 + 0.5 * f + 10 * (mu - 0.65) * d / 6 << ","
+              << 100 + 10 * f << "\n";
         std::ofstream(r.dir + "/" + std::string(finished_marker)) << "stand-in\n";
     }
 }
 
-// The study: the pour case as template (2 mN, friction 0.65), two sizes, the
-// given measured angle at both (uncertainty 0.1), the two candidates.
-Diagnosis diagnose_for(double measured) {
+struct Row {
+    std::string observable;
+    double diameter_mm, value, uncertainty;
+};
+
+std::string csv(const std::vector<Row>& rows) {
+    std::ostringstream o;
+    o << "observable,diameter_mm,value,uncertainty,source\n";
+    for (const auto& r : rows)
+        o << r.observable << "," << r.diameter_mm << "," << r.value << "," << r.uncertainty
+          << ",t\n";
+    return o.str();
+}
+
+// The study: the pour case as template, two seeds, the measurements given,
+// adhesion and friction tried at the strengths given; `extra` is appended to
+// the study file.
+ModelStudy study_for(const std::vector<Row>& rows, double adhesion, double friction,
+                     const std::string& extra = "", const std::vector<Row>& reference = {}) {
     const fs::path dir = sinterdem::testing::test_folder("sinterdem_diagnose");
-    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,value,uncertainty,source\n"
-                                        << "angle_deg,6," << measured << ",0.1,t\n"
-                                        << "angle_deg,8," << measured << ",0.1,t\n";
+    std::ofstream(dir / "measured.csv") << csv(rows);
+    if (!reference.empty()) std::ofstream(dir / "reference.csv") << csv(reference);
     std::ofstream(dir / "study.toml")
         << "case = \"" << SINTERDEM_SOURCE_DIR << "/cases/pour/pour.toml\"\n"
-        << "measurements = \"measured.csv\"\nout = \"out\"\nseeds = [1]\n"
-           "[conditions.diameter_mm]\nkeys = [\"insertions.0.sizes.0.diameter\"]\nunit = \"mm\"\n"
-           "[observables.angle_deg]\nprobe = \"aor\"\ncolumn = \"angle_deg\"\n"
+        << "measurements = \"measured.csv\"\nout = \"out\"\nseeds = [1, 2]\n"
+        << (reference.empty() ? "" : "against = \"reference.csv\"\n")
+        << "[conditions.diameter_mm]\nkeys = [\"insertions.0.sizes.0.diameter\"]\nunit = \"mm\"\n"
+        << extra
+        << "\n[observables.angle_deg]\nprobe = \"aor\"\ncolumn = \"angle_deg\"\n"
+           "[observables.mass_g]\nprobe = \"aor\"\ncolumn = \"mass_g\"\n"
            "[[candidates]]\nname = \"adhesion\"\nkey = \"contact.adhesion.force\"\nunit = \"mN\"\n"
-           "strengths = [1]\n"
-           "[[candidates]]\nname = \"friction\"\nkey = \"contact.tangential_spring.friction\"\n"
-           "strengths = [0.45]\n";
-    const ModelStudy s = read_model_study((dir / "study.toml").string());
+        << "strengths = [" << adhesion << "]\n"
+        << "[[candidates]]\nname = \"friction\"\nkey = \"contact.tangential_spring.friction\"\n"
+        << "strengths = [" << friction << "]\n";
+    return read_model_study((dir / "study.toml").string());
+}
+
+Diagnosis diagnose_rows(const std::vector<Row>& rows, double adhesion, double friction,
+                        const std::string& extra = "", const std::vector<Row>& reference = {}) {
+    const ModelStudy s = study_for(rows, adhesion, friction, extra, reference);
     return diagnose(s, working_model(s), stand_in_runs);
+}
+
+const Diagnosis::Candidate& named(const Diagnosis& d, const std::string& name) {
+    for (const auto& c : d.ranked)
+        if (c.name == name) return c;
+    throw std::runtime_error("no candidate " + name);
 }
 
 }  // namespace
 
-TEST(diagnose, a_strength_outside_the_range_of_its_key_is_said) {
-    // 21 at both sizes, 10 below the template's 31: adhesion's fingerprint
-    // (-0.5 at 1 mN) fits exactly 20 times over, at 2 + 20 (1 - 2) = -18 mN;
-    // friction's (-2 and -2.67 at 0.45) best 4.2 times over, at -0.19. The
-    // case refuses both.
-    const Diagnosis d = diagnose_for(21);
-    ASSERT_EQ(d.ranked.size(), 2u);
-    EXPECT_EQ(d.ranked[0].name, "adhesion");
-    EXPECT_NEAR(d.ranked[0].fraction, 1.0, 1e-9);
-    EXPECT_NEAR(d.ranked[0].strength, -18.0, 1e-9);
-    EXPECT_NE(d.ranked[0].outside.find("force"), std::string::npos) << d.ranked[0].outside;
-    EXPECT_FALSE(d.ranked[1].outside.empty());
-    EXPECT_NE(d.sentence.find("refuses adhesion"), std::string::npos) << d.sentence;
-    EXPECT_EQ(d.sentence.find("The first candidate within its range"), std::string::npos)
-        << d.sentence;
+TEST(diagnose, data_the_model_meets_within_the_noise_say_nothing_is_missing) {
+    // The template's 31 degrees at three sizes, off by 0.5, -0.8 and 0.3 of
+    // their uncertainty: chi2 0.98 over 3 rows (p = 0.81). Adhesion's uniform
+    // fingerprint is orthogonal to that pattern; friction's (in proportion to
+    // d) takes 0.0014 of it.
+    const Diagnosis d = diagnose_rows(
+        {{"angle_deg", 4, 31.05, 0.1}, {"angle_deg", 6, 30.92, 0.1}, {"angle_deg", 8, 31.03, 0.1}},
+        3, 0.85);
+    EXPECT_EQ(d.verdict, Diagnosis::Verdict::nothing_missing) << d.sentence;
+    EXPECT_NEAR(d.chi2, 0.98, 1e-9);
+    EXPECT_GT(d.p_value, 0.5);
+    for (const auto& c : d.ranked) EXPECT_FALSE(c.significant) << c.name;
+    EXPECT_NE(d.sentence.find("Nothing is missing"), std::string::npos) << d.sentence;
 }
 
-TEST(diagnose, the_first_candidate_within_its_range_is_named_after_one_outside_it) {
-    // 28.5 at both sizes, 2.5 below: adhesion fits exactly at -3 mN; friction
-    // explains less, best 2.5 (2 + 8/3) / (4 + 64/9) = 1.05 times over, at
-    // 0.65 - 0.21 = 0.44, which the case accepts.
-    const Diagnosis d = diagnose_for(28.5);
+TEST(diagnose, one_hidden_effect_is_named_when_the_other_fits_it_clearly_worse) {
+    // 32 at every size: 1 degree (10 uncertainties) above. Adhesion, tried at
+    // 3 mN (+0.5 everywhere), fits it exactly at 4 mN; friction, tried at 0.85
+    // (+1.33, +2, +2.67), takes 600^2 / 1289 = 279 of chi2 300: 21 worse, more
+    // than the look-alike margin of 4.
+    const Diagnosis d = diagnose_rows(
+        {{"angle_deg", 4, 32, 0.1}, {"angle_deg", 6, 32, 0.1}, {"angle_deg", 8, 32, 0.1}}, 3, 0.85);
+    EXPECT_EQ(d.verdict, Diagnosis::Verdict::missing) << d.sentence;
+    ASSERT_EQ(d.ranked.front().name, "adhesion");
+    EXPECT_NEAR(d.ranked.front().strength, 4.0, 1e-9);
+    EXPECT_NEAR(d.ranked.front().fraction, 1.0, 1e-9);
+    EXPECT_TRUE(d.ranked.front().significant);
+    EXPECT_NEAR(named(d, "friction").chi2_drop, 600.0 * 600.0 / (1600.0 / 9 + 400 + 6400.0 / 9),
+                1e-6);
+    EXPECT_NE(d.sentence.find("adhesion is most likely missing"), std::string::npos) << d.sentence;
+    EXPECT_NE(d.sentence.find("consistent with the noise"), std::string::npos) << d.sentence;
+}
+
+TEST(diagnose, two_effects_alike_on_the_rows_are_named_together_with_a_measurement_to_part_them) {
+    // One row, the angle at 6 mm one degree high: adhesion (4 mN) and friction
+    // (0.75) meet it equally. The study's other observable, the retained mass,
+    // tells them apart: adhesion predicts 140 g there, friction 120 g.
+    const Diagnosis d = diagnose_rows({{"angle_deg", 6, 32, 0.1}}, 3, 0.85, "range = [4, 8]\n");
+    EXPECT_EQ(d.verdict, Diagnosis::Verdict::look_alike) << d.sentence;
+    EXPECT_NEAR(named(d, "friction").angle_to_first_deg, 0.0, 1e-6);
+    EXPECT_NE(d.sentence.find("adhesion or friction is missing"), std::string::npos) << d.sentence;
+    EXPECT_NE(d.proposal.find("measure mass_g"), std::string::npos) << d.proposal;
+    EXPECT_NE(d.proposal.find("adhesion predicts 140"), std::string::npos) << d.proposal;
+    EXPECT_NE(d.proposal.find("friction 120"), std::string::npos) << d.proposal;
+}
+
+TEST(diagnose, a_pattern_no_candidate_makes_is_blamed_on_something_outside_them) {
+    // +1, -1, +1 degree at 4, 6 and 8 mm (z = 10, -10, 10): adhesion's
+    // uniform fingerprint takes 50^2 / 75 = 33 of chi2 300 (11%), friction's
+    // 31 (10%); what either leaves is far from noise.
+    const Diagnosis d = diagnose_rows(
+        {{"angle_deg", 4, 32, 0.1}, {"angle_deg", 6, 30, 0.1}, {"angle_deg", 8, 32, 0.1}}, 3, 0.85);
+    EXPECT_EQ(d.verdict, Diagnosis::Verdict::outside_candidates) << d.sentence;
+    EXPECT_NEAR(d.ranked.front().fraction, 50.0 * 50.0 / 75.0 / 300.0, 1e-9);
+    EXPECT_NE(d.sentence.find("Something outside the candidates"), std::string::npos) << d.sentence;
+    EXPECT_NE(d.sentence.find("line 3"), std::string::npos) << d.sentence;  // the 6 mm row left
+}
+
+TEST(diagnose, against_a_reference_the_common_misfit_cancels) {
+    // The reference material measures 33 at every size (the model's own
+    // misfit, +2, is in both data sets); a repeat of it, with other noise,
+    // must say nothing new, and a wetter variant, 1 degree above the
+    // reference, must name adhesion.
+    const std::vector<Row> reference = {
+        {"angle_deg", 4, 33.02, 0.1}, {"angle_deg", 6, 32.95, 0.1}, {"angle_deg", 8, 33.04, 0.1}};
+    const Diagnosis repeat = diagnose_rows(
+        {{"angle_deg", 4, 32.96, 0.1}, {"angle_deg", 6, 33.07, 0.1}, {"angle_deg", 8, 32.99, 0.1}},
+        3, 0.85, "", reference);
+    EXPECT_TRUE(repeat.against);
+    EXPECT_EQ(repeat.verdict, Diagnosis::Verdict::nothing_missing) << repeat.sentence;
+    EXPECT_NE(repeat.sentence.find("Nothing new"), std::string::npos) << repeat.sentence;
+
+    const Diagnosis wetter = diagnose_rows(
+        {{"angle_deg", 4, 34.02, 0.1}, {"angle_deg", 6, 33.95, 0.1}, {"angle_deg", 8, 34.04, 0.1}},
+        3, 0.85, "", reference);
+    EXPECT_EQ(wetter.verdict, Diagnosis::Verdict::missing) << wetter.sentence;
+    EXPECT_EQ(wetter.ranked.front().name, "adhesion");
+    EXPECT_NEAR(wetter.ranked.front().strength, 4.0, 1e-9);  // 1 degree more: 2 mN more
+}
+
+TEST(diagnose, strengths_stay_within_the_range_of_their_keys) {
+    // 21 at three sizes, 10 below the template's 31. Along adhesion's
+    // fingerprint (-0.5 at 1 mN) the fit asks for 2 - 20 = -18 mN, along
+    // friction's for a negative friction; the case refuses both, so each is
+    // fitted at the edge of its range: adhesion at 0 mN (-1 degree, 19% of
+    // the misfit), friction at 0 (-4.33, -6.5, -8.67: 85%), which ranks first.
+    const Diagnosis d = diagnose_rows(
+        {{"angle_deg", 4, 21, 0.1}, {"angle_deg", 6, 21, 0.1}, {"angle_deg", 8, 21, 0.1}}, 1, 0.45);
     ASSERT_EQ(d.ranked.size(), 2u);
-    EXPECT_EQ(d.ranked[0].name, "adhesion");
-    EXPECT_FALSE(d.ranked[0].outside.empty());
-    EXPECT_TRUE(d.ranked[1].outside.empty()) << d.ranked[1].outside;
-    EXPECT_NEAR(d.ranked[1].strength, 0.44, 1e-9);
-    EXPECT_NE(d.sentence.find("The first candidate within its range is friction"),
-              std::string::npos)
-        << d.sentence;
+    EXPECT_EQ(d.ranked.front().name, "friction");
+    for (const auto& c : d.ranked) {
+        EXPECT_NEAR(c.strength, 0.0, 1e-6) << c.name;
+        EXPECT_GE(c.strength, 0.0) << c.name;
+        EXPECT_FALSE(c.outside.empty()) << c.name;
+    }
+    EXPECT_NEAR(named(d, "adhesion").secant_strength, -18.0, 1e-9);
+    EXPECT_NEAR(named(d, "adhesion").fraction, (2 * 2 * 1500.0 - 4 * 75.0) / 30000.0, 1e-6);
+    EXPECT_NE(d.sentence.find("which the case refuses"), std::string::npos) << d.sentence;
+    EXPECT_NE(d.sentence.find("friction"), std::string::npos) << d.sentence;
 }
