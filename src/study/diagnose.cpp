@@ -303,7 +303,7 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         Diagnosis::Candidate out;
         out.name = cand.name;
         out.zero = true;
-        const double off = template_value(template_case, cand.key, cand.unit);
+        const double off = cand.scale ? 1.0 : template_value(template_case, cand.key, cand.unit);
         for (double strength : cand.strengths) {
             Model m = base;
             m[cand.name] = strength;

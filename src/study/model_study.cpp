@@ -85,10 +85,8 @@ double run_value(const std::string& dir, const ObservableSpec& o) {
     return NAN;
 }
 
-}  // namespace
-
-std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& row, const Model& m,
-                                       std::uint64_t seed) {
+// The --set values of a row's conditions alone (the study's set first).
+std::vector<std::string> condition_overrides(const ModelStudy& s, const Measurement& row) {
     std::vector<std::string> o = s.set;
     for (const auto& c : s.conditions)
         for (const auto& key : c.keys) {
@@ -98,9 +96,75 @@ std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& r
                 value = std::string("\"").append(v).append(" ").append(c.unit).append("\"");
             o.push_back(key + "=" + value);
         }
+    return o;
+}
+
+// `factor` times the value `key` has in the case at the row's conditions, in
+// the unit it is written with there ("1250 N/m" x 2 -> "2500 N/m").
+std::string scaled_text(const ModelStudy& s, const Measurement& row, const CandidateSpec& cand,
+                        const std::string& key, double factor) {
+    static std::map<std::string, std::string> written;  // by case, conditions and key
+    std::string id = s.case_file + "\n" + key;
+    const auto conditions = condition_overrides(s, row);
+    for (const auto& o : conditions) id += "\n" + o;
+    if (!written.count(id)) {
+        const Case c = load_case(s.case_file, conditions);
+        const toml::node* node = c.document.get();
+        std::stringstream path(key);
+        for (std::string part; node && std::getline(path, part, '.');) {
+            if (const auto* t = node->as_table())
+                node = t->get(part);
+            else if (const auto* a = node->as_array())
+                node = part.find_first_not_of("0123456789") == std::string::npos
+                           ? a->get(std::stoul(part))
+                           : nullptr;
+            else
+                node = nullptr;
+        }
+        std::string text;
+        if (node && node->value<double>())
+            text = quantity_text(*node->value<double>(), "");
+        else if (node && node->value<std::string>())
+            text = *node->value<std::string>();
+        else
+            throw InputError(s.file + ": candidate " + cand.name + " scales " + key +
+                             ", which the case does not set (" + s.case_file + ")");
+        written[id] = text;
+    }
+    const std::string& text = written[id];
+    std::size_t used = 0;
+    double v = 0;
+    try {
+        v = std::stod(text, &used);
+    } catch (const std::exception&) {
+        throw InputError(s.file + ": candidate " + cand.name + " scales " + key + " = \"" + text +
+                         "\", which is not a number with a unit");
+    }
+    std::string unit = text.substr(used);
+    while (!unit.empty() && unit.front() == ' ') unit.erase(unit.begin());
+    return quantity_text(v * factor, unit);
+}
+
+}  // namespace
+
+std::vector<std::string> run_overrides(const ModelStudy& s, const Measurement& row, const Model& m,
+                                       std::uint64_t seed) {
+    std::vector<std::string> o = condition_overrides(s, row);
     for (const auto& [name, value] : m) {
-        const auto [key, unit] = key_of(s, name);
-        o.push_back(key + "=" + quantity_text(value, unit));
+        const auto cand = std::find_if(s.candidates.begin(), s.candidates.end(),
+                                       [&](const CandidateSpec& c) { return c.name == name; });
+        const bool is_parameter =
+            std::any_of(s.parameters.begin(), s.parameters.end(),
+                        [&](const ParameterSpec& p) { return p.name == name; });
+        if (is_parameter || cand == s.candidates.end()) {
+            const auto [key, unit] = key_of(s, name);
+            o.push_back(key + "=" + quantity_text(value, unit));
+            continue;
+        }
+        for (const auto& key : cand->keys)
+            o.push_back(key + "=" +
+                        (cand->scale ? scaled_text(s, row, *cand, key, value)
+                                     : quantity_text(value, cand->unit)));
     }
     o.push_back("run.seed=" + std::to_string(seed));
     o.push_back("run.threads=" + std::to_string(s.threads));
@@ -239,11 +303,31 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
         s.parameters.push_back(spec);
     }
     for (const auto& c : top.tables("candidates")) {
-        CandidateSpec spec{c.word("name"), c.word("key"), c.word("unit", ""), {}};
-        if (const auto* a = root["candidates"][s.candidates.size()]["strengths"].as_array())
+        CandidateSpec spec{c.word("name"), "", c.word("unit", ""), {}, {}, false};
+        const auto& node = root["candidates"][s.candidates.size()];
+        if (node["key"] && node["keys"])
+            throw InputError(c.where("keys") + ": candidate " + spec.name +
+                             ": key or keys, not both");
+        spec.keys = node["keys"] ? c.words("keys") : std::vector<std::string>{c.word("key")};
+        if (spec.keys.empty())
+            throw InputError(c.where("keys") + ": candidate " + spec.name +
+                             ": keys = [..] is empty");
+        spec.key = spec.keys.front();
+        if (const auto* a = node["strengths"].as_array())
             for (const auto& n : *a)
                 if (auto v = n.value<double>()) spec.strengths.push_back(*v);
         c.mark("strengths");
+        if (node["scale"]) {
+            const auto flag = node["scale"].value<bool>();
+            if (!flag)
+                throw InputError(c.where("scale") + ": candidate " + spec.name +
+                                 ": scale = true or false");
+            spec.scale = *flag;
+        }
+        c.mark("scale");
+        if (spec.scale && !spec.unit.empty())
+            throw InputError(c.where("unit") + ": candidate " + spec.name +
+                             ": a scaled candidate's strengths are factors, without a unit");
         if (spec.strengths.empty())
             throw InputError(c.where("strengths") + ": candidate " + spec.name +
                              ": strengths = [..], the values to try it at");
@@ -286,10 +370,14 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
     if (slope.empty() && !s.measurements.condition_columns.empty())
         s.slope_condition = s.measurements.condition_columns.front();
     top.finish();
-    // The template with every row's conditions must be a valid case.
+    // The template with every row's conditions must be a valid case, and have
+    // every key a candidate scales.
     for (const auto& row : s.measurements.rows) {
         try {
             load_case(s.case_file, run_overrides(s, row, working_model(s), s.seeds.front()));
+            for (const auto& c : s.candidates)
+                if (c.scale)
+                    for (const auto& key : c.keys) scaled_text(s, row, c, key, 1.0);
         } catch (const InputError& e) {
             throw InputError(mfile + ":" + std::to_string(row.line) + ": " + e.what());
         }

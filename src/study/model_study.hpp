@@ -15,7 +15,9 @@
 //   [observables.runout_m]    probe = "runout", column = "x_m", scale = 1
 //   [[parameters]]  name, key, unit, value, min, max, step (calibrated)
 //   [[candidates]]  name, key, unit, strengths = [..] (diagnosed; off: the key
-//                   as the template has it, or absent)
+//                   as the template has it, or absent); keys = [..] in place
+//                   of key sets them all alike; scale = true makes each
+//                   strength a factor on the keys' values at every row
 // Every run is the template with --set overrides (the conditions of a row, the
 // parameters, the effects switched on, the seed), kept in out/runs/<hash>/, so
 // a run is done once and every command after reuses it.
@@ -52,8 +54,12 @@ struct ParameterSpec {
 };
 
 struct CandidateSpec {
-    std::string name, key, unit;
+    std::string name, key, unit;  // key: the first of keys
     std::vector<double> strengths;
+    std::vector<std::string> keys;  // every key it sets (the particles' law and walls' own)
+    // The strength is a factor on each key's value in the case at the row's
+    // conditions (a stiffness that grows with the size scales with it); off = 1.
+    bool scale = false;
 };
 
 struct ModelStudy {

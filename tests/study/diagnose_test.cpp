@@ -26,16 +26,18 @@ using namespace sinterdem;
 
 namespace {
 
-// The value a --set gives to key ("X mN" or X), or `fallback`.
+// The value the --set values give to key ("X mN" or X; the last one wins, as
+// in a run), or `fallback`.
 double set_value(const std::vector<std::string>& overrides, const std::string& key,
                  double fallback) {
+    double value = fallback;
     for (const auto& o : overrides)
         if (o.rfind(key + "=", 0) == 0) {
             std::string v = o.substr(key.size() + 1);
             if (!v.empty() && v.front() == '"') v = v.substr(1);
-            return std::stod(v);
+            value = std::stod(v);
         }
-    return fallback;
+    return value;
 }
 
 void stand_in_runs(const std::vector<RunRequest>& runs) {
@@ -205,4 +207,55 @@ TEST(diagnose, strengths_stay_within_the_range_of_their_keys) {
     EXPECT_NEAR(named(d, "adhesion").fraction, (2 * 2 * 1500.0 - 4 * 75.0) / 30000.0, 1e-6);
     EXPECT_NE(d.sentence.find("which the case refuses"), std::string::npos) << d.sentence;
     EXPECT_NE(d.sentence.find("friction"), std::string::npos) << d.sentence;
+}
+
+TEST(diagnose, a_candidate_may_set_several_keys_and_scale_what_the_condition_sets) {
+    // Rows at two frictions set by a condition; a candidate that scales the
+    // friction and the rolling coefficient together by a factor. At 1.2 it
+    // sets 0.6 and 0.96 where the rows set 0.5 and 0.8, and 4.8 for the
+    // template's 4.0 everywhere.
+    const fs::path dir = sinterdem::testing::test_folder("sinterdem_diagnose");
+    std::ofstream(dir / "measured.csv") << "observable,diameter_mm,mu,value,uncertainty\n"
+                                        << "angle_deg,4,0.5,30,0.1\nangle_deg,8,0.8,31,0.1\n";
+    const std::string head =
+        "case = \"" + std::string(SINTERDEM_SOURCE_DIR) +
+        "/cases/pour/pour.toml\"\nmeasurements = \"measured.csv\"\nout = \"out\"\n"
+        "[conditions.diameter_mm]\nkeys = [\"insertions.0.sizes.0.diameter\"]\nunit = \"mm\"\n"
+        "[conditions.mu]\nkeys = [\"contact.tangential_spring.friction\"]\n"
+        "[observables.angle_deg]\nprobe = \"aor\"\ncolumn = \"angle_deg\"\n";
+    std::ofstream(dir / "study.toml")
+        << head
+        << "[[candidates]]\nname = \"grip\"\nscale = true\nstrengths = [1.2]\n"
+           "keys = [\"contact.tangential_spring.friction\", "
+           "\"contact.rolling_friction.coefficient\"]\n";
+    const ModelStudy s = read_model_study((dir / "study.toml").string());
+    ASSERT_EQ(s.candidates.front().keys.size(), 2u);
+    for (std::size_t r = 0; r < 2; ++r) {
+        const auto o = run_overrides(s, s.measurements.rows[r], {{"grip", 1.2}}, 1);
+        EXPECT_NEAR(set_value(o, "contact.tangential_spring.friction", 0), r == 0 ? 0.6 : 0.96,
+                    1e-9);
+        EXPECT_NEAR(set_value(o, "contact.rolling_friction.coefficient", 0), 4.8, 1e-9);
+    }
+    // A scaled key the case does not set, and a factor with a unit, are refused.
+    std::ofstream(dir / "study.toml")
+        << head
+        << "[[candidates]]\nname = \"grip\"\nscale = true\nstrengths = [1.2]\n"
+           "key = \"contact.surface_adhesion.surface_energy\"\n";
+    EXPECT_THROW(
+        {
+            try {
+                read_model_study((dir / "study.toml").string());
+            } catch (const std::exception& e) {
+                EXPECT_NE(std::string(e.what()).find("which the case does not set"),
+                          std::string::npos)
+                    << e.what();
+                throw;
+            }
+        },
+        std::exception);
+    std::ofstream(dir / "study.toml")
+        << head
+        << "[[candidates]]\nname = \"grip\"\nscale = true\nunit = \"mN\"\n"
+           "strengths = [1.2]\nkey = \"contact.adhesion.force\"\n";
+    EXPECT_THROW(read_model_study((dir / "study.toml").string()), std::exception);
 }
