@@ -36,6 +36,7 @@ add_executable(sinterdem_tests
   physics/normal_impact_test.cpp
   physics/friction_test.cpp
   physics/rolling_friction_test.cpp
+  physics/liggghts_forms_test.cpp
   physics/adhesion_test.cpp
   physics/capillary_bridge_test.cpp
   physics/energy_test.cpp

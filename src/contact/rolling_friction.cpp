@@ -31,8 +31,15 @@
 // `rolling_friction cdt`, whose torque is a Coulomb dissipation where the
 // spring's dashpot takes little from slow rocking; a sphere under a steady
 // torque then creeps at about T dt / I*).
+// LIGGGHTS's cdt itself: lever = "particle_radius", at_rest = "none", load =
+// "elastic" (|f_n| is K_n d, the spring's force, where the law's limit force
+// includes the dashpot) and limiter = "none" (the full torque even where it
+// reverses w within the step), and direction = "whole_spin": LIGGGHTS turns
+// the torque against omega_i - omega_j whole and drops its normal part, so a
+// contact that twists as it rolls has a rolling torque smaller by |w| / |w +
+// twist| (the default, "rolling", turns it against w alone).
 // Parameters: coefficient mu_r (-), lever, at_rest, stiffness_ratio (-),
-// damping_ratio (-), shape_coefficient mu_s (-).
+// damping_ratio (-), shape_coefficient mu_s (-), load, limiter, direction.
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -53,7 +60,18 @@ class RollingFriction : public Effect {
           spring_(p.word("at_rest") == "spring"),
           stiffness_ratio_(p.number("stiffness_ratio")),
           damping_ratio_(p.number("damping_ratio")),
-          mu_s_(p.number("shape_coefficient")) {
+          mu_s_(p.number("shape_coefficient")),
+          elastic_load_(p.word("load") == "elastic"),
+          limiter_(p.word("limiter") == "step"),
+          whole_spin_(p.word("direction") == "whole_spin") {
+        if (spring_ && whole_spin_)
+            throw InputError(
+                "rolling_friction.direction = \"whole_spin\" is a form of at_rest = \"none\" "
+                "(LIGGGHTS's cdt): set at_rest = \"none\"");
+        if (spring_ && !limiter_)
+            throw InputError(
+                "rolling_friction.limiter = \"none\" leaves the rolling spring's torque "
+                "unlimited, which at_rest = \"spring\" does not allow: set at_rest = \"none\"");
         // The spring's parameters with no spring are a mistake, not a choice.
         for (const char* key : {"stiffness_ratio", "damping_ratio"})
             if (!spring_ && p.given(key))
@@ -90,13 +108,16 @@ class RollingFriction : public Effect {
     // Eq. (5)'s torque (mu_r b + mu_s R*) |f_n| of contact k (with mu_s = 0,
     // mu_r b |f_n| bit for bit).
     template <bool contact_lever>
-    static double cap(const ContactBatch& b, int k, double mu_r, double mu_s, double w_adh) {
+    static double cap(const ContactBatch& b, int k, double mu_r, double mu_s, double w_adh,
+                      bool elastic) {
         const double r = b.r_eff[k];
+        const double d = b.overlap[k] > 0 ? b.overlap[k] : 0.0;
         double lever = r;
         // (No contact surface across a gap, d <= 0: there f_n is zero too.)
-        if constexpr (contact_lever) lever = std::sqrt(r * (b.overlap[k] > 0 ? b.overlap[k] : 0.0));
-        return (mu_r * lever + mu_s * r) *
-               limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+        if constexpr (contact_lever) lever = std::sqrt(r * d);
+        const double load =
+            elastic ? b.kn[k] * d : limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+        return (mu_r * lever + mu_s * r) * load;
     }
 
     template <bool contact_lever>
@@ -104,6 +125,7 @@ class RollingFriction : public Effect {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
         const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
+        const bool elastic = elastic_load_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
         // Divisions and square roots set the pace of this loop: each is taken
         // once per contact and reused as a product.
@@ -121,7 +143,7 @@ class RollingFriction : public Effect {
             const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh);
+            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh, elastic);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
             // Rolling, the contact either stops within this step (it stops with no
@@ -172,17 +194,23 @@ class RollingFriction : public Effect {
     void run_without_spring(ContactBatch& b, const EffectContext& ctx) const {
         const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
+        const bool elastic = elastic_load_, limited = limiter_, whole = whole_spin_;
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             const auto [wx, wy, wz] = rolling_velocity(b, k);
             const double inertia = 1.0 / b.inv_inertia_sum[k];
-            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh);
+            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh, elastic);
             const double wn2 = wx * wx + wy * wy + wz * wz;
             const double stop_per_w = inertia * inv_dt;
-            // (With w = 0 both arms are 0.)
-            const bool stops = wn2 * (stop_per_w * stop_per_w) < m_max * m_max;
-            const double to_cap = m_max / std::sqrt(wn2 > 0 ? wn2 : 1.0);
+            // (With w = 0 both arms are 0.) Without the limiter the full torque
+            // acts, however slowly the contact rolls.
+            const bool stops = limited && wn2 * (stop_per_w * stop_per_w) < m_max * m_max;
+            // The direction's norm: |w|, or the whole relative spin's.
+            const double ox = b.omega_relative.x[k], oy = b.omega_relative.y[k],
+                         oz = b.omega_relative.z[k];
+            const double spin2 = whole ? ox * ox + oy * oy + oz * oz : wn2;
+            const double to_cap = m_max / std::sqrt(spin2 > 0 ? spin2 : 1.0);
             const double per_w = stops ? stop_per_w : to_cap;
             b.torque_i.x[k] -= per_w * wx;
             b.torque_i.y[k] -= per_w * wy;
@@ -197,6 +225,7 @@ class RollingFriction : public Effect {
     bool contact_lever_, spring_;
     double stiffness_ratio_, damping_ratio_;
     double mu_s_;
+    bool elastic_load_, limiter_, whole_spin_;
 };
 
 }  // namespace
@@ -221,7 +250,17 @@ EffectInfo rolling_friction_info() {
                  .at_least(0),
              ParamSpec::number("shape_coefficient", dim::none, 0.0,
                                "mu_s: a shape term mu_s R* added to the lever mu_r b")
-                 .at_least(0)},
+                 .at_least(0),
+             ParamSpec::choice("load", {"limit", "elastic"},
+                               "|f_n| of the cap: the law's limit force, or the spring's K_n d "
+                               "(LIGGGHTS's cdt)"),
+             ParamSpec::choice("limiter", {"step", "none"},
+                               "at_rest = none: the torque kept from reversing w within a step, "
+                               "or not (LIGGGHTS's cdt)"),
+             ParamSpec::choice("direction", {"rolling", "whole_spin"},
+                               "at_rest = none: against the rolling w, or against the whole "
+                               "relative spin with the torque's normal part dropped (LIGGGHTS's "
+                               "cdt)")},
             [](const ParamValues& p) { return std::make_unique<RollingFriction>(p); }};
 }
 

@@ -8,7 +8,12 @@
 // tangent plane each step with its length kept. When |F_t| exceeds mu N the
 // contact slides: F_t is scaled to the cap and the spring is reset to hold it,
 // xi = -F_t / K_t. N is the law's limit force (see LimitForce).
-// Parameters: stiffness K_t (N/m), damping eta_t (N s/m), friction mu (-).
+// With cap = "spring" (LIGGGHTS's `tangential history`) the cap is on the
+// spring's force alone: |K_t xi| <= mu N, and the dashpot is added only while
+// the contact sticks (a sliding contact then carries mu N exactly; a sticking
+// one may carry more). LIGGGHTS takes N as |F_n| of the normal model; here it
+// is the law's limit force, which differs only while the dashpot pulls.
+// Parameters: stiffness K_t (N/m), damping eta_t (N s/m), friction mu (-), cap.
 #include <cmath>
 #include <sstream>
 
@@ -21,11 +26,30 @@ namespace {
 class TangentialSpring : public Effect {
   public:
     explicit TangentialSpring(const ParamValues& p)
-        : k_(p.number("stiffness")), eta_(p.number("damping")), mu_(p.number("friction")) {}
+        : k_(p.number("stiffness")),
+          eta_(p.number("damping")),
+          mu_(p.number("friction")),
+          cap_spring_(p.word("cap") == "spring") {}
 
     int history_size() const override { return 3; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
+        if (cap_spring_)
+            run<true>(b, ctx);
+        else
+            run<false>(b, ctx);
+    }
+
+    std::optional<ContactTime> contact_time(double m_eff, double) const override {
+        // A sphere's tangential oscillation at the contact point has effective mass 2/7 m*.
+        std::ostringstream cause;
+        cause << "tangential_spring.stiffness = " << k_ << " N/m";
+        return ContactTime{3.141592653589793 * std::sqrt(2.0 / 7.0 * m_eff / k_), cause.str()};
+    }
+
+  private:
+    template <bool spring_cap>
+    void run(ContactBatch& b, const EffectContext& ctx) const {
         // The parameters as locals, and `ivdep` (no lane depends on another): the
         // compiler then knows that no store in the loop changes them, and vectorises it.
         const double dt = ctx.step.dt, kt = k_, eta = eta_, mu = mu_;
@@ -40,9 +64,15 @@ class TangentialSpring : public Effect {
             xx += b.v_tangential.x[k] * dt;
             xy += b.v_tangential.y[k] * dt;
             xz += b.v_tangential.z[k] * dt;
-            double fx = -kt * xx - eta * b.v_tangential.x[k],
-                   fy = -kt * xy - eta * b.v_tangential.y[k],
-                   fz = -kt * xz - eta * b.v_tangential.z[k];
+            // The dashpot, in the capped force or (spring_cap) added after while sticking.
+            const double dx = -eta * b.v_tangential.x[k], dy = -eta * b.v_tangential.y[k],
+                         dz = -eta * b.v_tangential.z[k];
+            double fx = -kt * xx, fy = -kt * xy, fz = -kt * xz;
+            if constexpr (!spring_cap) {
+                fx += dx;
+                fy += dy;
+                fz += dz;
+            }
             const double cap = mu * limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
             const double f2 = fx * fx + fy * fy + fz * fz;
             // Sliding: the force is scaled to the cap and the spring reset to hold it.
@@ -60,6 +90,11 @@ class TangentialSpring : public Effect {
             hx[k] = touching ? (slides ? hold_x : xx) : 0.0;
             hy[k] = touching ? (slides ? hold_y : xy) : 0.0;
             hz[k] = touching ? (slides ? hold_z : xz) : 0.0;
+            if constexpr (spring_cap) {
+                fx += slides ? 0.0 : dx;
+                fy += slides ? 0.0 : dy;
+                fz += slides ? 0.0 : dz;
+            }
             b.force.x[k] += fx;
             b.force.y[k] += fy;
             b.force.z[k] += fz;
@@ -75,15 +110,8 @@ class TangentialSpring : public Effect {
         }
     }
 
-    std::optional<ContactTime> contact_time(double m_eff, double) const override {
-        // A sphere's tangential oscillation at the contact point has effective mass 2/7 m*.
-        std::ostringstream cause;
-        cause << "tangential_spring.stiffness = " << k_ << " N/m";
-        return ContactTime{3.141592653589793 * std::sqrt(2.0 / 7.0 * m_eff / k_), cause.str()};
-    }
-
-  private:
     double k_, eta_, mu_;
+    bool cap_spring_;
 };
 
 }  // namespace
@@ -98,7 +126,10 @@ EffectInfo tangential_spring_info() {
              .at_least(0, true),
          ParamSpec::number("damping", dim::damping, 0.0, "tangential dashpot eta_t").at_least(0),
          ParamSpec::number("friction", dim::none, {}, "Coulomb friction coefficient mu")
-             .at_least(0)},
+             .at_least(0),
+         ParamSpec::choice("cap", {"total", "spring"},
+                           "what mu N caps: spring and dashpot together, or the spring alone "
+                           "with the dashpot added while sticking (LIGGGHTS's history)")},
         [](const ParamValues& p) { return std::make_unique<TangentialSpring>(p); }};
 }
 
