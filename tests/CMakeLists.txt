@@ -10,6 +10,7 @@ add_executable(sinterdem_tests
   case/generated_walls_test.cpp
   case/particle_file_test.cpp
   analysis/angle_of_repose_test.cpp
+  analysis/probe_settings_test.cpp
   analysis/porosity_test.cpp
   study/ergun_test.cpp
   study/porosity_map_test.cpp

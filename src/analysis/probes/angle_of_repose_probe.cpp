@@ -1,7 +1,9 @@
 // angle_of_repose: the heap's angle on a round pedestal (analysis/angle_of_repose.hpp):
 // mean and spread over `directions`, and the four sides.
 // Keys: axis (a point on the pipe's axis, m), top (z of the pipe's top, m),
-// rim_radius (m), max_height (m above the top, default 2 rim radii), directions (default 36).
+// rim_radius (m), max_height (m above the top, default 2 rim radii), directions (default 36),
+// apex_fraction and toe_fraction (the flank's fit window, fractions of the rim
+// radius, default 0.2 and 0.9), bin_width (m; default 0: the heap's mean diameter).
 #include <cmath>
 #include <sstream>
 
@@ -26,6 +28,17 @@ class AngleOfReposeProbe : public Probe {
         const auto n = t.integer("directions", 36);
         if (n < 4 || n > 3600) throw InputError(t.where("directions") + ": must be 4 to 3600");
         options_.directions = static_cast<int>(n);
+        // The flank's fit window, as fractions of the rim radius, and the
+        // outline's bin width: how a lab reads the side of its heap.
+        options_.apex_fraction = t.quantity("apex_fraction", dim::none, options_.apex_fraction);
+        options_.toe_fraction = t.quantity("toe_fraction", dim::none, options_.toe_fraction);
+        if (!(0 <= options_.apex_fraction && options_.apex_fraction < options_.toe_fraction &&
+              options_.toe_fraction <= 1))
+            throw InputError(t.where("toe_fraction") +
+                             ": the fit window needs 0 <= apex_fraction < toe_fraction <= 1");
+        options_.bin_width = t.quantity("bin_width", dim::length, 0.0);
+        if (!(options_.bin_width >= 0))
+            throw InputError(t.where("bin_width") + ": must be >= 0 (0: the mean diameter)");
     }
     std::string header() const override {
         return "angle_deg,spread_deg,side_x_deg,side_y_deg,side_minus_x_deg,side_minus_y_deg,heap_"
