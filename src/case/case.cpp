@@ -63,16 +63,28 @@ void apply_override(toml::table& root, const std::string& assignment, const std:
             throw InputError("--set " + assignment + ": \"" + parts[k] + "\" is not a table");
         }
     }
-    auto* t = node->as_table();
-    require(t != nullptr, "--set " + assignment + ": the parent of the key is not a table");
     // A value that parses as TOML (numbers, arrays, quoted strings) is taken as such;
     // anything else ("0.2 s", auto) as a string.
+    toml::table parsed;
     try {
-        toml::table parsed = toml::parse("v = " + value);
-        t->insert_or_assign(parts.back(), *parsed.get("v"));
+        parsed = toml::parse("v = " + value);
     } catch (const toml::parse_error&) {
-        t->insert_or_assign(parts.back(), value);
+        parsed.insert_or_assign("v", value);
     }
+    // One element of an array (insertions.0.region.base.2="200 mm").
+    if (auto* a = node->as_array()) {
+        const std::string& last = parts.back();
+        require(!last.empty() && last.find_first_not_of("0123456789") == std::string::npos,
+                "--set " + assignment + ": \"" + last + "\" is not an index");
+        const std::size_t idx = std::stoul(last);
+        require(idx < a->size(),
+                "--set " + assignment + ": " + file + " has no element " + last + " there");
+        a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(idx), *parsed.get("v"));
+        return;
+    }
+    auto* t = node->as_table();
+    require(t != nullptr, "--set " + assignment + ": the parent of the key is not a table");
+    t->insert_or_assign(parts.back(), *parsed.get("v"));
 }
 
 // limit_force: "repulsive" (the default), "net", or the share of the

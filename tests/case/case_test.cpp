@@ -155,6 +155,17 @@ TEST(case_file, set_overrides_any_value_and_resolved_case_reproduces_it) {
     EXPECT_EQ(again.resolved, c.resolved);
 }
 
+TEST(case_file, set_reaches_one_element_of_an_array) {
+    // The pour's region spans z 150 to 250 mm; its top alone is raised.
+    Case c = parse_case(read_pour(), pour_path, {"insertions.0.region.max.2=\"300 mm\""});
+    EXPECT_NE(c.resolved.find("max = [ '95 mm', '95 mm', '300 mm' ]"), std::string::npos)
+        << c.resolved;
+    EXPECT_NE(error_of(read_pour(), {"insertions.0.region.max.3=\"1 mm\""}).find("no element 3"),
+              std::string::npos);
+    EXPECT_NE(error_of(read_pour(), {"insertions.0.region.max.z=\"1 mm\""}).find("not an index"),
+              std::string::npos);
+}
+
 TEST(case_file, reads_margins_by_speed_and_names_bad_ones) {
     auto sim = build_simulation(parse_case(
         read_pour(), pour_path, {"run.skin_lookahead=\"5 ms\"", "run.skin_max=\"3 mm\""}));
