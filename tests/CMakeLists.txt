@@ -18,6 +18,7 @@ add_executable(sinterdem_tests
   study/chi_squared_test.cpp
   app/bar_study_test.cpp
   app/model_study_test.cpp
+  app/crosscode_test.cpp
   mesh/mesh_load_test.cpp
   mesh/mesh_search_test.cpp
   mesh/geometry_test.cpp

@@ -71,7 +71,13 @@ Executor pool_executor(const ModelStudy& s) {
 // The study file with the command line's --measurements, --against and --out.
 ModelStudy study_for(const ModelOptions& o) {
     ModelStudy s = read_model_study(o.study_file, o.measurements, o.against);
-    if (!o.out.empty()) s.out = o.out;
+    if (!o.out.empty()) {
+        // The tables go to the new folder; so do the runs, unless the study
+        // names a cache of its own.
+        if (s.runs == s.out + "/runs") s.runs = o.out + "/runs";
+        s.out = o.out;
+    }
+    fs::create_directories(s.out);  // the tables' folder, the runs' being elsewhere
     return s;
 }
 
@@ -288,7 +294,7 @@ int synth_command(const SynthOptions& o) {
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
         if (y[r].runs == 0)
             throw InputError(o.study_file + ": the hidden model failed at line " +
-                             std::to_string(t.rows[r].line) + " (see " + s.out + "/runs)");
+                             std::to_string(t.rows[r].line) + " (see " + s.runs + ")");
         const double sim = y[r].runs > 1 ? y[r].sd / std::sqrt(y[r].runs) : 0;
         t.rows[r].value = y[r].mean + o.noise * gauss(rng);
         t.rows[r].uncertainty = std::sqrt(o.noise * o.noise + sim * sim);

@@ -14,9 +14,12 @@
 //    (an information-criterion difference of 4, a likelihood ratio of e^2 =
 //    7.4, is the usual threshold for "considerably less support": Burnham and
 //    Anderson 2002, section 2.6);
-//  - X or Y: both significant and within 4; their fingerprints' angle is
-//    printed, and the measurement that separates them is proposed from runs at
-//    the study's other observables and condition ranges;
+//  - X or Y: both significant, and within 4 of each other or with
+//    fingerprints less than 15 degrees apart (a correlation above 0.97 over
+//    the rows: a model error of a quarter of the fingerprint's size, the sine
+//    of 15 degrees, would trade their places, whatever the data's precision);
+//    their angle is printed, and the measurement that separates them is
+//    proposed from runs at the study's other observables and condition ranges;
 //  - something outside the candidates: the residual is not noise and no
 //    candidate's drop is significant, or the best explains under half of it and
 //    leaves a residual that is not noise.
@@ -38,8 +41,9 @@
 namespace sinterdem {
 namespace {
 
-constexpr double alpha = 0.05;           // significance level of every verdict
-constexpr double look_alike_margin = 4;  // chi2 (information criterion) units
+constexpr double alpha = 0.05;               // significance level of every verdict
+constexpr double look_alike_margin = 4;      // chi2 (information criterion) units
+constexpr double look_alike_angle_deg = 15;  // fingerprints this close look alike
 
 std::string conditions_text(const ModelStudy& s, const std::map<std::string, std::string>& c) {
     std::string t;
@@ -222,7 +226,9 @@ std::string propose_measurement(const ModelStudy& s, const Model& base,
         const double score = noise > 0 ? diff / noise : (diff > 0 ? INFINITY : 0);
         if (score > best) best = score, pick = k;
     }
-    if (best < 0) return "the runs at the proposed points failed";
+    if (best < 0)
+        return "no proposal: every run at the proposed points failed (their run.log in " + s.runs +
+               "; a condition's range may reach a value the case refuses)";
     std::ostringstream o;
     o.precision(3);
     o << "measure " << points[pick].observable << " at "
@@ -366,7 +372,8 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
     const double p_left = n > 1 ? chi2_survival(left, static_cast<int>(n) - 1) : 1.0;
     const Diagnosis::Candidate* alike = nullptr;
     for (std::size_t k = 1; k < d.ranked.size(); ++k)
-        if (d.ranked[k].significant && top.chi2_drop - d.ranked[k].chi2_drop < look_alike_margin) {
+        if (d.ranked[k].significant && (top.chi2_drop - d.ranked[k].chi2_drop < look_alike_margin ||
+                                        d.ranked[k].angle_to_first_deg < look_alike_angle_deg)) {
             alike = &d.ranked[k];
             break;
         }
@@ -400,6 +407,9 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
              << explains(top) << "; " << explains(*alike) << "; their fingerprints are "
              << alike->angle_to_first_deg << " degrees apart). To tell them apart, " << d.proposal
              << ".";
+        if (p_left < alpha)
+            text << " What " << top.name << " leaves is not noise (chi2 " << left << " over "
+                 << n - 1 << " rows, p = " << p_left << "): something more is missing.";
     } else {
         d.verdict = Diagnosis::Verdict::missing;
         text << top.name << " is most likely missing: switched on at about "

@@ -240,6 +240,10 @@ ModelStudy read_model_study(const std::string& path, const std::string& measurem
     s.case_file = path_beside(path, top.word("case"));
     s.out = path_beside(path, top.word("out", "study"));
     while (s.out.size() > 1 && s.out.back() == '/') s.out.pop_back();
+    // The run cache: <out>/runs, or a folder of its own that studies of
+    // several data sets share (each with its own --out for the tables).
+    s.runs = root["runs"] ? path_beside(path, top.word("runs")) : s.out + "/runs";
+    top.mark("runs");
     const std::string mfile =
         measurements.empty() ? path_beside(path, top.word("measurements")) : measurements;
     if (!measurements.empty()) top.mark("measurements");
@@ -418,7 +422,7 @@ std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Execu
             q.overrides = run_overrides(s, s.measurements.rows[r], m, seed);
             std::string joined;
             for (const auto& o : q.overrides) joined += o + "\n";
-            q.dir = s.out + "/runs/" + hex_hash(case_name + "\n" + joined);
+            q.dir = s.runs + "/" + hex_hash(case_name + "\n" + joined);
             dirs[r].push_back(q.dir);
             const bool done = run_finished(q.dir) && read_text(q.dir + "/overrides.txt") == joined;
             const bool failed_before =

@@ -6,6 +6,7 @@
 // The study file (TOML), paths relative to it:
 //   case = "../rolling/rolling.toml"     measurements = "measured.csv"
 //   out = "study"   seeds = [1, 2]   jobs = 2   threads = 1
+//   runs = "runs"                      the run cache (default <out>/runs), shareable
 //   set = ["run.duration=\"2 s\""]    overrides of the template for every run
 //   hold_out = [7]                     measurement lines kept out of the fit
 //   against = "reference.csv"          diagnose the change from these measurements
@@ -64,6 +65,7 @@ struct CandidateSpec {
 
 struct ModelStudy {
     std::string file, case_file, out;
+    std::string runs;  // the run cache: `runs`, or <out>/runs
     std::vector<std::uint64_t> seeds;
     int jobs = 1, threads = 1;
     std::vector<std::string> set;

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -124,18 +125,24 @@ TEST(diagnose, data_the_model_meets_within_the_noise_say_nothing_is_missing) {
 }
 
 TEST(diagnose, one_hidden_effect_is_named_when_the_other_fits_it_clearly_worse) {
-    // 32 at every size: 1 degree (10 uncertainties) above. Adhesion, tried at
-    // 3 mN (+0.5 everywhere), fits it exactly at 4 mN; friction, tried at 0.85
-    // (+1.33, +2, +2.67), takes 600^2 / 1289 = 279 of chi2 300: 21 worse, more
-    // than the look-alike margin of 4.
+    // 32 at 2, 6 and 10 mm: 1 degree (10 uncertainties) above. Adhesion, tried
+    // at 3 mN (+0.5 everywhere), fits it exactly at 4 mN; friction, tried at
+    // 0.85 (+0.67, +2, +3.33), takes 600^2 / 1556 = 231 of chi2 300: 69 worse,
+    // more than the look-alike margin of 4, and its fingerprint is 28 degrees
+    // from adhesion's, more than the look-alike angle of 15.
     const Diagnosis d = diagnose_rows(
-        {{"angle_deg", 4, 32, 0.1}, {"angle_deg", 6, 32, 0.1}, {"angle_deg", 8, 32, 0.1}}, 3, 0.85);
+        {{"angle_deg", 2, 32, 0.1}, {"angle_deg", 6, 32, 0.1}, {"angle_deg", 10, 32, 0.1}}, 3,
+        0.85);
     EXPECT_EQ(d.verdict, Diagnosis::Verdict::missing) << d.sentence;
     ASSERT_EQ(d.ranked.front().name, "adhesion");
     EXPECT_NEAR(d.ranked.front().strength, 4.0, 1e-9);
     EXPECT_NEAR(d.ranked.front().fraction, 1.0, 1e-9);
     EXPECT_TRUE(d.ranked.front().significant);
-    EXPECT_NEAR(named(d, "friction").chi2_drop, 600.0 * 600.0 / (1600.0 / 9 + 400 + 6400.0 / 9),
+    EXPECT_NEAR(named(d, "friction").chi2_drop, 600.0 * 600.0 / (400.0 / 9 + 400 + 10000.0 / 9),
+                1e-6);
+    EXPECT_NEAR(named(d, "friction").angle_to_first_deg,
+                std::acos(6.0 / std::sqrt(3.0) / std::sqrt(4.0 / 9 + 4 + 100.0 / 9)) * 180 /
+                    std::numbers::pi,
                 1e-6);
     EXPECT_NE(d.sentence.find("adhesion is most likely missing"), std::string::npos) << d.sentence;
     EXPECT_NE(d.sentence.find("consistent with the noise"), std::string::npos) << d.sentence;
@@ -258,4 +265,20 @@ TEST(diagnose, a_candidate_may_set_several_keys_and_scale_what_the_condition_set
         << "[[candidates]]\nname = \"grip\"\nscale = true\nunit = \"mN\"\n"
            "strengths = [1.2]\nkey = \"contact.adhesion.force\"\n";
     EXPECT_THROW(read_model_study((dir / "study.toml").string()), std::exception);
+}
+
+TEST(diagnose, fingerprints_a_few_degrees_apart_look_alike_however_precise_the_data) {
+    // 1 degree above at 6, 7 and 8 mm, with an uncertainty of 0.01: chi2
+    // 30000. Adhesion (uniform) fits it exactly; friction's fingerprint (in
+    // proportion to d: 6, 7, 8) is 5.4 degrees from it and leaves 0.9% of
+    // chi2 (266), far more than the margin of 4, but so close in direction
+    // that a model error of a tenth of either would trade them: X or Y.
+    const Diagnosis d = diagnose_rows(
+        {{"angle_deg", 6, 32, 0.01}, {"angle_deg", 7, 32, 0.01}, {"angle_deg", 8, 32, 0.01}}, 3,
+        0.85, "range = [2, 12]\n");
+    EXPECT_EQ(d.verdict, Diagnosis::Verdict::look_alike) << d.sentence;
+    EXPECT_GT(d.ranked.front().chi2_drop - d.ranked[1].chi2_drop, 4.0);
+    EXPECT_LT(named(d, "friction").angle_to_first_deg, 15.0);
+    // The retained mass (adhesion's alone) parts them.
+    EXPECT_NE(d.proposal.find("measure mass_g"), std::string::npos) << d.proposal;
 }
