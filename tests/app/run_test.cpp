@@ -76,9 +76,13 @@ TEST(sinterdem_run, probes_account_for_every_particle_that_fell) {
     double crossed = 0;
     while (std::getline(flow, line)) crossed += std::stod(line.substr(line.find(',') + 1));
     std::istringstream region(read_file(dir / "probe_lower_half.csv"));
-    std::string last;
+    std::string header, last;
+    std::getline(region, header);
+    EXPECT_EQ(header, "time_s,count,mass_kg,top_m");
     while (std::getline(region, line)) last = line;
-    const double in_bed = std::stod(last.substr(last.rfind(',') + 1));
+    // The third column, mass_kg.
+    const auto second_comma = last.find(',', last.find(',') + 1);
+    const double in_bed = std::stod(last.substr(second_comma + 1));
     // Mass of 200 spheres of 6 and 8 mm: compare with the bed's own count.
     EXPECT_GT(in_bed, 0.05);
     EXPECT_NEAR(crossed, in_bed,
