@@ -85,6 +85,24 @@ double run_value(const std::string& dir, const ObservableSpec& o) {
     return NAN;
 }
 
+// The node a dotted key ("walls.0.contact.tangential_spring.friction") names
+// in a case's document; null when it has none.
+const toml::node* node_at(const Case& c, const std::string& key) {
+    const toml::node* node = c.document.get();
+    std::stringstream path(key);
+    for (std::string part; node && std::getline(path, part, '.');) {
+        if (const auto* t = node->as_table())
+            node = t->get(part);
+        else if (const auto* a = node->as_array())
+            node = part.find_first_not_of("0123456789") == std::string::npos
+                       ? a->get(std::stoul(part))
+                       : nullptr;
+        else
+            node = nullptr;
+    }
+    return node;
+}
+
 // The --set values of a row's conditions alone (the study's set first).
 std::vector<std::string> condition_overrides(const ModelStudy& s, const Measurement& row) {
     std::vector<std::string> o = s.set;
@@ -109,18 +127,7 @@ std::string scaled_text(const ModelStudy& s, const Measurement& row, const Candi
     for (const auto& o : conditions) id += "\n" + o;
     if (!written.count(id)) {
         const Case c = load_case(s.case_file, conditions);
-        const toml::node* node = c.document.get();
-        std::stringstream path(key);
-        for (std::string part; node && std::getline(path, part, '.');) {
-            if (const auto* t = node->as_table())
-                node = t->get(part);
-            else if (const auto* a = node->as_array())
-                node = part.find_first_not_of("0123456789") == std::string::npos
-                           ? a->get(std::stoul(part))
-                           : nullptr;
-            else
-                node = nullptr;
-        }
+        const toml::node* node = node_at(c, key);
         std::string text;
         if (node && node->value<double>())
             text = quantity_text(*node->value<double>(), "");
@@ -210,18 +217,7 @@ double loglog_slope(const ModelStudy& s, const std::vector<int>& rows,
 }
 
 double template_value(const Case& c, const std::string& key, const std::string& unit) {
-    const toml::node* node = c.document.get();
-    std::stringstream path(key);
-    for (std::string part; node && std::getline(path, part, '.');) {
-        if (const auto* t = node->as_table())
-            node = t->get(part);
-        else if (const auto* a = node->as_array())
-            node = part.find_first_not_of("0123456789") == std::string::npos
-                       ? a->get(std::stoul(part))
-                       : nullptr;
-        else
-            node = nullptr;
-    }
+    const toml::node* node = node_at(c, key);
     if (!node) return 0;
     if (auto v = node->value<double>()) return *v;
     if (auto text = node->value<std::string>()) {

@@ -28,22 +28,7 @@ constexpr int n = 11;
 constexpr double kn = 2e4, d = 1e-4, radius = 0.004, dt = 1e-5;
 
 std::unique_ptr<ContactBatch> batch(int history_size) {
-    auto b = std::make_unique<ContactBatch>();
-    b->size = n;
-    b->history_size = history_size;
-    for (int k = 0; k < n; ++k) {
-        b->normal.set(k, Vec3(0, 0, 1));
-        b->overlap[k] = d;
-        b->overlap_rate[k] = 0;
-        b->v_tangential.set(k, Vec3::Zero());
-        b->omega_relative.set(k, Vec3::Zero());
-        b->r_eff[k] = radius;
-        b->inv_mass_sum[k] = 1e3;
-        b->arm_i[k] = radius - d;
-        b->arm_j[k] = 0;
-        b->inv_inertia_sum[k] = 1e8;
-    }
-    return b;
+    return wall_contact_batch(n, history_size, d, radius);
 }
 
 }  // namespace

@@ -142,22 +142,10 @@ TEST(rolling_friction, a_spring_over_the_cap_at_rest_rolls_at_the_cap_in_its_dir
                                     {"lever", "particle_radius"},
                                     {"stiffness_ratio", num(ratio)}}}});
     ASSERT_EQ(rolling_law->history_size(), 3);
-    auto b = std::make_unique<ContactBatch>();
     const int n = 11;
-    b->size = n;
-    b->history_size = 3;
+    auto b = wall_contact_batch(n, 3, d, radius);
     const double kr = ratio * kn_wall * radius * radius, m_max = mu_r * radius * kn_wall * d;
     for (int k = 0; k < n; ++k) {
-        b->normal.set(k, Vec3(0, 0, 1));
-        b->overlap[k] = d;
-        b->overlap_rate[k] = 0;
-        b->v_tangential.set(k, Vec3::Zero());
-        b->omega_relative.set(k, Vec3::Zero());
-        b->r_eff[k] = radius;
-        b->inv_mass_sum[k] = 1e3;
-        b->arm_i[k] = radius - d;
-        b->arm_j[k] = 0;
-        b->inv_inertia_sum[k] = 1e8;
         // The spring's torque at 3 (over) or 0.5 (under) times the cap, turned by k.
         const double scale = (k % 2 == 0 ? 3.0 : 0.5) * m_max / kr, angle = 0.7 * k;
         b->history[0][k] = scale * std::cos(angle);

@@ -66,4 +66,27 @@ inline std::size_t index_of(const World& w, std::uint32_t id) {
     return static_cast<std::size_t>(-1);
 }
 
+// A batch of n contacts with a wall below (normal +z), each at overlap d on a
+// sphere of `radius`, nothing moving: a test of one effect's arithmetic sets
+// what it varies and applies the law to it.
+inline std::unique_ptr<ContactBatch> wall_contact_batch(int n, int history_size, double d,
+                                                        double radius) {
+    auto b = std::make_unique<ContactBatch>();
+    b->size = n;
+    b->history_size = history_size;
+    for (int k = 0; k < n; ++k) {
+        b->normal.set(k, Vec3(0, 0, 1));
+        b->overlap[k] = d;
+        b->overlap_rate[k] = 0;
+        b->v_tangential.set(k, Vec3::Zero());
+        b->omega_relative.set(k, Vec3::Zero());
+        b->r_eff[k] = radius;
+        b->inv_mass_sum[k] = 1e3;
+        b->arm_i[k] = radius - d;
+        b->arm_j[k] = 0;
+        b->inv_inertia_sum[k] = 1e8;
+    }
+    return b;
+}
+
 }  // namespace sinterdem::testing
