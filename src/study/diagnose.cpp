@@ -299,6 +299,8 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         return v - jp * (jp.transpose() * jp).ldlt().solve(jp.transpose() * v);
     };
     const Eigen::VectorXd r_perp = project(res.z);
+    d.along_parameters =
+        res.z.squaredNorm() > 0 ? 1 - r_perp.squaredNorm() / res.z.squaredNorm() : 0;
     d.chi2 = res.z.squaredNorm();
     d.rows = static_cast<int>(n);
     d.p_value = chi2_survival(d.chi2, d.rows);
@@ -437,6 +439,11 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
         text << " " << (d.against ? "The change" : "The residual") << " grows as "
              << s.slope_condition << "^" << d.residual_slope << ", and " << top.name
              << "'s effect as " << s.slope_condition << "^" << top.slope << ".";
+    if (!base_consistent && d.along_parameters > 0.5)
+        text << " " << percent(d.along_parameters)
+             << " of the residual lies along the calibrated parameters' directions, which no "
+                "candidate is credited with: calibrate them again before looking for a "
+                "missing effect.";
     if (!c0.scatter_known)
         text << " The model's own scatter is unknown (one seed) and counted as zero: run two "
                 "seeds or more before trusting a verdict.";

@@ -152,8 +152,9 @@ struct Diagnosis {
     std::vector<Candidate> ranked;  // most explaining first
     double chi2 = 0, residual_slope = NAN;
     int rows = 0;
-    double p_value = NAN;  // of chi2 over `rows`, from the noise alone
-    bool against = false;  // the residual is the change from the reference
+    double p_value = NAN;         // of chi2 over `rows`, from the noise alone
+    bool against = false;         // the residual is the change from the reference
+    double along_parameters = 0;  // share of chi2 along the calibrated parameters' directions
     Verdict verdict = Verdict::outside_candidates;
     std::string proposal;  // for look-alikes: the measurement that tells them apart
     std::string sentence;

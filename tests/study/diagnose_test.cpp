@@ -76,7 +76,8 @@ std::string csv(const std::vector<Row>& rows) {
 // adhesion and friction tried at the strengths given; `extra` is appended to
 // the study file.
 ModelStudy study_for(const std::vector<Row>& rows, double adhesion, double friction,
-                     const std::string& extra = "", const std::vector<Row>& reference = {}) {
+                     const std::string& extra = "", const std::vector<Row>& reference = {},
+                     const std::string& parameters = "") {
     const fs::path dir = sinterdem::testing::test_folder("sinterdem_diagnose");
     std::ofstream(dir / "measured.csv") << csv(rows);
     if (!reference.empty()) std::ofstream(dir / "reference.csv") << csv(reference);
@@ -88,7 +89,8 @@ ModelStudy study_for(const std::vector<Row>& rows, double adhesion, double frict
         << extra
         << "\n[observables.angle_deg]\nprobe = \"aor\"\ncolumn = \"angle_deg\"\n"
            "[observables.mass_g]\nprobe = \"aor\"\ncolumn = \"mass_g\"\n"
-           "[[candidates]]\nname = \"adhesion\"\nkey = \"contact.adhesion.force\"\nunit = \"mN\"\n"
+        << parameters
+        << "[[candidates]]\nname = \"adhesion\"\nkey = \"contact.adhesion.force\"\nunit = \"mN\"\n"
         << "strengths = [" << adhesion << "]\n"
         << "[[candidates]]\nname = \"friction\"\nkey = \"contact.tangential_spring.friction\"\n"
         << "strengths = [" << friction << "]\n";
@@ -281,4 +283,25 @@ TEST(diagnose, fingerprints_a_few_degrees_apart_look_alike_however_precise_the_d
     EXPECT_LT(named(d, "friction").angle_to_first_deg, 15.0);
     // The retained mass (adhesion's alone) parts them.
     EXPECT_NE(d.proposal.find("measure mass_g"), std::string::npos) << d.proposal;
+}
+
+TEST(diagnose, what_the_calibrated_parameters_can_absorb_is_no_candidates) {
+    // 1 degree above at 2, 6 and 10 mm. With the adhesion a calibrated
+    // parameter (its direction uniform), the residual lies wholly along it:
+    // projected out, friction's fingerprint (in proportion to d) is credited
+    // with nothing, and the verdict says to calibrate again. Without the
+    // parameter, friction takes 77% of it.
+    const std::vector<Row> rows = {
+        {"angle_deg", 2, 32, 0.1}, {"angle_deg", 6, 32, 0.1}, {"angle_deg", 10, 32, 0.1}};
+    const std::string parameter =
+        "[[parameters]]\nname = \"force\"\nkey = \"contact.adhesion.force\"\nunit = \"mN\"\n"
+        "value = 2\nmin = 0\nmax = 10\nstep = 1\n";
+    const ModelStudy with = study_for(rows, 3, 0.85, "", {}, parameter);
+    const Diagnosis d = diagnose(with, working_model(with), stand_in_runs);
+    EXPECT_NEAR(d.along_parameters, 1.0, 1e-9);
+    EXPECT_NEAR(named(d, "friction").chi2_drop, 0.0, 1e-6);
+    EXPECT_NE(d.sentence.find("calibrate them again"), std::string::npos) << d.sentence;
+    const Diagnosis without = diagnose_rows(rows, 3, 0.85);
+    EXPECT_NEAR(named(without, "friction").fraction,
+                600.0 * 600 / (400.0 / 9 + 400 + 10000.0 / 9) / 300, 1e-6);
 }
