@@ -403,8 +403,40 @@ std::string model_text(const ModelStudy& s, const Model& m) {
     return first ? "the template as it is" : out.str();
 }
 
+namespace {
+
+// What a run computes: its resolved case less the comment lines (the first
+// names the file it was resolved from), hashed. Runs of equal keys are the same
+// run, whatever overrides made them.
+std::string physics_key(const std::string& resolved) {
+    std::string text;
+    std::stringstream in(resolved);
+    for (std::string line; std::getline(in, line);)
+        if (line.empty() || line[0] != '#') text += line + "\n";
+    return hex_hash(text);
+}
+
+// The finished runs of the cache by their physics key (from the case.resolved.toml
+// each run writes).
+std::map<std::string, std::string> runs_by_physics(const ModelStudy& s) {
+    std::map<std::string, std::string> out;
+    std::error_code ec;
+    if (!fs::is_directory(s.runs, ec)) return out;
+    for (const auto& entry : fs::directory_iterator(s.runs, ec)) {
+        const std::string dir = entry.path().string();
+        const fs::path resolved = entry.path() / "case.resolved.toml";
+        if (!run_finished(dir) || !fs::exists(resolved, ec)) continue;
+        out.emplace(physics_key(read_text(resolved.string())), dir);
+    }
+    return out;
+}
+
+}  // namespace
+
 std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Executor& run) {
     std::vector<RunRequest> todo;
+    // A run of the same physics as one done (or one about to run) is that run.
+    std::map<std::string, std::string> physics = runs_by_physics(s);
     std::vector<std::vector<std::string>> dirs(s.measurements.rows.size());
     // The case by its path from the study's folder: the same run has the same
     // name in any checkout.
@@ -419,6 +451,13 @@ std::vector<RowResult> evaluate(const ModelStudy& s, const Model& m, const Execu
             std::string joined;
             for (const auto& o : q.overrides) joined += o + "\n";
             q.dir = s.runs + "/" + hex_hash(case_name + "\n" + joined);
+            const std::string key = physics_key(load_case(s.case_file, q.overrides).resolved);
+            if (const auto same = physics.find(key);
+                same != physics.end() && same->second != q.dir) {
+                dirs[r].push_back(same->second);
+                continue;
+            }
+            physics.emplace(key, q.dir);
             dirs[r].push_back(q.dir);
             const bool done = run_finished(q.dir) && read_text(q.dir + "/overrides.txt") == joined;
             const bool failed_before =

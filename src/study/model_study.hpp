@@ -21,7 +21,8 @@
 //                   strength a factor on the keys' values at every row
 // Every run is the template with --set overrides (the conditions of a row, the
 // parameters, the effects switched on, the seed), kept in out/runs/<hash>/, so
-// a run is done once and every command after reuses it.
+// a run is done once and every command after reuses it; a run whose resolved
+// case equals a finished run's (its case.resolved.toml) is that run.
 #include <cmath>
 #include <cstdint>
 #include <functional>

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "../test_folder.hpp"
+#include "case/case.hpp"
 #include "study/model_study.hpp"
 
 namespace fs = std::filesystem;
@@ -41,9 +42,17 @@ double set_value(const std::vector<std::string>& overrides, const std::string& k
     return value;
 }
 
+int stand_in_count = 0;  // runs the stand-in executor has made
+
 void stand_in_runs(const std::vector<RunRequest>& runs) {
     for (const auto& r : runs) {
+        ++stand_in_count;
         fs::create_directories(r.dir);
+        // As `sinterdem run` does: the case as run, by which the study knows a
+        // run of the same physics made by other overrides.
+        std::ofstream(r.dir + "/case.resolved.toml")
+            << load_case(std::string(SINTERDEM_SOURCE_DIR) + "/cases/pour/pour.toml", r.overrides)
+                   .resolved;
         std::string joined;
         for (const auto& o : r.overrides) joined += o + "\n";
         std::ofstream(r.dir + "/overrides.txt") << joined;
@@ -304,4 +313,17 @@ TEST(diagnose, what_the_calibrated_parameters_can_absorb_is_no_candidates) {
     const Diagnosis without = diagnose_rows(rows, 3, 0.85);
     EXPECT_NEAR(named(without, "friction").fraction,
                 600.0 * 600 / (400.0 / 9 + 400 + 10000.0 / 9) / 300, 1e-6);
+}
+
+TEST(diagnose, runs_of_the_same_physics_are_run_once_whatever_their_overrides) {
+    // Adhesion tried at the template's own 2 mN: its runs have one --set more
+    // than the base's, and the same resolved case, so they are the base's
+    // runs; it changes nothing.
+    const std::vector<Row> rows = {{"angle_deg", 4, 32, 0.1}, {"angle_deg", 8, 32, 0.1}};
+    const ModelStudy s = study_for(rows, 2, 0.85);
+    stand_in_count = 0;
+    const Diagnosis d = diagnose(s, working_model(s), stand_in_runs);
+    // The base and friction at 2 rows x 2 seeds: 8 runs, not 12.
+    EXPECT_EQ(stand_in_count, 8);
+    EXPECT_TRUE(named(d, "adhesion").zero);
 }
