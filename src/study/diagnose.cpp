@@ -264,6 +264,103 @@ std::string largest_left(const ModelStudy& s, const Residual& res, const Eigen::
     return o.str();
 }
 
+// The verdict of a diagnosis whose candidates are fitted and ranked, and its
+// sentence (the file's head gives the rules); for look-alikes it runs the
+// proposal's points.
+void write_verdict(const ModelStudy& s, const Model& base, const Executor& run, const Residual& res,
+                   const Eigen::VectorXd& r_perp,
+                   const std::map<std::string, Eigen::VectorXd>& best_f, bool scatter_known,
+                   Diagnosis& d) {
+    const auto n = res.z.size();
+    const auto& top = d.ranked.front();
+    const auto fitted = best_f.find(top.name);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+    std::ostringstream text;
+    text.precision(3);
+    const std::string what = d.against ? "the change from " + s.reference.file : "the residual";
+    const bool base_consistent = d.p_value >= alpha;
+    const double left = d.chi2 - top.chi2_drop;
+    const double p_left = n > 1 ? chi2_survival(left, static_cast<int>(n) - 1) : 1.0;
+    const Diagnosis::Candidate* alike = nullptr;
+    for (std::size_t k = 1; k < d.ranked.size(); ++k)
+        if (d.ranked[k].significant && (top.chi2_drop - d.ranked[k].chi2_drop < look_alike_margin ||
+                                        d.ranked[k].angle_to_first_deg < look_alike_angle_deg)) {
+            alike = &d.ranked[k];
+            break;
+        }
+    auto explains = [&](const Diagnosis::Candidate& c) {
+        std::ostringstream o;
+        o.precision(3);
+        o << c.name << " (at about " << with_unit(s, c.name, c.strength) << " it explains "
+          << percent(c.fraction) << ", p = " << c.p_value << ")";
+        return o.str();
+    };
+    if (!top.significant && base_consistent) {
+        d.verdict = Diagnosis::Verdict::nothing_missing;
+        text << (d.against ? "Nothing new: " : "Nothing is missing: ") << what
+             << " is consistent with the noise (chi2 = " << d.chi2 << " over " << n
+             << " rows, p = " << d.p_value << "), and no candidate explains a significant "
+             << "part of it (the best, " << explains(top) << ").";
+    } else if (!top.significant || (top.fraction < 0.5 && p_left < alpha)) {
+        d.verdict = Diagnosis::Verdict::outside_candidates;
+        text << "Something outside the candidates is missing: " << what
+             << " is not noise (chi2 = " << d.chi2 << " over " << n << " rows, p = " << d.p_value
+             << "), and the best candidate, " << explains(top)
+             << (top.significant ? ", leaves most of it" : ", is not significant") << ". Left: "
+             << largest_left(s, res, r_perp - (fitted != best_f.end() ? fitted->second : zero))
+             << ".";
+    } else if (alike) {
+        d.verdict = Diagnosis::Verdict::look_alike;
+        d.proposal = propose_measurement(s, base, top, *alike, run);
+        text << top.name << " or " << alike->name << " is missing: they look alike on these rows ("
+             << explains(top) << "; " << explains(*alike) << "; their fingerprints are "
+             << alike->angle_to_first_deg << " degrees apart). To tell them apart, " << d.proposal
+             << ".";
+        if (p_left < alpha)
+            text << " What " << top.name << " leaves is not noise (chi2 " << left << " over "
+                 << n - 1 << " rows, p = " << p_left << "): something more is missing.";
+    } else {
+        d.verdict = Diagnosis::Verdict::missing;
+        text << top.name << " is most likely missing: switched on at about "
+             << with_unit(s, top.name, top.strength) << " it explains " << percent(top.fraction)
+             << " of " << what << " (chi2 " << d.chi2 << " -> " << left << " over " << n
+             << " rows; p = " << top.p_value << " for the one parameter it adds)";
+        if (d.ranked.size() > 1)
+            text << "; next is " << d.ranked[1].name << " (" << percent(d.ranked[1].fraction)
+                 << ")";
+        text << ".";
+        if (p_left < alpha)
+            text << " What it leaves is not noise (chi2 " << left << " over " << n - 1
+                 << " rows, p = " << p_left << "): something more is missing.";
+        else
+            text << " What it leaves is consistent with the noise (p = " << p_left << ").";
+    }
+    if (!top.outside.empty() && top.chi2_drop >= 0 &&
+        d.verdict != Diagnosis::Verdict::nothing_missing)
+        text << " The fit along " << top.name << "'s fingerprint asked for "
+             << with_unit(s, top.name, top.secant_strength) << ", which the case refuses ("
+             << top.outside << "); the figures above are at the edge of its range, "
+             << with_unit(s, top.name, top.strength) << ".";
+    if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) &&
+        d.verdict != Diagnosis::Verdict::nothing_missing)
+        text << " " << (d.against ? "The change" : "The residual") << " grows as "
+             << s.slope_condition << "^" << d.residual_slope << ", and " << top.name
+             << "'s effect as " << s.slope_condition << "^" << top.slope << ".";
+    if (!base_consistent && d.along_parameters > 0.5)
+        text << " " << percent(d.along_parameters)
+             << " of the residual lies along the calibrated parameters' directions, which no "
+                "candidate is credited with: calibrate them again before looking for a "
+                "missing effect.";
+    if (!scatter_known)
+        text << " The model's own scatter is unknown (one seed) and counted as zero: run two "
+                "seeds or more before trusting a verdict.";
+    for (const auto& c : d.ranked)
+        if (c.zero)
+            text << " " << c.name << " changes nothing measurable here (its fingerprint is below "
+                 << "the uncertainty at every row): try larger strengths, or drop it.";
+    d.sentence = text.str();
+}
+
 }  // namespace
 
 Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) {
@@ -317,14 +414,13 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
             m[cand.name] = strength;
             const auto y = evaluate(s, m, run);
             out.runs += runs_per_model(s);
-            std::vector<double> fp(y.size(), NAN), raw;
+            std::vector<double> fp(y.size()), raw;
+            for (std::size_t r = 0; r < y.size(); ++r) fp[r] = y[r].mean - y0[r].mean;
             Eigen::VectorXd f(n);
             for (Eigen::Index k = 0; k < n; ++k) {
-                const auto r = static_cast<std::size_t>(res.rows[static_cast<std::size_t>(k)]);
-                raw.push_back(y[r].mean - y0[r].mean);
+                raw.push_back(fp[static_cast<std::size_t>(res.rows[static_cast<std::size_t>(k)])]);
                 f[k] = std::isfinite(raw.back()) ? raw.back() / res.sigma[k] : 0.0;
             }
-            for (std::size_t r = 0; r < y.size(); ++r) fp[r] = y[r].mean - y0[r].mean;
             out.fingerprint.push_back(fp);
             // Below one standard uncertainty everywhere: this strength changes nothing.
             if (f.cwiseAbs().maxCoeff() < 1) continue;
@@ -366,92 +462,7 @@ Diagnosis diagnose(const ModelStudy& s, const Model& base, const Executor& run) 
                 c.angle_to_first_deg = std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI;
         }
 
-    std::ostringstream text;
-    text.precision(3);
-    const std::string what = d.against ? "the change from " + s.reference.file : "the residual";
-    const bool base_consistent = d.p_value >= alpha;
-    const double left = d.chi2 - top.chi2_drop;
-    const double p_left = n > 1 ? chi2_survival(left, static_cast<int>(n) - 1) : 1.0;
-    const Diagnosis::Candidate* alike = nullptr;
-    for (std::size_t k = 1; k < d.ranked.size(); ++k)
-        if (d.ranked[k].significant && (top.chi2_drop - d.ranked[k].chi2_drop < look_alike_margin ||
-                                        d.ranked[k].angle_to_first_deg < look_alike_angle_deg)) {
-            alike = &d.ranked[k];
-            break;
-        }
-    auto explains = [&](const Diagnosis::Candidate& c) {
-        std::ostringstream o;
-        o.precision(3);
-        o << c.name << " (at about " << with_unit(s, c.name, c.strength) << " it explains "
-          << percent(c.fraction) << ", p = " << c.p_value << ")";
-        return o.str();
-    };
-    if (!top.significant && base_consistent) {
-        d.verdict = Diagnosis::Verdict::nothing_missing;
-        text << (d.against ? "Nothing new: " : "Nothing is missing: ") << what
-             << " is consistent with the noise (chi2 = " << d.chi2 << " over " << n
-             << " rows, p = " << d.p_value << "), and no candidate explains a significant "
-             << "part of it (the best, " << explains(top) << ").";
-    } else if (!top.significant || (top.fraction < 0.5 && p_left < alpha)) {
-        d.verdict = Diagnosis::Verdict::outside_candidates;
-        text << "Something outside the candidates is missing: " << what
-             << " is not noise (chi2 = " << d.chi2 << " over " << n << " rows, p = " << d.p_value
-             << "), and the best candidate, " << explains(top)
-             << (top.significant ? ", leaves most of it" : ", is not significant") << ". Left: "
-             << largest_left(
-                    s, res,
-                    r_perp - (best_f.count(top.name) ? best_f[top.name] : Eigen::VectorXd::Zero(n)))
-             << ".";
-    } else if (alike) {
-        d.verdict = Diagnosis::Verdict::look_alike;
-        d.proposal = propose_measurement(s, base, top, *alike, run);
-        text << top.name << " or " << alike->name << " is missing: they look alike on these rows ("
-             << explains(top) << "; " << explains(*alike) << "; their fingerprints are "
-             << alike->angle_to_first_deg << " degrees apart). To tell them apart, " << d.proposal
-             << ".";
-        if (p_left < alpha)
-            text << " What " << top.name << " leaves is not noise (chi2 " << left << " over "
-                 << n - 1 << " rows, p = " << p_left << "): something more is missing.";
-    } else {
-        d.verdict = Diagnosis::Verdict::missing;
-        text << top.name << " is most likely missing: switched on at about "
-             << with_unit(s, top.name, top.strength) << " it explains " << percent(top.fraction)
-             << " of " << what << " (chi2 " << d.chi2 << " -> " << left << " over " << n
-             << " rows; p = " << top.p_value << " for the one parameter it adds)";
-        if (d.ranked.size() > 1)
-            text << "; next is " << d.ranked[1].name << " (" << percent(d.ranked[1].fraction)
-                 << ")";
-        text << ".";
-        if (p_left < alpha)
-            text << " What it leaves is not noise (chi2 " << left << " over " << n - 1
-                 << " rows, p = " << p_left << "): something more is missing.";
-        else
-            text << " What it leaves is consistent with the noise (p = " << p_left << ").";
-    }
-    if (!top.outside.empty() && top.chi2_drop >= 0 &&
-        d.verdict != Diagnosis::Verdict::nothing_missing)
-        text << " The fit along " << top.name << "'s fingerprint asked for "
-             << with_unit(s, top.name, top.secant_strength) << ", which the case refuses ("
-             << top.outside << "); the figures above are at the edge of its range, "
-             << with_unit(s, top.name, top.strength) << ".";
-    if (std::isfinite(d.residual_slope) && std::isfinite(top.slope) &&
-        d.verdict != Diagnosis::Verdict::nothing_missing)
-        text << " " << (d.against ? "The change" : "The residual") << " grows as "
-             << s.slope_condition << "^" << d.residual_slope << ", and " << top.name
-             << "'s effect as " << s.slope_condition << "^" << top.slope << ".";
-    if (!base_consistent && d.along_parameters > 0.5)
-        text << " " << percent(d.along_parameters)
-             << " of the residual lies along the calibrated parameters' directions, which no "
-                "candidate is credited with: calibrate them again before looking for a "
-                "missing effect.";
-    if (!c0.scatter_known)
-        text << " The model's own scatter is unknown (one seed) and counted as zero: run two "
-                "seeds or more before trusting a verdict.";
-    for (const auto& c : d.ranked)
-        if (c.zero)
-            text << " " << c.name << " changes nothing measurable here (its fingerprint is below "
-                 << "the uncertainty at every row): try larger strengths, or drop it.";
-    d.sentence = text.str();
+    write_verdict(s, base, run, res, r_perp, best_f, c0.scatter_known, d);
     return d;
 }
 
