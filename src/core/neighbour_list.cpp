@@ -93,11 +93,14 @@ void NeighbourList::add_pairs(std::vector<Pair> pairs, std::size_t n,
     index_pairs();
 }
 
-void NeighbourList::index_pairs() {
+void NeighbourList::index_pairs(int threads) {
     const std::size_t n = row.size() - 1;
     i.resize(j.size());
-    for (std::size_t a = 0; a < n; ++a)
-        for (std::uint32_t q = row[a]; q < row[a + 1]; ++q) i[q] = static_cast<std::uint32_t>(a);
+    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    for_each_chunk(n, threads, chunks, [&](Range r, std::size_t) {
+        for (std::size_t a = r.begin; a < r.end; ++a)
+            std::fill(i.begin() + row[a], i.begin() + row[a + 1], static_cast<std::uint32_t>(a));
+    });
 }
 
 void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin, int threads,
@@ -105,9 +108,12 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
     // when they are already in cell order), so each occupied cell is a run.
+    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
     std::vector<std::uint64_t> key(n);
     std::vector<std::uint32_t> in_cell(n);
-    for (std::size_t k = 0; k < n; ++k) key[k] = grid.key(grid.cell_of(p.x[k]));
+    for_each_chunk(n, threads, chunks, [&](Range r, std::size_t) {
+        for (std::size_t k = r.begin; k < r.end; ++k) key[k] = grid.key(grid.cell_of(p.x[k]));
+    });
     std::iota(in_cell.begin(), in_cell.end(), 0u);
     // In cell order (as World::rebuild leaves them, without ghosts) a cell with
     // a lower key holds only particles before any of a cell with a higher one,
@@ -149,7 +155,6 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     // thread, taken as the threads come free: a falling stream's particles are
     // wide and crowd one part of the order, so one range per thread left one
     // thread with most of the work.
-    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
     // The grid's axes from the slowest along the keys to the fastest, and its size.
     const std::size_t slow = static_cast<std::size_t>(grid.axes[0]),
                       mid = static_cast<std::size_t>(grid.axes[1]),
@@ -325,17 +330,18 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     if (part_j.size() == 1) {
         j.swap(part_j[0]);  // one thread: no second copy of the list
     } else {
-        j.clear();
-        j.reserve(row[n]);
-        for (auto& part : part_j) {
-            j.insert(j.end(), part.begin(), part.end());
+        // Each chunk's pairs to their place, the first of its first row.
+        j.resize(row[n]);
+        for_each_chunk(n, threads, chunks, [&](Range r, std::size_t chunk) {
+            auto& part = part_j[chunk];
+            std::copy(part.begin(), part.end(), j.begin() + row[r.begin]);
             std::vector<std::uint32_t>().swap(part);
-        }
+        });
     }
     std::vector<Pair> extra;
     for (auto& part : part_extra) extra.insert(extra.end(), part.begin(), part.end());
     if (!extra.empty()) add_to_rows(std::move(extra));
-    index_pairs();
+    index_pairs(threads);
 }
 
 }  // namespace sinterdem

@@ -105,7 +105,7 @@ struct NeighbourList {
     // old_of, says where each pair was before).
     void add_to_rows(std::vector<Pair> extra, std::vector<std::uint32_t>* old_of = nullptr);
     // The owner of each pair, from row.
-    void index_pairs();
+    void index_pairs(int threads = 1);
 };
 
 }  // namespace sinterdem

@@ -597,18 +597,27 @@ void World::restore_pair_history() {
         constexpr std::uint32_t absent = 0xffffffffu;
         std::vector<std::uint32_t> place(std::size_t{max_id} + 1, absent);
         for (std::size_t a = 0; a < id.size(); ++a) place[id[a]] = static_cast<std::uint32_t>(a);
-        for (const SavedHistory& e : saved_) {
-            const std::uint32_t low = e.low_id(), high = e.high_id();
-            if (low > max_id || high > max_id) continue;
-            const std::uint32_t p = place[low], r = place[high];
-            if (p == absent || r == absent) continue;
-            const std::uint32_t i = std::min(p, r), j = std::max(p, r);
-            const auto row_begin = partner.begin() + active_row_[i],
-                       row_end = partner.begin() + active_row_[i + 1];
-            const auto at = std::lower_bound(row_begin, row_end, j);
-            if (at != row_end && *at == j)
-                restore(static_cast<std::size_t>(at - partner.begin()), e);
-        }
+        // The lookups (most of the cost) in chunks on the team, then the
+        // histories moved in the saved order, so that the first still counts.
+        std::vector<std::uint32_t> target(saved_.size(), absent);
+        const int nt = team(id.size());
+        const std::size_t chunks = nt > 1 ? 8 * static_cast<std::size_t>(nt) : 1;
+        for_each_chunk(saved_.size(), nt, chunks, [&](Range range, std::size_t) {
+            for (std::size_t k = range.begin; k < range.end; ++k) {
+                const std::uint32_t low = saved_[k].low_id(), high = saved_[k].high_id();
+                if (low > max_id || high > max_id) continue;
+                const std::uint32_t p = place[low], r = place[high];
+                if (p == absent || r == absent) continue;
+                const std::uint32_t i = std::min(p, r), j = std::max(p, r);
+                const auto row_begin = partner.begin() + active_row_[i],
+                           row_end = partner.begin() + active_row_[i + 1];
+                const auto at = std::lower_bound(row_begin, row_end, j);
+                if (at != row_end && *at == j)
+                    target[k] = static_cast<std::uint32_t>(at - partner.begin());
+            }
+        });
+        for (std::size_t k = 0; k < saved_.size(); ++k)
+            if (target[k] != absent) restore(target[k], saved_[k]);
     } else if (any) {
         // Ids far beyond the particles' count (many removed): by key.
         KeyIndex by_key(saved_.size());
@@ -849,13 +858,16 @@ void World::build_wall_candidates() {
     note_wall_bounds();
     const std::size_t n = particles.size();
     const int nt = team(n);
-    std::vector<std::vector<std::uint32_t>> part_wall(static_cast<std::size_t>(nt)),
-        part_feature(static_cast<std::size_t>(nt));
+    // Several chunks per thread, taken as the threads come free: the spheres
+    // near the walls crowd one part of the order (a pour's heap on the pipe),
+    // so one range per thread left one thread with most of the searches.
+    const std::size_t chunks = nt > 1 ? 8 * static_cast<std::size_t>(nt) : 1;
+    std::vector<std::vector<std::uint32_t>> part_wall(chunks), part_feature(chunks);
     std::vector<std::uint32_t> count(n, 0);
-    guarded_ranges(n, nt, [&](Range r, int t) {
-        // The thread's lists are its own until it is done: part_wall's vectors
+    for_each_chunk(n, nt, chunks, [&](Range r, std::size_t chunk) {
+        // The chunk's lists are its own until it is done: part_wall's vectors
         // lie side by side, and each push writes its vector's end, so through
-        // part_wall[t] the two cores wrote one cache line in turn (in the
+        // part_wall[chunk] the two cores wrote one cache line in turn (in the
         // charging case each of two threads took longer over its half of the
         // particles than one thread over all of them).
         std::vector<std::uint32_t> ow, of;
@@ -864,8 +876,8 @@ void World::build_wall_candidates() {
             wall_candidates_of(a, of, ow);
             count[a] = static_cast<std::uint32_t>(of.size() - before);
         }
-        part_wall[static_cast<std::size_t>(t)] = std::move(ow);
-        part_feature[static_cast<std::size_t>(t)] = std::move(of);
+        part_wall[chunk] = std::move(ow);
+        part_feature[chunk] = std::move(of);
     });
     wall_row_.assign(n + 1, 0);
     for (std::size_t a = 0; a < n; ++a) wall_row_[a + 1] = wall_row_[a] + count[a];
@@ -876,11 +888,10 @@ void World::build_wall_candidates() {
     list_wall_particles(0);
     wall_cand_wall_.clear();
     wall_cand_feature_.clear();
-    for (int t = 0; t < nt; ++t) {
-        const auto& ow = part_wall[static_cast<std::size_t>(t)];
-        const auto& of = part_feature[static_cast<std::size_t>(t)];
-        wall_cand_wall_.insert(wall_cand_wall_.end(), ow.begin(), ow.end());
-        wall_cand_feature_.insert(wall_cand_feature_.end(), of.begin(), of.end());
+    for (std::size_t c = 0; c < chunks; ++c) {
+        wall_cand_wall_.insert(wall_cand_wall_.end(), part_wall[c].begin(), part_wall[c].end());
+        wall_cand_feature_.insert(wall_cand_feature_.end(), part_feature[c].begin(),
+                                  part_feature[c].end());
     }
 }
 

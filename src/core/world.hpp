@@ -93,9 +93,12 @@ class World {
     // state a checkpoint may keep (lists_fresh) within that many steps.
     std::uint64_t rebuild_every_max = 2000;
     int threads = 1;
-    // Below this many particles per thread a pass runs on one thread (a team of
-    // threads costs microseconds, a small case's whole step). Results never depend on it.
-    std::size_t min_particles_per_thread = 1024;
+    // Below this many particles per thread a pass runs on one thread: a pass
+    // of the team costs about 2 us (tools/team_cost.cpp), the contact stage of
+    // 256 spheres near a mesh wall several times that (the pour of
+    // cases/bench/, 150 to 1700 spheres, ran its contacts on one thread with
+    // 1024). Results never depend on it.
+    std::size_t min_particles_per_thread = 256;
     // From this many particles the contact stage takes its loops for a bed
     // whose state does not fit in the cache: prefetches along the partners'
     // front and along the wall path's chain (world_contacts.cpp). Results never
