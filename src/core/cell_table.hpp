@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/cell_grid.hpp"
 #include "core/key_index.hpp"
-#include "core/neighbour_list.hpp"
 
 namespace sinterdem {
 
@@ -26,6 +26,7 @@ class CellTable {
     // A dense array of cells is kept when the grid has at most this many cells
     // per entry (8 bytes each).
     static constexpr double dense_cells_per_entry = 16;
+    static constexpr double occupied_bits_per_entry = 64;
 
     // keys[s] is the cell key, in `grid`, of the s-th entry of a list sorted by
     // key; the entries of one cell are then the run [begin, end) of equal keys.
@@ -34,12 +35,18 @@ class CellTable {
         const double cells = static_cast<double>(grid.nx) * grid.ny * grid.nz;
         if (cells <= dense_cells_per_entry * static_cast<double>(keys.size()) + 64)
             dense_.assign(static_cast<std::size_t>(cells), Run{});
+        else if (cells <= occupied_bits_per_entry * static_cast<double>(keys.size()) + 4096)
+            occupied_.assign((static_cast<std::size_t>(cells) + 63) / 64, 0);
         for (std::size_t s = 0; s < keys.size();) {
             std::size_t e = s;
             while (e < keys.size() && keys[e] == keys[s]) ++e;
             index_.insert(keys[s], static_cast<std::uint32_t>(runs_.size()));
             runs_.push_back({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(e)});
             if (!dense_.empty()) dense_[linear(grid.cell_of_key(keys[s]))] = runs_.back();
+            if (!occupied_.empty()) {
+                const std::size_t c = linear(grid.cell_of_key(keys[s]));
+                occupied_[c / 64] |= std::uint64_t{1} << (c % 64);
+            }
             s = e;
         }
         if (!dense_.empty()) place_empty_cells(static_cast<std::uint32_t>(keys.size()));
@@ -53,7 +60,12 @@ class CellTable {
     bool dense() const { return !dense_.empty(); }
     // The same for the cell c of the grid (each coordinate in range).
     Run find(const std::array<int, 3>& c) const {
-        return dense_.empty() ? find(grid_.key(c)) : dense_[linear(c)];
+        if (!dense_.empty()) return dense_[linear(c)];
+        if (!occupied_.empty()) {
+            const std::size_t k = linear(c);
+            if (!((occupied_[k / 64] >> (k % 64)) & 1)) return Run{};
+        }
+        return find(grid_.key(c));
     }
 
     // The entries of the cells c, c + e, ..., c + (hi - lo) e, where e steps
@@ -106,6 +118,12 @@ class CellTable {
     std::vector<Run> runs_;
     CellGrid grid_;           // its size and key shift
     std::vector<Run> dense_;  // the run of each cell (an empty one if not occupied), if kept
+    // Otherwise, while the grid has at most occupied_bits_per_entry cells per
+    // entry (8 bytes an entry), one bit per cell: occupied or not. In a dilute
+    // cloud (a hopper's fill falling, a few percent of the cells occupied)
+    // most of a sphere's 27 cells are empty, and the bit spares their hash
+    // lookups.
+    std::vector<std::uint64_t> occupied_;
 };
 
 }  // namespace sinterdem

@@ -5,54 +5,10 @@
 #include <numeric>
 
 #include "core/cell_table.hpp"
-#include "core/parallel.hpp"
 #include "core/particles.hpp"
+#include "core/thread_ranges.hpp"
 
 namespace sinterdem {
-
-std::array<int, 3> CellGrid::cell_of(const Vec3& x) const {
-    auto c = [&](int k, int n) {
-        const int v = static_cast<int>(std::floor((x[k] - origin[k]) / cell));
-        return std::clamp(v, 0, n - 1);
-    };
-    return {c(0, nx), c(1, ny), c(2, nz)};
-}
-
-CellGrid make_grid(const std::vector<Vec3>& x, double min_cell) {
-    CellGrid g;
-    g.cell = min_cell;
-    if (x.empty()) return g;
-    Vec3 lo = x[0], hi = x[0];
-    for (const auto& p : x) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    // Only occupied cells take memory, so the cells stay as small as the reach
-    // however far the particles spread; a particle flying off to an absurd
-    // distance only coarsens them once an axis runs out of key bits.
-    const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(min_cell));
-    while ((extent / g.cell).maxCoeff() + 2 > CellGrid::max_cells_per_axis) g.cell *= 2;
-    g.origin = lo;
-    g.nx = static_cast<int>(std::ceil(extent.x() / g.cell)) + 1;
-    g.ny = static_cast<int>(std::ceil(extent.y() / g.cell)) + 1;
-    g.nz = static_cast<int>(std::ceil(extent.z() / g.cell)) + 1;
-    // The longest axis slowest, the shortest fastest (stable among equals).
-    const std::array<int, 3> n{g.nx, g.ny, g.nz};
-    std::stable_sort(g.axes.begin(), g.axes.end(), [&](int a, int b) {
-        return n[static_cast<std::size_t>(a)] > n[static_cast<std::size_t>(b)];
-    });
-    return g;
-}
-
-std::vector<std::uint32_t> cell_order(const std::vector<Vec3>& x, const CellGrid& grid) {
-    std::vector<std::uint64_t> key(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) key[k] = grid.key(grid.cell_of(x[k]));
-    std::vector<std::uint32_t> order(x.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-    return order;
-}
 
 void NeighbourList::add_to_rows(std::vector<Pair> extra, std::vector<std::uint32_t>* old_of) {
     std::sort(extra.begin(), extra.end());
@@ -174,10 +130,8 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
             add(cells.row(nc, w_lo, w_hi));
             return;
         }
-        for (nc[fast] = w_lo; nc[fast] <= w_hi; ++nc[fast]) {
-            const std::uint64_t k = grid.key(nc);
-            if (k >= min_key) add(cells.find(k));
-        }
+        for (nc[fast] = w_lo; nc[fast] <= w_hi; ++nc[fast])
+            if (grid.key(nc) >= min_key) add(cells.find(nc));
     };
     std::vector<std::vector<std::uint32_t>> part_j(chunks);
     std::vector<std::vector<Pair>> part_extra(chunks);

@@ -1,6 +1,6 @@
 #pragma once
 // A team of threads kept for the whole process, for the parallel passes of a
-// step (core/parallel.hpp). An OpenMP parallel region of two threads cost 2.7
+// step (core/thread_ranges.hpp). An OpenMP parallel region of two threads cost 2.7
 // to 3.2 us on this project's 2-core virtual machine, even with its worker
 // spinning; a step of a flowing case runs two or three of them. Here a pass
 // is one store that the waiting threads see and one count that the caller

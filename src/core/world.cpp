@@ -9,8 +9,8 @@
 
 #include "core/error.hpp"
 #include "core/key_index.hpp"
-#include "core/parallel.hpp"
 #include "core/serial.hpp"
+#include "core/thread_ranges.hpp"
 #include "core/verlet.hpp"
 
 namespace sinterdem {

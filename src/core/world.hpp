@@ -29,10 +29,10 @@
 #include "core/decomposition.hpp"
 #include "core/event.hpp"
 #include "core/neighbour_list.hpp"
-#include "core/pair_kinematics.hpp"
-#include "core/parallel.hpp"
 #include "core/particles.hpp"
+#include "core/sphere_arrays.hpp"
 #include "core/thread_balance.hpp"
+#include "core/thread_ranges.hpp"
 #include "core/wall.hpp"
 #include "core/wall_load.hpp"
 

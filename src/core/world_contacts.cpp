@@ -10,7 +10,7 @@
 #include <type_traits>
 
 #include "core/pair_kinematics.hpp"
-#include "core/parallel.hpp"
+#include "core/thread_ranges.hpp"
 #include "core/verlet.hpp"
 #include "core/world.hpp"
 

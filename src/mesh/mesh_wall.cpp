@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "core/error.hpp"
 #include "core/serial.hpp"
@@ -197,9 +198,12 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
         Vec3 point, normal;
         double overlap;
     };
-    // Few candidates per sphere: fixed-size storage on the stack, no allocation.
-    constexpr std::size_t max_raw = 64;
-    std::array<Raw, max_raw> raw;
+    // Kept per thread, grown as a sphere needs (no allocation once warm): a
+    // sphere in a finely tessellated bowl touches every facet within its
+    // radius, tens or hundreds, and each one counts.
+    thread_local std::vector<Raw> raw;
+    thread_local std::vector<std::size_t> kept;
+    raw.clear();
     std::size_t n = 0;
     const Vec3 xb = at_rest_pose_ ? x : pose_.to_body(x);
     const double tol = 1e-7 * r;
@@ -233,8 +237,9 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
                        double overlap) {
             bool seen = false;
             for (std::size_t k = 0; k < n && !seen; ++k) seen = raw[k].feature == feature;
-            if (seen || n == max_raw) return;
-            raw[n++] = {feature, region, point, normal, overlap};
+            if (seen) return;
+            raw.push_back({feature, region, point, normal, overlap});
+            ++n;
             if (region == Region::face && n_planes < max_planes && flat)
                 planes[static_cast<std::size_t>(n_planes++)] = &plane;
         };
@@ -269,18 +274,17 @@ void MeshWall::touches(const Vec3& x, double r, std::span<const std::uint32_t> c
     for (std::size_t k = 1; k < n; ++k)
         for (std::size_t q = k; q > 0 && before(raw[q], raw[q - 1]); --q)
             std::swap(raw[q], raw[q - 1]);
-    std::array<std::size_t, max_raw> kept;
-    std::size_t nk = 0;
+    kept.clear();
     for (std::size_t k = 0; k < n; ++k) {
         bool drop = false;
-        for (std::size_t q = 0; q < nk && !drop; ++q) {
+        for (std::size_t q = 0; q < kept.size() && !drop; ++q) {
             const Raw& deeper = raw[kept[q]];
             drop = (raw[k].point - deeper.point).dot(deeper.normal) <= tol ||
                    raw[k].normal.dot(deeper.normal) > cos_merge_;
         }
-        if (!drop) kept[nk++] = k;
+        if (!drop) kept.push_back(k);
     }
-    for (std::size_t q = 0; q < nk; ++q) {
+    for (std::size_t q = 0; q < kept.size(); ++q) {
         const Raw& c = raw[kept[q]];
         if (at_rest_pose_)
             out.push_back({c.feature, c.normal, c.overlap, c.point});

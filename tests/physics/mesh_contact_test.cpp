@@ -453,3 +453,42 @@ TEST(mesh_contact, a_sphere_beyond_the_bounds_of_a_wall_has_no_candidates) {
     EXPECT_GT(skipped, 1000);
     EXPECT_GT(with_candidates, 200);
 }
+
+// A sphere inside a shell of facets, each tangent to a sphere of 0.9 r about
+// its centre in its own direction (100 directions about 20 degrees apart,
+// merged only within 1 degree): every facet is a face contact of its own,
+// 0.1 r deep, and each must be reported, however many (a sphere in a finely
+// tessellated bowl or corner; touches once kept the first 64 and dropped the
+// rest without a word).
+TEST(mesh_contact, a_sphere_touching_a_hundred_facets_feels_every_one) {
+    constexpr int facets = 100;
+    TriangleMesh shell;
+    const double rho_shell = 0.9 * r, size = 0.05 * r;
+    for (int k = 0; k < facets; ++k) {
+        // Fibonacci directions on the sphere.
+        const double z = 1 - (2.0 * k + 1) / facets, ring = std::sqrt(1 - z * z);
+        const double phi = k * std::numbers::pi * (3 - std::sqrt(5.0));
+        const Vec3 n(ring * std::cos(phi), ring * std::sin(phi), z);
+        const Vec3 a = n.unitOrthogonal(), b = n.cross(a);
+        const Vec3 c = rho_shell * n;
+        const auto first = static_cast<std::uint32_t>(shell.vertices.size());
+        for (int v = 0; v < 3; ++v) {
+            const double t = 2 * std::numbers::pi * v / 3;
+            shell.vertices.push_back(c + size * (std::cos(t) * a + std::sin(t) * b));
+        }
+        shell.triangles.push_back({first, first + 1, first + 2});
+    }
+    shell.build_topology();
+    const MeshWall wall("shell", shell, SearchBackend::embree, {}, 1.0);
+    std::vector<std::uint32_t> cand;
+    wall.candidates(Vec3::Zero(), r, 0.0, cand);
+    ASSERT_EQ(cand.size(), static_cast<std::size_t>(facets));
+    std::vector<WallTouch> touches;
+    wall.touches(Vec3::Zero(), r, cand, touches);
+    ASSERT_EQ(touches.size(), static_cast<std::size_t>(facets));
+    for (const WallTouch& t : touches) {
+        EXPECT_NEAR(t.overlap, 0.1 * r, 1e-12);
+        EXPECT_NEAR(t.normal.norm(), 1.0, 1e-12);
+        EXPECT_NEAR(t.point.norm(), rho_shell, 1e-12);
+    }
+}
