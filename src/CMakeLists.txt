@@ -1,6 +1,6 @@
-# One library per floor; each links only the floors below it (DESIGN.md section 2).
+# One library per floor; each links only the floors below it (docs/architecture.md).
 add_library(sinterdem_core
-  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/cell_grid.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp core/world_contacts.cpp core/world_exchange.cpp core/memory_policy.cpp core/team.cpp)
+  core/units.cpp core/particles.cpp core/bed_height.cpp core/insertion.cpp core/sink.cpp core/params.cpp core/cell_grid.cpp core/neighbour_list.cpp core/plane_wall.cpp core/world.cpp core/world_contacts.cpp core/world_exchange.cpp core/memory_policy.cpp core/team.cpp)
 target_include_directories(sinterdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sinterdem_core PUBLIC Eigen3::Eigen Threads::Threads sinterdem_warnings)
 
@@ -9,7 +9,7 @@ add_library(sinterdem_parallel parallel/mpi_domain.cpp)
 target_link_libraries(sinterdem_parallel PUBLIC sinterdem_core PRIVATE MPI::MPI_CXX)
 
 add_library(sinterdem_contact
-  contact/params.cpp contact/registry.cpp contact/contact_law.cpp
+  contact/registry.cpp contact/contact_law.cpp
   contact/voigt_normal.cpp contact/adhesion.cpp contact/capillary_bridge.cpp contact/surface_adhesion.cpp contact/sjkr_cohesion.cpp contact/tangential_spring.cpp
   contact/rolling_friction.cpp)
 target_link_libraries(sinterdem_contact PUBLIC sinterdem_core)

@@ -7,8 +7,8 @@
 
 #include "case/case.hpp"
 #include "case/table_reader.hpp"
-#include "contact/params.hpp"
 #include "core/error.hpp"
+#include "core/params.hpp"
 
 namespace sinterdem {
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "contact/params.hpp"
 #include "core/error.hpp"
+#include "core/params.hpp"
 
 namespace sinterdem {
 

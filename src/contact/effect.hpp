@@ -1,5 +1,5 @@
 #pragma once
-// An effect is one term of the contact law (DESIGN.md section 4). Each lives in
+// An effect is one term of the contact law (README.md, "The contact law"). Each lives in
 // its own file that opens with its equation and source, and is listed by one
 // line in registry.cpp. The law runs its effects over a batch in stage order.
 //
@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "contact/params.hpp"
 #include "core/contact_model.hpp"
+#include "core/params.hpp"
 
 namespace sinterdem {
 

@@ -13,8 +13,8 @@
 //                     order (bitwise identical for any thread count)
 //   6. kick           second half of velocity Verlet with the new forces
 //   7. observe        user stages that read the state (probes, writers)
-// DESIGN.md names a single Integrate stage after Contacts; velocity Verlet needs its
-// first half before the forces are evaluated at the new positions, hence 3 and 6.
+// The shared design names a single Integrate stage after Contacts (docs/architecture.md); velocity
+// Verlet needs its first half before the forces are evaluated at the new positions, hence 3 and 6.
 #include <algorithm>
 #include <array>
 #include <atomic>

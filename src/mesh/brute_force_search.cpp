@@ -7,7 +7,8 @@
 
 namespace sinterdem {
 
-bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range) {
+bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range,
+            ClosestPoint* closest) {
     const Vec3 &a = m.corner(t, 0), &b = m.corner(t, 1), &c = m.corner(t, 2);
     // The closest point lies in the triangle's box: a point farther than the
     // range from the box (narrowed by a hair for the rounding of the closest
@@ -19,7 +20,9 @@ bool within(const TriangleMesh& m, std::uint32_t t, const Vec3& x, double range)
     const Vec3 hair = Vec3::Constant(1e-12 * (hi - lo).maxCoeff() + 1e-300);
     if (box_distance2(x, lo - hair, hi + hair) >= range * range) return false;
     const ClosestPoint p = closest_point_on_triangle(x, a, b, c);
-    return (p.point - x).squaredNorm() < range * range;
+    const bool near = (p.point - x).squaredNorm() < range * range;
+    if (near && closest) *closest = p;
+    return near;
 }
 
 SearchBackend parse_backend(const std::string& name) {
@@ -45,9 +48,10 @@ namespace {
 class BruteForceSearch : public CandidateSearch {
   public:
     explicit BruteForceSearch(const TriangleMesh& m) : mesh_(m) {}
-    void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
+    void query_hits(const Vec3& x, double range, std::vector<SearchHit>& out) const override {
+        ClosestPoint c{};
         for (std::uint32_t t = 0; t < mesh_.triangles.size(); ++t)
-            if (within(mesh_, t, x, range)) out.push_back(t);
+            if (within(mesh_, t, x, range, &c)) out.push_back({t, c});
     }
 
   private:

@@ -54,14 +54,15 @@ class CgalSearch : public CandidateSearch {
         tree_.build();
     }
 
-    void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
+    void query_hits(const Vec3& x, double range, std::vector<SearchHit>& out) const override {
         const CGAL::Bbox_3 box(x.x() - range, x.y() - range, x.z() - range, x.x() + range,
                                x.y() + range, x.z() + range);
         std::vector<std::uint32_t> hits;
         tree_.all_intersected_primitives(box, std::back_inserter(hits));
         std::sort(hits.begin(), hits.end());
+        ClosestPoint c{};
         for (auto t : hits)
-            if (within(mesh_, t, x, range)) out.push_back(t);
+            if (within(mesh_, t, x, range, &c)) out.push_back({t, c});
     }
 
   private:

@@ -14,12 +14,13 @@ struct QueryData {
     const TriangleMesh* mesh;
     Vec3 x;
     double range;
-    std::vector<std::uint32_t>* out;
+    std::vector<SearchHit>* out;
 };
 
 bool collect(RTCPointQueryFunctionArguments* args) {
     auto* q = static_cast<QueryData*>(args->userPtr);
-    if (within(*q->mesh, args->primID, q->x, q->range)) q->out->push_back(args->primID);
+    ClosestPoint c{};
+    if (within(*q->mesh, args->primID, q->x, q->range, &c)) q->out->push_back({args->primID, c});
     return false;  // the query radius is not shrunk: we want all of them
 }
 
@@ -59,7 +60,7 @@ class EmbreeSearch : public CandidateSearch {
     EmbreeSearch(const EmbreeSearch&) = delete;
     EmbreeSearch& operator=(const EmbreeSearch&) = delete;
 
-    void query(const Vec3& x, double range, std::vector<std::uint32_t>& out) const override {
+    void query_hits(const Vec3& x, double range, std::vector<SearchHit>& out) const override {
         const std::size_t first = out.size();
         QueryData data{&mesh_, x, range, &out};
         RTCPointQuery q;
@@ -71,8 +72,14 @@ class EmbreeSearch : public CandidateSearch {
         RTCPointQueryContext context;
         rtcInitPointQueryContext(&context);
         rtcPointQuery(scene_, &q, &context, collect, &data);
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
-        out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()),
+        const auto by_triangle = [](const SearchHit& a, const SearchHit& b) {
+            return a.triangle < b.triangle;
+        };
+        const auto same = [](const SearchHit& a, const SearchHit& b) {
+            return a.triangle == b.triangle;
+        };
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), by_triangle);
+        out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), same),
                   out.end());
     }
 

@@ -78,16 +78,19 @@ void MeshWall::candidates(const Vec3& x, double r, double skin,
     const Vec3 xb = pose_.to_body(x);
     // Most particles are far from most walls: a box test spares the BVH query.
     if (((xb - box_lo_).array() < -range).any() || ((xb - box_hi_).array() > range).any()) return;
-    const std::size_t first = out.size();
-    search_->query(xb, range, out);
-    if (out.size() - first < 2) return;
     // Kept per thread: candidates() runs for every particle at every rebuild.
+    thread_local std::vector<SearchHit> hits;
+    hits.clear();
+    search_->query_hits(xb, range, hits);
+    if (hits.size() < 2) {
+        for (const SearchHit& h : hits) out.push_back(h.triangle);
+        return;
+    }
     thread_local std::vector<Candidate> found;
     found.clear();
-    for (std::size_t k = first; k < out.size(); ++k) {
-        const std::uint32_t t = out[k];
-        const ClosestPoint c = closest_point_on_triangle(xb, mesh_.corner(t, 0), mesh_.corner(t, 1),
-                                                         mesh_.corner(t, 2));
+    for (const SearchHit& hit : hits) {
+        const std::uint32_t t = hit.triangle;
+        const ClosestPoint& c = hit.closest;
         const double d2 = (xb - c.point).squaredNorm();
         const Plane& plane = face_[t].plane;
         const double h = plane.normal.dot(xb) - plane.offset;
@@ -99,8 +102,7 @@ void MeshWall::candidates(const Vec3& x, double r, double skin,
         return a.distance2 != b.distance2 ? a.distance2 < b.distance2 : a.triangle < b.triangle;
     });
     leave_out_unreachable_inner(found, r, skin);
-    for (std::size_t k = 0; k < found.size(); ++k) out[first + k] = found[k].triangle;
-    out.resize(first + found.size());
+    for (const Candidate& c : found) out.push_back(c.triangle);
 }
 
 // Within a flat patch, a sphere whose centre projects into the patch feels one

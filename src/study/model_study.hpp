@@ -1,7 +1,7 @@
 #pragma once
-// The model held against measurements (DESIGN.md section 8): a case template,
-// measurements at conditions, the observables that answer them, the parameters
-// that may be calibrated and the candidate effects that may be missing.
+// The model held against measurements (README.md, "The model against measurements"): a case
+// template, measurements at conditions, the observables that answer them, the parameters that may
+// be calibrated and the candidate effects that may be missing.
 //
 // The study file (TOML), paths relative to it:
 //   case = "../rolling/rolling.toml"     measurements = "measured.csv"

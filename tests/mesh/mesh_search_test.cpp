@@ -30,6 +30,19 @@ void expect_same_candidates(const TriangleMesh& m, double range, int queries) {
         EXPECT_EQ(a, c) << "embree, query " << q;
         EXPECT_EQ(b, c) << "cgal, query " << q;
         total += c.size();
+        // Each hit carries the triangle's closest point, as computed on its own.
+        for (const auto* search : {embree.get(), cgal.get(), brute.get()}) {
+            std::vector<SearchHit> hits;
+            search->query_hits(x, range, hits);
+            ASSERT_EQ(hits.size(), c.size());
+            for (const SearchHit& h : hits) {
+                const ClosestPoint p = closest_point_on_triangle(
+                    x, m.corner(h.triangle, 0), m.corner(h.triangle, 1), m.corner(h.triangle, 2));
+                EXPECT_EQ(h.closest.point, p.point) << "query " << q;
+                EXPECT_EQ(h.closest.region, p.region);
+                EXPECT_EQ(h.closest.index, p.index);
+            }
+        }
     }
     EXPECT_GT(total, static_cast<std::size_t>(queries));  // the queries do find triangles
 }

@@ -1,4 +1,4 @@
-#include "contact/params.hpp"
+#include "core/params.hpp"
 
 #include <algorithm>
 #include <cmath>

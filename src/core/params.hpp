@@ -1,5 +1,5 @@
 #pragma once
-// Parameters of an effect: what it declares (ParamSpec), what the user gave
+// Parameters of a plug-in (an effect, a probe): what it declares (ParamSpec), what the user gave
 // (ParamInput), and the checked values the effect is made from (ParamValues).
 // Reading is checked against the declaration, so a misspelt key, a wrong unit
 // or a value out of range is an error that names the effect and the key.
