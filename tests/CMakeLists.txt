@@ -72,3 +72,12 @@ if(TARGET _sinterdem)
   set_tests_properties(python.module python.calibrate_with_scipy PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 endif()
+
+# README.md's lists of the effects and the probe types are what the registries
+# print (tools/readme_lists.py writes them), and the check fails a stale list.
+add_test(NAME docs.readme_lists_are_the_registries
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/readme_lists.py --check
+                 --sinterdem $<TARGET_FILE:sinterdem>)
+add_test(NAME docs.readme_lists_check_fails_a_stale_list
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/readme_lists.py --self-test
+                 --sinterdem $<TARGET_FILE:sinterdem>)
