@@ -83,16 +83,15 @@ class RollingFriction : public Effect {
     int history_size() const override { return spring_ ? 3 : 0; }
 
     void apply(ContactBatch& b, const EffectContext& ctx) const override {
-        // The lever is chosen once per batch: the contact radius costs a square
-        // root per contact, which the particle_radius lever does not need.
-        if (spring_ && contact_lever_)
-            run<true>(b, ctx);
-        else if (spring_)
-            run<false>(b, ctx);
-        else if (contact_lever_)
-            run_without_spring<true>(b, ctx);
+        // The lever and the load are chosen once per batch, at compile time: the
+        // contact radius costs a square root per contact, which the
+        // particle_radius lever does not need, and a choice of load made in
+        // the loop kept it from vectorising (the settled bed ran 1.5 times
+        // slower, tools/results/settled_bed.md).
+        if (elastic_load_)
+            with_load<true>(b, ctx);
         else
-            run_without_spring<false>(b, ctx);
+            with_load<false>(b, ctx);
     }
 
     std::optional<ContactTime> contact_time(double m_eff, double kn) const override {
@@ -105,27 +104,40 @@ class RollingFriction : public Effect {
     }
 
   private:
+    template <bool elastic>
+    void with_load(ContactBatch& b, const EffectContext& ctx) const {
+        if (spring_ && contact_lever_)
+            run<true, elastic>(b, ctx);
+        else if (spring_)
+            run<false, elastic>(b, ctx);
+        else if (contact_lever_)
+            run_without_spring<true, elastic>(b, ctx);
+        else
+            run_without_spring<false, elastic>(b, ctx);
+    }
+
     // Eq. (5)'s torque (mu_r b + mu_s R*) |f_n| of contact k (with mu_s = 0,
     // mu_r b |f_n| bit for bit).
-    template <bool contact_lever>
-    static double cap(const ContactBatch& b, int k, double mu_r, double mu_s, double w_adh,
-                      bool elastic) {
+    template <bool contact_lever, bool elastic>
+    static double cap(const ContactBatch& b, int k, double mu_r, double mu_s, double w_adh) {
         const double r = b.r_eff[k];
         const double d = b.overlap[k] > 0 ? b.overlap[k] : 0.0;
         double lever = r;
         // (No contact surface across a gap, d <= 0: there f_n is zero too.)
         if constexpr (contact_lever) lever = std::sqrt(r * d);
-        const double load =
-            elastic ? b.kn[k] * d : limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
+        double load;
+        if constexpr (elastic)
+            load = b.kn[k] * d;
+        else
+            load = limit_normal_force(b.fn_repulsive[k], b.fn_adhesion[k], w_adh);
         return (mu_r * lever + mu_s * r) * load;
     }
 
-    template <bool contact_lever>
+    template <bool contact_lever, bool elastic>
     void run(ContactBatch& b, const EffectContext& ctx) const {
         // Parameters as locals and `ivdep`, as in tangential_spring: the loop vectorises.
         const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_, ratio = stiffness_ratio_,
                      damping = damping_ratio_;
-        const bool elastic = elastic_load_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
         // Divisions and square roots set the pace of this loop: each is taken
         // once per contact and reused as a product.
@@ -143,7 +155,7 @@ class RollingFriction : public Effect {
             const double kr = ratio * b.kn[k] * r * r;
             const double eta = 2 * damping * std::sqrt(kr * inertia);
             double mx = -kr * px - eta * wx, my = -kr * py - eta * wy, mz = -kr * pz - eta * wz;
-            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh, elastic);
+            const double m_max = cap<contact_lever, elastic>(b, k, mu_r, mu_s, w_adh);
             const double mn2 = mx * mx + my * my + mz * mz;
             const bool rolls = mn2 > m_max * m_max;
             // Rolling, the contact either stops within this step (it stops with no
@@ -190,17 +202,17 @@ class RollingFriction : public Effect {
 
     // at_rest = "none": Eq. (5) against any rolling, or the torque that stops it
     // within the step, whichever is smaller (the rolling branch of run()).
-    template <bool contact_lever>
+    template <bool contact_lever, bool elastic>
     void run_without_spring(ContactBatch& b, const EffectContext& ctx) const {
         const double dt = ctx.step.dt, mu_r = mu_r_, mu_s = mu_s_;
         const double w_adh = adhesion_weight(ctx.limit_force), inv_dt = 1.0 / dt;
-        const bool elastic = elastic_load_, limited = limiter_, whole = whole_spin_;
+        const bool limited = limiter_, whole = whole_spin_;
         const int n = b.size;
 #pragma GCC ivdep
         for (int k = 0; k < n; ++k) {
             const auto [wx, wy, wz] = rolling_velocity(b, k);
             const double inertia = 1.0 / b.inv_inertia_sum[k];
-            const double m_max = cap<contact_lever>(b, k, mu_r, mu_s, w_adh, elastic);
+            const double m_max = cap<contact_lever, elastic>(b, k, mu_r, mu_s, w_adh);
             const double wn2 = wx * wx + wy * wy + wz * wz;
             const double stop_per_w = inertia * inv_dt;
             // (With w = 0 both arms are 0.) Without the limiter the full torque
