@@ -42,8 +42,9 @@ class CellTable {
             while (e < keys.size() && keys[e] == keys[s]) ++e;
             index_.insert(keys[s], static_cast<std::uint32_t>(runs_.size()));
             runs_.push_back({static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(e)});
-            if (!dense_.empty()) dense_[linear(grid.cell_of_key(keys[s]))] = runs_.back();
-            if (!occupied_.empty()) {
+            if (!dense_.empty())
+                dense_[linear(grid.cell_of_key(keys[s]))] = runs_.back();
+            else if (!occupied_.empty()) {
                 const std::size_t c = linear(grid.cell_of_key(keys[s]));
                 occupied_[c / 64] |= std::uint64_t{1} << (c % 64);
             }

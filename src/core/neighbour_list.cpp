@@ -52,7 +52,7 @@ void NeighbourList::add_pairs(std::vector<Pair> pairs, std::size_t n,
 void NeighbourList::index_pairs(int threads) {
     const std::size_t n = row.size() - 1;
     i.resize(j.size());
-    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    const std::size_t chunks = chunks_for(threads);
     for_each_chunk(n, threads, chunks, [&](Range r, std::size_t) {
         for (std::size_t a = r.begin; a < r.end; ++a)
             std::fill(i.begin() + row[a], i.begin() + row[a + 1], static_cast<std::uint32_t>(a));
@@ -64,7 +64,7 @@ void NeighbourList::build(const Particles& p, const CellGrid& grid, double skin,
     const std::size_t n = p.size();
     // The particles by cell: in_cell lists them sorted by cell key (the identity
     // when they are already in cell order), so each occupied cell is a run.
-    const std::size_t chunks = threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+    const std::size_t chunks = chunks_for(threads);
     std::vector<std::uint64_t> key(n);
     std::vector<std::uint32_t> in_cell(n);
     for_each_chunk(n, threads, chunks, [&](Range r, std::size_t) {

@@ -21,6 +21,13 @@ inline Range thread_range(std::size_t n, int thread, int threads) {
     return {n * t / nt, n * (t + 1) / nt};
 }
 
+// How many chunks for_each_chunk cuts a pass into for a team of `threads`:
+// several a thread, so that a thread that finishes early takes another (one
+// alone: one chunk, the pass in order).
+inline std::size_t chunks_for(int threads) {
+    return threads > 1 ? 8 * static_cast<std::size_t>(threads) : 1;
+}
+
 // Calls fn(Range, chunk) for each of `chunks` contiguous chunks of [0, n), in
 // chunk order on one thread, or taken by a team of `threads` as its threads
 // come free: for work whose cost per index varies along the range (a list

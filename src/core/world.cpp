@@ -601,7 +601,7 @@ void World::restore_pair_history() {
         // histories moved in the saved order, so that the first still counts.
         std::vector<std::uint32_t> target(saved_.size(), absent);
         const int nt = team(id.size());
-        const std::size_t chunks = nt > 1 ? 8 * static_cast<std::size_t>(nt) : 1;
+        const std::size_t chunks = chunks_for(nt);
         for_each_chunk(saved_.size(), nt, chunks, [&](Range range, std::size_t) {
             for (std::size_t k = range.begin; k < range.end; ++k) {
                 const std::uint32_t low = saved_[k].low_id(), high = saved_[k].high_id();
@@ -861,7 +861,7 @@ void World::build_wall_candidates() {
     // Several chunks per thread, taken as the threads come free: the spheres
     // near the walls crowd one part of the order (a pour's heap on the pipe),
     // so one range per thread left one thread with most of the searches.
-    const std::size_t chunks = nt > 1 ? 8 * static_cast<std::size_t>(nt) : 1;
+    const std::size_t chunks = chunks_for(nt);
     std::vector<std::vector<std::uint32_t>> part_wall(chunks), part_feature(chunks);
     std::vector<std::uint32_t> count(n, 0);
     for_each_chunk(n, nt, chunks, [&](Range r, std::size_t chunk) {
